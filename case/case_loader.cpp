@@ -1,0 +1,698 @@
+/// The case loader: TOML text and --set overrides -> validated Case, strictly, by walking the key
+/// registry (case_keys.h); ResolvedToml and CaseKeys walk the same registry.
+#include "case/case_loader.h"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "case/case_keys.h"
+
+namespace nigori {
+
+namespace {
+
+using casekeys::BlockDef;
+using casekeys::KeyDef;
+using casekeys::KeyType;
+using casekeys::KeyValue;
+
+struct Location {
+    std::string file;
+    int line = 0;
+    int column = 0;
+};
+
+bool IsBlockTable(const std::string& name) {
+    const auto& blocks = casekeys::Blocks();
+    return std::any_of(blocks.begin(), blocks.end(),
+                       [&](const BlockDef& b) { return b.table == name; });
+}
+
+bool IsPlainTable(const std::string& name) {
+    const auto& keys = casekeys::Keys();
+    return !name.empty() && std::any_of(keys.begin(), keys.end(), [&](const KeyDef& d) {
+        return !d.inBlock && d.table == name;
+    });
+}
+
+const KeyDef* FindKey(const std::string& table, bool inBlock, const std::string& key) {
+    for (const KeyDef& d : casekeys::Keys()) {
+        if (d.table == table && d.inBlock == inBlock && d.key == key) {
+            return &d;
+        }
+    }
+    return nullptr;
+}
+
+/// Edit distance with adjacent transpositions counted as one edit ("edn" -> "end" is 1).
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+    std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+    for (std::size_t i = 0; i <= a.size(); ++i) {
+        d[i][0] = i;
+    }
+    for (std::size_t j = 0; j <= b.size(); ++j) {
+        d[0][j] = j;
+    }
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                                d[i - 1][j - 1] + (a[i - 1] != b[j - 1] ? 1 : 0)});
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+            }
+        }
+    }
+    return d[a.size()][b.size()];
+}
+
+/// "probe[1].positon" -> "; did you mean `probe[1].position`?", or "" if nothing is close.
+std::string Suggestion(const std::string& path) {
+    // Strip block indices ("[1]" -> "[]") to compare with the registry's paths.
+    std::string normal;
+    std::string index;
+    for (std::size_t k = 0; k < path.size(); ++k) {
+        normal += path[k];
+        if (path[k] == '[') {
+            const std::size_t close = path.find(']', k);
+            if (close == std::string::npos) {
+                break;
+            }
+            index = path.substr(k + 1, close - k - 1);
+            k = close - 1;
+        }
+    }
+    std::vector<std::string> candidates;
+    for (const KeyDef& d : casekeys::Keys()) {
+        candidates.push_back(d.Path());
+        if (!d.table.empty()) {
+            candidates.push_back(d.table);
+        }
+    }
+    // Allow about one edit per three letters of the last name (1 to 3).
+    const std::string leaf = normal.substr(normal.find_last_of('.') + 1);
+    std::string best;
+    std::size_t bestDistance = std::clamp<std::size_t>(leaf.size() / 3, 1, 3) + 1;
+    for (const auto& candidate : candidates) {
+        const std::size_t distance = EditDistance(normal, candidate);
+        if (distance > 0 && distance < bestDistance) {
+            best = candidate;
+            bestDistance = distance;
+        }
+    }
+    if (best.empty()) {
+        // The right key in the wrong table, e.g. time.gravity -> physics.gravity.
+        for (const KeyDef& d : casekeys::Keys()) {
+            if (d.key == leaf && d.key != "name") {
+                best = d.Path();
+                break;
+            }
+        }
+    }
+    if (best.empty()) {
+        return "";
+    }
+    if (const auto hole = best.find("[]"); hole != std::string::npos && !index.empty()) {
+        best.replace(hole, 2, "[" + index + "]");
+    }
+    return fmt::format("; did you mean `{}`?", best);
+}
+
+/// The keys of a table, for an unknown-key message: "end, cfl, ...".
+std::string KeysOf(const std::string& table, bool inBlock) {
+    std::vector<std::string> names;
+    for (const KeyDef& d : casekeys::Keys()) {
+        if (d.table == table && d.inBlock == inBlock) {
+            names.push_back(d.key);
+        }
+    }
+    return fmt::format("{}", fmt::join(names, ", "));
+}
+
+/// A TOML value as a phrase for messages: `string "abc"`, `integer 5`, `a table`.
+std::string Describe(const toml::node& node) {
+    switch (node.type()) {
+        case toml::node_type::string:
+            return "string " + casekeys::FormatValue(KeyValue(*node.value<std::string>()));
+        case toml::node_type::integer:
+            return fmt::format("integer {}", *node.value<int64_t>());
+        case toml::node_type::floating_point:
+            return fmt::format("float {}", *node.value<double>());
+        case toml::node_type::boolean:
+            return fmt::format("boolean {}", *node.value<bool>() ? "true" : "false");
+        case toml::node_type::array:
+            return fmt::format("an array of {} element{}", node.as_array()->size(),
+                               node.as_array()->size() == 1 ? "" : "s");
+        case toml::node_type::table:
+            return "a table";
+        case toml::node_type::date:
+            return "a date";
+        case toml::node_type::time:
+            return "a time";
+        case toml::node_type::date_time:
+            return "a date-time";
+        case toml::node_type::none:
+            break;
+    }
+    return "nothing";
+}
+
+std::string DefaultName(const std::string& sourceName) {
+    if (sourceName.empty() || sourceName.front() == '<') {
+        return "case";
+    }
+    const std::string stem = std::filesystem::path(sourceName).stem().string();
+    return stem.empty() ? "case" : stem;
+}
+
+std::string Trim(const std::string& s) {
+    const auto first = s.find_first_not_of(" \t");
+    if (first == std::string::npos) {
+        return "";
+    }
+    return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+}
+
+/// Reads one case: the registry is walked once for the plain tables and once per block element;
+/// the loader remembers where each value was given, for messages about it.
+class Loader final : public casekeys::KeyContext {
+  public:
+    explicit Loader(std::string sourceName) : source_(std::move(sourceName)) {}
+
+    Case Load(const std::string& text, const std::vector<std::string>& overrides) {
+        toml::table root;
+        try {
+            root = toml::parse(text, source_);
+        } catch (const toml::parse_error& e) {
+            throw CaseError(source_, static_cast<int>(e.source().begin.line),
+                            static_cast<int>(e.source().begin.column), "",
+                            fmt::format("TOML syntax error: {}", e.description()));
+        }
+        for (const auto& assignment : overrides) {
+            ApplyOverride(root, assignment);
+        }
+        Case scratch;
+        ReadKey(*FindKey("", false, "schema_version"), &root, 0, scratch);
+        CheckStructure(root);
+
+        Case c;
+        c.sourcePath = source_;
+        c.name = DefaultName(source_);
+        for (const KeyDef& d : casekeys::Keys()) {
+            if (d.inBlock) {
+                continue;
+            }
+            const toml::table* table = &root;
+            if (!d.table.empty()) {
+                const toml::node* node = root.get(d.table);
+                table = node != nullptr ? node->as_table() : nullptr;
+            }
+            ReadKey(d, table, 0, c);
+        }
+        for (const BlockDef& b : casekeys::Blocks()) {
+            const toml::node* node = root.get(b.table);
+            if (node == nullptr) {
+                continue;
+            }
+            given_[b.table] = Where(*node, b.table);
+            const toml::array& elements = *node->as_array();
+            for (std::size_t i = 0; i < elements.size(); ++i) {
+                given_[fmt::format("{}[{}]", b.table, i)] =
+                    Where(elements[i], fmt::format("{}[{}]", b.table, i));
+                b.append(c);
+                for (const KeyDef& d : casekeys::Keys()) {
+                    if (d.inBlock && d.table == b.table) {
+                        ReadKey(d, elements[i].as_table(), i, c);
+                    }
+                }
+                b.finish(c, i, *this);
+            }
+        }
+        casekeys::FinishCase(c, *this);
+        return c;
+    }
+
+    bool Given(const std::string& path) const override { return given_.count(path) > 0; }
+
+    [[noreturn]] void Fail(const std::string& path, const std::string& message) const override {
+        // Where the value was given, else where its block starts, else the file.
+        std::string at = path;
+        while (!at.empty()) {
+            if (const auto found = given_.find(at); found != given_.end()) {
+                FailAt(found->second, path, message);
+            }
+            const auto cut = at.find_last_of(".");
+            at = cut == std::string::npos ? "" : at.substr(0, cut);
+        }
+        FailAt(Location{source_}, path, message);
+    }
+
+  private:
+    [[noreturn]] static void FailAt(const Location& at, const std::string& path,
+                                    const std::string& message) {
+        throw CaseError(at.file, at.line, at.column, path, message);
+    }
+
+    /// Where a value at path is: its override, or its place in the file.
+    Location Where(const toml::node& node, const std::string& path) const {
+        if (const auto found = overridden_.find(path); found != overridden_.end()) {
+            return Location{found->second};
+        }
+        return Location{source_, static_cast<int>(node.source().begin.line),
+                        static_cast<int>(node.source().begin.column)};
+    }
+
+    [[noreturn]] void FailNode(const toml::node& node, const std::string& path,
+                               const std::string& message) const {
+        FailAt(Where(node, path), path, message);
+    }
+
+    [[noreturn]] void FailType(const toml::node& node, const std::string& path,
+                               const std::string& expected, const std::string& prefix = "") const {
+        FailNode(node, path,
+                 fmt::format("{}expected {}, got {}", prefix, expected, Describe(node)));
+    }
+
+    /// Inserts one "KEY=VALUE" override into the parsed table, replacing what the file has.
+    void ApplyOverride(toml::table& root, const std::string& text) {
+        const std::string where = "--set " + text;
+        const auto eq = text.find('=');
+        if (eq == std::string::npos || Trim(text.substr(0, eq)).empty()) {
+            throw CaseError(where, 0, 0, "", "expected KEY=VALUE, e.g. --set time.end=2");
+        }
+        const std::string keyText = Trim(text.substr(0, eq));
+        const std::string valueText = text.substr(eq + 1);
+
+        // "fluid[0].density" and "fluid.0.density" are the same key.
+        std::vector<std::string> parts;
+        {
+            std::string normal;
+            for (const char ch : keyText) {
+                if (ch == '[') {
+                    normal += '.';
+                } else if (ch != ']') {
+                    normal += ch;
+                }
+            }
+            std::stringstream stream(normal);
+            for (std::string part; std::getline(stream, part, '.');) {
+                parts.push_back(part);
+            }
+        }
+        const KeyDef* def = nullptr;
+        std::size_t index = 0;
+        const bool indexed = parts.size() == 3 && IsBlockTable(parts[0]) && !parts[1].empty() &&
+                             parts[1].size() <= 9 &&
+                             std::all_of(parts[1].begin(), parts[1].end(),
+                                         [](char ch) { return ch >= '0' && ch <= '9'; });
+        if (indexed) {
+            def = FindKey(parts[0], true, parts[2]);
+            index = std::stoul(parts[1]);
+        } else if (parts.size() == 2 && IsBlockTable(parts[0]) &&
+                   FindKey(parts[0], true, parts[1]) != nullptr) {
+            throw CaseError(
+                where, 0, 0, keyText,
+                fmt::format("[[{0}]] keys need a block index, e.g. {0}.0.{1}", parts[0], parts[1]));
+        } else if (parts.size() == 2) {
+            def = FindKey(parts[0], false, parts[1]);
+        } else if (parts.size() == 1) {
+            def = FindKey("", false, parts[0]);
+        }
+        if (def == nullptr && parts.size() == 1 &&
+            (IsPlainTable(parts[0]) || IsBlockTable(parts[0]))) {
+            const bool block = IsBlockTable(parts[0]);
+            throw CaseError(where, 0, 0, keyText,
+                            fmt::format("is a table, not a key; set one of its keys{}: {}",
+                                        block ? fmt::format(" ({}.0.KEY)", parts[0]) : "",
+                                        KeysOf(parts[0], block)));
+        }
+        if (def == nullptr) {
+            const std::string path =
+                indexed ? fmt::format("{}[{}].{}", parts[0], parts[1], parts[2]) : keyText;
+            throw CaseError(where, 0, 0, keyText, "unknown key" + Suggestion(path));
+        }
+        const std::string path = casekeys::ValuePath(def->table, def->inBlock, index, def->key);
+
+        toml::table* target = &root;
+        if (def->inBlock) {
+            toml::node* node = root.get(def->table);
+            toml::array* elements = node != nullptr ? node->as_array() : nullptr;
+            const std::size_t count = elements != nullptr ? elements->size() : 0;
+            if (index >= count) {
+                throw CaseError(where, 0, 0, path,
+                                fmt::format("block index {} is out of range: the case has {} "
+                                            "[[{}]] block(s)",
+                                            index, count, def->table));
+            }
+            target = (*elements)[index].as_table();
+            if (target == nullptr) {
+                FailType((*elements)[index], fmt::format("{}[{}]", def->table, index), "a table");
+            }
+        } else if (!def->table.empty()) {
+            if (root.get(def->table) == nullptr) {
+                root.insert(def->table, toml::table{});
+            }
+            toml::node* node = root.get(def->table);
+            target = node->as_table();
+            if (target == nullptr) {
+                FailType(*node, def->table, fmt::format("a table [{}]", def->table));
+            }
+        }
+
+        // VALUE is TOML if it parses as one value, else a bare string.
+        toml::table parsed;
+        try {
+            parsed = toml::parse("v = " + valueText, where);
+        } catch (const toml::parse_error&) {
+            parsed = toml::table{};
+        }
+        toml::node* value = parsed.size() == 1 ? parsed.get("v") : nullptr;
+        if (value != nullptr) {
+            value->visit([&](auto& v) { target->insert_or_assign(def->key, std::move(v)); });
+        } else {
+            target->insert_or_assign(def->key, valueText);
+        }
+        overridden_[path] = where;
+    }
+
+    /// Every key in the file must be one the registry reads, in a table of the right shape.
+    void CheckStructure(const toml::table& root) const {
+        struct Issue {
+            Location at;
+            std::string path;
+            std::string message;
+        };
+        std::vector<Issue> issues;
+        const auto unknown = [&](const toml::key& k, const toml::node& node,
+                                 const std::string& path, const std::string& table, bool inBlock) {
+            Location at = Where(node, path);
+            if (k.source().begin.line > 0) {
+                at.line = static_cast<int>(k.source().begin.line);
+                at.column = static_cast<int>(k.source().begin.column);
+            }
+            std::string message = "unknown key" + Suggestion(path);
+            if (message == "unknown key") {
+                message += table.empty()
+                               ? "; see cases/README.md for the keys of a case"
+                               : fmt::format("; the keys of {} are: {}",
+                                             inBlock ? "[[" + table + "]]" : "[" + table + "]",
+                                             KeysOf(table, inBlock));
+            }
+            issues.push_back({at, path, message});
+        };
+        const auto checkTable = [&](const toml::table& t, const std::string& table,
+                                    const std::string& prefix, bool inBlock) {
+            for (auto&& [k, node] : t) {
+                const std::string key(k.str());
+                if (FindKey(table, inBlock, key) == nullptr) {
+                    unknown(k, node, prefix + key, table, inBlock);
+                }
+            }
+        };
+
+        for (auto&& [k, node] : root) {
+            const std::string name(k.str());
+            if (FindKey("", false, name) != nullptr) {
+                continue;
+            }
+            if (IsPlainTable(name)) {
+                if (const toml::table* t = node.as_table()) {
+                    checkTable(*t, name, name + ".", false);
+                } else {
+                    issues.push_back(
+                        {Where(node, name), name,
+                         fmt::format("expected a table [{}], got {}", name, Describe(node))});
+                }
+            } else if (IsBlockTable(name)) {
+                const toml::array* elements = node.as_array();
+                if (elements == nullptr) {
+                    issues.push_back(
+                        {Where(node, name), name,
+                         fmt::format("expected an array of tables (write [[{0}]], not [{0}]), "
+                                     "got {1}",
+                                     name, Describe(node))});
+                    continue;
+                }
+                for (std::size_t i = 0; i < elements->size(); ++i) {
+                    const std::string element = fmt::format("{}[{}]", name, i);
+                    if (const toml::table* t = (*elements)[i].as_table()) {
+                        checkTable(*t, name, element + ".", true);
+                    } else {
+                        issues.push_back(
+                            {Where((*elements)[i], element), element,
+                             fmt::format("expected a table, got {}", Describe((*elements)[i]))});
+                    }
+                }
+            } else {
+                unknown(k, node, name, "", false);
+            }
+        }
+        if (issues.empty()) {
+            return;
+        }
+        // Report the first in file order (the table iterates in key order).
+        const auto first =
+            std::min_element(issues.begin(), issues.end(), [](const Issue& a, const Issue& b) {
+                return std::make_pair(a.at.line, a.at.column) <
+                       std::make_pair(b.at.line, b.at.column);
+            });
+        FailAt(first->at, first->path, first->message);
+    }
+
+    /// Reads, type-checks and validates one key (if present) and stores it into c.
+    void ReadKey(const KeyDef& d, const toml::table* table, std::size_t index, Case& c) {
+        const std::string path = casekeys::ValuePath(d.table, d.inBlock, index, d.key);
+        const toml::node* node = table != nullptr ? table->get(d.key) : nullptr;
+        if (node == nullptr) {
+            if (d.required) {
+                std::string message = "missing (required)";
+                if (!d.requiredHint.empty()) {
+                    message += "; " + d.requiredHint;
+                } else if (!d.choices.empty()) {
+                    message += "; allowed values: " + casekeys::AllowedText(d);
+                }
+                Fail(path, message);
+            }
+            return;
+        }
+        given_[path] = Where(*node, path);
+        const KeyValue value = Convert(d, *node, path);
+        if (d.type == KeyType::Integer || d.type == KeyType::Real) {
+            const double number = d.type == KeyType::Integer
+                                      ? static_cast<double>(std::get<std::int64_t>(value))
+                                      : static_cast<double>(std::get<Real>(value));
+            if (!casekeys::InRange(number, d.range)) {
+                FailNode(*node, path,
+                         fmt::format("{} is out of range; allowed: {}",
+                                     casekeys::FormatValue(value), casekeys::RangeText(d.range)));
+            }
+        }
+        if (!d.choices.empty() && std::find(d.choices.begin(), d.choices.end(),
+                                            std::get<std::string>(value)) == d.choices.end()) {
+            FailNode(*node, path,
+                     fmt::format("{} is not allowed; allowed values: {}",
+                                 casekeys::FormatValue(value), casekeys::AllowedText(d)));
+        }
+        if (d.check) {
+            if (const std::string message = d.check(c, index, value); !message.empty()) {
+                FailNode(*node, path, message);
+            }
+        }
+        d.set(c, index, value);
+    }
+
+    Real Number(const toml::node& node, const std::string& path,
+                const std::string& prefix = "") const {
+        double v = 0;
+        if (const auto* f = node.as_floating_point()) {
+            v = f->get();
+        } else if (const auto* i = node.as_integer()) {
+            v = static_cast<double>(i->get());
+        } else {
+            FailType(node, path, "a number", prefix);
+        }
+        if (!std::isfinite(v)) {
+            FailNode(node, path, fmt::format("{}expected a finite number, got {}", prefix, v));
+        }
+        if (std::abs(v) > static_cast<double>(std::numeric_limits<Real>::max())) {
+            FailNode(node, path, fmt::format("{}{} is too large", prefix, v));
+        }
+        return static_cast<Real>(v);
+    }
+
+    Vec2 Pair(const toml::node& node, const std::string& path,
+              const std::string& prefix = "") const {
+        const toml::array* a = node.as_array();
+        if (a == nullptr || a->size() != 2) {
+            FailType(node, path, "an array of 2 numbers [x, y]", prefix);
+        }
+        return Vec2(Number((*a)[0], path, prefix + "x: "), Number((*a)[1], path, prefix + "y: "));
+    }
+
+    KeyValue Convert(const KeyDef& d, const toml::node& node, const std::string& path) const {
+        switch (d.type) {
+            case KeyType::Boolean:
+                if (const auto* b = node.as_boolean()) {
+                    return b->get();
+                }
+                FailType(node, path, "a boolean (true or false)");
+            case KeyType::Integer:
+                if (const auto* i = node.as_integer()) {
+                    const std::int64_t v = i->get();
+                    if (v < std::numeric_limits<int>::min() ||
+                        v > std::numeric_limits<int>::max()) {
+                        FailNode(node, path, fmt::format("{} does not fit a 32-bit integer", v));
+                    }
+                    return v;
+                }
+                FailType(node, path, "an integer");
+            case KeyType::Real:
+                return Number(node, path);
+            case KeyType::String:
+                if (const auto* s = node.as_string()) {
+                    return s->get();
+                }
+                FailType(node, path, "a string");
+            case KeyType::Vec2:
+                return Pair(node, path);
+            case KeyType::Box: {
+                const toml::array* a = node.as_array();
+                if (a == nullptr || a->size() != 4) {
+                    FailType(node, path, "an array of 4 numbers [x0, y0, x1, y1]");
+                }
+                casekeys::Box box{};
+                const char* names[] = {"x0", "y0", "x1", "y1"};
+                for (std::size_t k = 0; k < 4; ++k) {
+                    box[k] = Number((*a)[k], path, fmt::format("{}: ", names[k]));
+                }
+                return box;
+            }
+            case KeyType::Points: {
+                const toml::array* a = node.as_array();
+                if (a == nullptr) {
+                    FailType(node, path, "an array of points [[x, y], ...]");
+                }
+                std::vector<Vec2> points;
+                for (std::size_t k = 0; k < a->size(); ++k) {
+                    points.push_back(Pair((*a)[k], path, fmt::format("point {}: ", k)));
+                }
+                return points;
+            }
+        }
+        FailNode(node, path, "unsupported key type");
+    }
+
+    std::string source_;
+    std::map<std::string, Location> given_;          ///< value path -> where it was given
+    std::map<std::string, std::string> overridden_;  ///< value path -> "--set KEY=VALUE"
+};
+
+std::string TypeText(const KeyDef& d) {
+    switch (d.type) {
+        case KeyType::Boolean:
+            return "boolean";
+        case KeyType::Integer:
+            return "integer";
+        case KeyType::Real:
+            return "real";
+        case KeyType::String:
+            return "string";
+        case KeyType::Vec2:
+            return "[x, y]";
+        case KeyType::Box:
+            return "[x0, y0, x1, y1]";
+        case KeyType::Points:
+            return "[[x, y], ...]";
+    }
+    return "";
+}
+
+void WriteKey(std::string& out, const KeyDef& d, const Case& c, std::size_t index) {
+    if (const auto value = d.get(c, index)) {
+        out += d.key + " = " + casekeys::FormatValue(*value);
+        if (!d.unit.empty()) {
+            out += "  # " + d.unit;
+        }
+        out += "\n";
+    } else if (!d.unsetNote.empty()) {
+        out += "# " + d.key + ": " + d.unsetNote + "\n";
+    }
+}
+
+}  // namespace
+
+Case LoadCaseFile(const std::string& path, const std::vector<std::string>& overrides) {
+    std::error_code error;
+    if (!std::filesystem::exists(path, error)) {
+        throw CaseError(path, 0, 0, "", "case file not found");
+    }
+    if (std::filesystem::is_directory(path, error)) {
+        throw CaseError(path, 0, 0, "", "is a directory, not a case file");
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw CaseError(path, 0, 0, "", "cannot open the case file");
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    return Loader(path).Load(text.str(), overrides);
+}
+
+Case LoadCaseString(const std::string& text, const std::string& sourceName,
+                    const std::vector<std::string>& overrides) {
+    return Loader(sourceName).Load(text, overrides);
+}
+
+std::string ResolvedToml(const Case& c) {
+    std::string out =
+        "# nigori case, resolved: every key with its default filled in (see cases/README.md)\n";
+    std::string table;
+    for (const KeyDef& d : casekeys::Keys()) {
+        if (d.inBlock) {
+            continue;
+        }
+        if (d.table != table) {
+            table = d.table;
+            out += "\n[" + table + "]\n";
+        }
+        WriteKey(out, d, c, 0);
+    }
+    for (const BlockDef& b : casekeys::Blocks()) {
+        for (std::size_t i = 0; i < b.count(c); ++i) {
+            out += "\n[[" + b.table + "]]\n";
+            for (const KeyDef& d : casekeys::Keys()) {
+                if (d.inBlock && d.table == b.table) {
+                    WriteKey(out, d, c, i);
+                }
+            }
+        }
+    }
+    return out;
+}
+
+std::vector<KeyDoc> CaseKeys() {
+    Case defaults;
+    defaults.sim.fluidBlocks.emplace_back();
+    defaults.sim.walls.emplace_back();
+    defaults.sim.probes.emplace_back();
+    std::vector<KeyDoc> docs;
+    for (const KeyDef& d : casekeys::Keys()) {
+        std::string defaultValue = d.defaultText;
+        if (defaultValue.empty()) {
+            const auto value = d.get(defaults, 0);
+            defaultValue = value ? casekeys::FormatValue(*value) : "none";
+        }
+        docs.push_back(KeyDoc{d.Path(), TypeText(d), d.unit, defaultValue, casekeys::AllowedText(d),
+                              d.description});
+    }
+    return docs;
+}
+
+}  // namespace nigori

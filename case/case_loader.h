@@ -1,0 +1,40 @@
+#pragma once
+/// Loading case files (TOML, schema_version = 1) into a Case, strictly: every key in the file
+/// must be known, typed and valid, or a CaseError names file:line:column and the key.
+/// The format is documented in cases/README.md.
+#include <string>
+#include <vector>
+
+#include "case/case.h"
+#include "case/case_error.h"
+
+namespace nigori {
+
+/// Parses and validates the case file at path. overrides are "KEY=VALUE" strings (as given to
+/// --set, e.g. "time.end=2", "fluid.0.density=1020") applied before validation, so the same
+/// checks apply to them. Throws CaseError.
+Case LoadCaseFile(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// As LoadCaseFile, for case text already in memory; sourceName names it in errors and gives
+/// the default case name (its file stem).
+Case LoadCaseString(const std::string& text, const std::string& sourceName,
+                    const std::vector<std::string>& overrides = {});
+
+/// Canonical TOML of a case: every key, defaults filled in. Loading it again gives the same Case
+/// and the same text.
+std::string ResolvedToml(const Case& c);
+
+/// Documentation of one case key.
+struct KeyDoc {
+    std::string path;          ///< e.g. "time.cfl", "fluid[].box"
+    std::string type;          ///< TOML type, e.g. "real", "[x, y]"
+    std::string unit;          ///< SI unit, empty if dimensionless
+    std::string defaultValue;  ///< default in TOML syntax, or a phrase ("required")
+    std::string allowed;       ///< allowed values or range
+    std::string description;
+};
+
+/// Every key of the case format, in the order of ResolvedToml.
+std::vector<KeyDoc> CaseKeys();
+
+}  // namespace nigori

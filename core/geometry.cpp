@@ -1,0 +1,151 @@
+#include "geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace nigori {
+namespace {
+
+/// Unit normal of segment a->b pointing to the fluid side.
+Vec2 FluidNormal(const WallPolyline& w, const Vec2& a, const Vec2& b) {
+    const Vec2 e = (b - a).normalized();
+    const Vec2 left(-e.y(), e.x());
+    return w.solidOnRight ? left : Vec2(-left);
+}
+
+/// Spatial hash of kept points for de-duplication (cell = tolerance).
+class PointSet {
+public:
+    explicit PointSet(Real tol_) : tol(tol_) {}
+    bool Near(const Vec2& p) const {
+        const auto [cx, cy] = Cell(p);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                auto it = cells.find(Key(cx + dx, cy + dy));
+                if (it == cells.end()) continue;
+                for (const Vec2& q : it->second)
+                    if ((q - p).squaredNorm() < tol * tol) return true;
+            }
+        return false;
+    }
+    void Insert(const Vec2& p) {
+        const auto [cx, cy] = Cell(p);
+        cells[Key(cx, cy)].push_back(p);
+    }
+
+private:
+    std::pair<long, long> Cell(const Vec2& p) const {
+        return {static_cast<long>(std::floor(p.x() / tol)), static_cast<long>(std::floor(p.y() / tol))};
+    }
+    static long long Key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+    Real tol;
+    std::unordered_map<long long, std::vector<Vec2>> cells;
+};
+
+}  // namespace
+
+void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& normal) {
+    Real best = -1;
+    const std::size_t ns = w.points.size() - 1;
+    for (std::size_t s = 0; s < ns; ++s) {
+        const Vec2 a = w.points[s], b = w.points[s + 1];
+        const Vec2 ab = b - a;
+        const Real t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), Real(0), Real(1));
+        const Vec2 q = a + t * ab;
+        const Real d2 = (p - q).squaredNorm();
+        if (best >= 0 && d2 >= best) continue;
+        best = d2;
+        nearest = q;
+        normal = FluidNormal(w, a, b);
+        // At an interior vertex use the pseudo-normal of the two segments meeting there.
+        if (t <= 0 && s > 0) {
+            normal = (normal + FluidNormal(w, w.points[s - 1], a)).normalized();
+        } else if (t >= 1 && s + 1 < ns) {
+            normal = (normal + FluidNormal(w, b, w.points[s + 2])).normalized();
+        }
+    }
+}
+
+Real SignedDistance(const WallPolyline& w, const Vec2& p) {
+    Vec2 q, nrm;
+    NearestOnWall(w, p, q, nrm);
+    const Real d = (p - q).norm();
+    return (p - q).dot(nrm) < -1e-12 * (1 + d) ? -d : d;
+}
+
+int DummyLayers(Real re, Real d0) {
+    return std::max(1, static_cast<int>(std::ceil(re / d0 - 1e-9)) - 1);
+}
+
+void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
+    const Real d0 = s.particles.spacing;
+    const Real re = 2 * s.particles.smoothingRatio * d0;
+    const int nd = DummyLayers(re, d0);
+
+    PointSet boundary(Real(0.75) * d0);
+    for (std::size_t wi = 0; wi < s.walls.size(); ++wi) {
+        const WallPolyline& w = s.walls[wi];
+        const std::size_t ns = w.points.size() - 1;
+        for (std::size_t seg = 0; seg < ns; ++seg) {
+            const Vec2 a = w.points[seg], b = w.points[seg + 1];
+            const Real len = (b - a).norm();
+            const Vec2 e = (b - a) / len;
+            const Vec2 solid = -FluidNormal(w, a, b);
+            const bool startInterior = seg > 0, endInterior = seg + 1 < ns;
+            const Real extStart = startInterior ? (nd + 1) * d0 : 0;
+            const Real extEnd = endInterior ? (nd + 1) * d0 : 0;
+            // Sample from the end that is a corner, so lattices of adjacent walls line up.
+            const bool fromEnd = endInterior && !startInterior;
+            std::vector<Real> along;
+            for (int k = 0;; ++k) {
+                const Real off = (k + Real(0.5)) * d0;
+                const Real sv = fromEnd ? len + extEnd - off : -extStart + off;
+                if (sv < -extStart || sv > len + extEnd) break;
+                along.push_back(sv);
+            }
+            for (int layer = 0; layer <= nd; ++layer) {
+                for (Real sv : along) {
+                    const Vec2 pt = a + sv * e + (layer + Real(0.5)) * d0 * solid;
+                    // Keep only points on the solid side within the layer band.
+                    const Real sd = SignedDistance(w, pt);
+                    if (sd >= 0) continue;
+                    const int lay = static_cast<int>(std::floor(-sd / d0));
+                    if (lay > nd) continue;
+                    if (boundary.Near(pt)) continue;
+                    boundary.Insert(pt);
+                    particles.Add(pt, lay == 0 ? ParticleType::Wall : ParticleType::Dummy,
+                                  s.fluid.rho0, static_cast<std::int32_t>(wi));
+                    Vec2 q, nrm;
+                    NearestOnWall(w, pt, q, nrm);
+                    particles.normal.back() = nrm;
+                }
+            }
+        }
+    }
+
+    PointSet fluid(Real(0.5) * d0);
+    for (std::size_t bi = 0; bi < s.fluidBlocks.size(); ++bi) {
+        const FluidBlock& blk = s.fluidBlocks[bi];
+        const int ni = static_cast<int>(std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6));
+        const int nj = static_cast<int>(std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6));
+        const Real density = blk.density > 0 ? blk.density : s.fluid.rho0;
+        for (int j = 0; j < nj; ++j) {
+            for (int i = 0; i < ni; ++i) {
+                const Vec2 pt = blk.lower + Vec2((i + Real(0.5)) * d0, (j + Real(0.5)) * d0);
+                bool ok = true;
+                for (const WallPolyline& w : s.walls) {
+                    if (SignedDistance(w, pt) < Real(0.45) * d0) {
+                        ok = false;
+                        break;
+                    }
+                }
+                if (!ok || fluid.Near(pt)) continue;
+                fluid.Insert(pt);
+                particles.Add(pt, ParticleType::Fluid, density, static_cast<std::int32_t>(bi));
+            }
+        }
+    }
+}
+
+}  // namespace nigori

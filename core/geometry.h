@@ -1,0 +1,33 @@
+#pragma once
+/// Particle geometry from the case: fluid rectangles on the lattice, walls as polylines with
+/// the wall layer and dummy layers behind them (isph.md §3).
+///
+/// Convention: a wall polyline runs along the fluid-facing surface of the solid. Layer k
+/// (k = 0 wall, 1..nd dummy) lies at distance (k + 1/2) d0 behind it, so a fluid lattice
+/// whose first row is d0/2 from the surface continues into the wall without a gap and the
+/// number density next to a flat wall equals the lattice n0. Samples along a segment start
+/// at a corner (an interior vertex) so that the layers of a box meet on one lattice; at
+/// interior vertices the layers are extended by nd + 1 spacings so corners are filled, and
+/// duplicates closer than 3/4 d0 are dropped (first one wins).
+#include <vector>
+
+#include "particles.h"
+#include "settings.h"
+
+namespace nigori {
+
+/// Signed distance from p to the polyline: > 0 on the fluid side, < 0 on the solid side (m).
+/// Beyond an open end the point counts as fluid side.
+Real SignedDistance(const WallPolyline& wall, const Vec2& p);
+
+/// Nearest point of the polyline to p and the outward (fluid-side) unit normal there.
+void NearestOnWall(const WallPolyline& wall, const Vec2& p, Vec2& nearest, Vec2& normal);
+
+/// Number of dummy layers needed behind the wall layer for support radius re (m).
+int DummyLayers(Real re, Real d0);
+
+/// Append the wall and dummy particles of every wall, then the fluid particles of every
+/// block, to `particles`.
+void BuildParticles(const SimulationSettings& s, ParticleArrays& particles);
+
+}  // namespace nigori

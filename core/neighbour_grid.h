@@ -1,0 +1,52 @@
+#pragma once
+/// Cell-linked list and compressed neighbour lists.
+///
+/// Design: every particle is binned into square cells of side >= radius with a stable
+/// counting sort (ties keep index order), then each "centre" particle scans the 3x3 cells
+/// around it. Lists are built in two passes (count, prefix sum, fill) so the result -- and
+/// its order -- does not depend on the number of OpenMP threads.
+#include <cstdint>
+#include <vector>
+
+#include "base.h"
+
+namespace nigori {
+
+class NeighbourGrid {
+public:
+    /// Bin the positions with binned[i] != 0 into cells of side `cell` covering
+    /// [lower, upper]; positions outside are clamped into the border cells. Particles not
+    /// binned are never anyone's neighbour.
+    void Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned,
+             const Vec2& lower, const Vec2& upper, Real cell);
+
+    /// Build the neighbour lists (excluding self) of the particles i with centre[i] != 0,
+    /// containing every particle j with |x_i - x_j| < radius (radius <= cell of Bin()).
+    void BuildLists(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& centre,
+                    Real radius);
+
+    /// Neighbours of i: indices [Begin(i), End(i)) into List().
+    std::int64_t Begin(std::size_t i) const { return offset[i]; }
+    std::int64_t End(std::size_t i) const { return offset[i + 1]; }
+    const std::int32_t* Data() const { return list.data(); }
+    std::size_t TotalPairs() const { return list.size(); }
+
+    /// Every particle j within radius of point y (any type), in deterministic order.
+    void Query(const std::vector<Vec2>& x, const Vec2& y, Real radius,
+               std::vector<std::int32_t>& out) const;
+
+private:
+    int CellX(Real px) const;
+    int CellY(Real py) const;
+
+    Vec2 lower{0, 0};
+    Real cellSize = 1;
+    int nx = 1, ny = 1;
+    std::vector<std::int32_t> cellStart;   ///< size nx*ny+1
+    std::vector<std::int32_t> sorted;      ///< particle indices ordered by cell
+    std::vector<std::int32_t> cellOf;      ///< cell index of each particle
+    std::vector<std::int64_t> offset;      ///< size N+1
+    std::vector<std::int32_t> list;
+};
+
+}  // namespace nigori

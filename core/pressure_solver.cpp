@@ -1,0 +1,59 @@
+#include "pressure_solver.h"
+
+#include <Eigen/IterativeLinearSolvers>
+
+namespace nigori {
+
+void PressureSolver::Reserve(int rows, const std::vector<int>& rowCounts) {
+    A.resize(rows, rows);
+    A.data().clear();
+    int total = 0;
+    for (int r = 0; r < rows; ++r) total += rowCounts[static_cast<std::size_t>(r)];
+    A.resizeNonZeros(total);
+    int* outer = A.outerIndexPtr();
+    outer[0] = 0;
+    for (int r = 0; r < rows; ++r) outer[r + 1] = outer[r] + rowCounts[static_cast<std::size_t>(r)];
+    b.resize(rows);
+    x.resize(rows);
+}
+
+PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool symmetric) {
+    Result res;
+    if (A.rows() == 0) return res;
+    const Real bnorm = b.norm();
+    if (bnorm == 0) {
+        x.setZero();
+        return res;
+    }
+    auto run = [&](auto& cg) {
+        cg.setTolerance(s.tolerance);
+        cg.setMaxIterations(s.maxIterations);
+        cg.compute(A);
+        x = s.warmStart ? Vector(cg.solveWithGuess(b, x)) : Vector(cg.solve(b));
+        res.iterations = static_cast<int>(cg.iterations());
+        res.residual = (b - A * x).norm() / bnorm;
+        res.converged = cg.info() == Eigen::Success;
+    };
+    if (!symmetric) {
+        if (s.preconditioner == Preconditioner::IncompleteCholesky) {
+            Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<Real>> bicg;
+            bicg.preconditioner().setDroptol(1e-4);
+            run(bicg);
+        } else {
+            Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<Real>> bicg;
+            run(bicg);
+        }
+    } else if (s.preconditioner == Preconditioner::IncompleteCholesky) {
+        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper,
+                                 Eigen::IncompleteCholesky<Real, Eigen::Lower, Eigen::AMDOrdering<int>>>
+            cg;
+        run(cg);
+    } else {
+        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<Real>>
+            cg;
+        run(cg);
+    }
+    return res;
+}
+
+}  // namespace nigori

@@ -1,0 +1,689 @@
+// The ISPH-HS-HL-ECS-GC-DS time step (isph.md §14).
+//
+// Design notes
+// - One neighbour list per step, built at r^n with radius r_e + skin; every stage evaluates
+//   the kernel at its own positions (r^n, r*, r^{n+1}) and ignores pairs beyond r_e.
+// - Every stage writes only particle i's own entries, so results do not depend on the
+//   OpenMP schedule; global reductions are serial in index order.
+// - Dummies complete the kernel support in n and dn/dt only; they are never PPE unknowns
+//   and never take part in gradients, viscosity or DS (isph.md §3.1).
+// - Variable density: the PPE is div(1/rho grad p) = div(u*)/dt with 2/(rho_i + rho_j) in
+//   the pair weight (isph.md §7.3); number density, not rho, drives HS/ECS/free surface.
+#include "simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "geometry.h"
+#include "pressure_solver.h"
+#include "sph_operators.h"
+
+namespace nigori {
+namespace {
+
+inline bool IsFluid(std::uint8_t t) { return t == static_cast<std::uint8_t>(ParticleType::Fluid); }
+inline bool IsWall(std::uint8_t t) { return t == static_cast<std::uint8_t>(ParticleType::Wall); }
+inline bool IsDummy(std::uint8_t t) { return t == static_cast<std::uint8_t>(ParticleType::Dummy); }
+/// Fluid or wall: takes part in the PPE, gradients, viscosity and DS.
+inline bool IsSolved(std::uint8_t t) { return IsFluid(t) || IsWall(t); }
+
+}  // namespace
+
+std::string DescribeStepStatus(StepStatus s) {
+    std::string out;
+    auto add = [&](const char* m) {
+        if (!out.empty()) out += "; ";
+        out += m;
+    };
+    if (s & PressureNotConverged)
+        add("pressure solve did not converge (raise pressure.max_iterations, use "
+            "pressure.preconditioner = \"ic\", or lower time.cfl)");
+    if (s & NonFinite)
+        add("a position, velocity or pressure became non-finite (lower time.cfl or "
+            "time.max_dt)");
+    if (s & TimeStepTooSmall)
+        add("the time step fell below time.min_dt (the flow is too violent for this "
+            "resolution; lower time.min_dt or refine particles.spacing)");
+    return out.empty() ? "ok" : out;
+}
+
+Simulation::Simulation(const SimulationSettings& s) : settings(s) {
+    d0 = settings.particles.spacing;
+    kernel = WendlandKernel(settings.particles.smoothingRatio * d0);
+    if (settings.scheme.dsThreshold <= 0) settings.scheme.dsThreshold = 1 - settings.time.cfl;
+
+    // Lattice references (isph.md §2.3, §9.5, §10.2): n0 with the self term, the MPS weight
+    // sum n0w for the DS coefficient, and det M0 of the GC moment matrix.
+    const Real re = kernel.Support();
+    const int reach = static_cast<int>(std::ceil(re / d0)) + 1;
+    Mat2 m0 = Mat2::Zero();
+    for (int a = -reach; a <= reach; ++a) {
+        for (int c = -reach; c <= reach; ++c) {
+            const Vec2 rji(a * d0, c * d0);
+            const Real r = rji.norm();
+            if (r >= re) continue;
+            n0 += kernel.W(r);
+            if (a == 0 && c == 0) continue;
+            n0w += re / r - 1;
+            m0 -= d0 * d0 * kernel.dWOverR(r) * rji * rji.transpose();
+        }
+    }
+    detM0 = m0.determinant();
+    if (settings.scheme.dsCoefficient <= 0) settings.scheme.dsCoefficient = 1 / n0w;
+
+    BuildParticles(settings, particles);
+
+    if (settings.domain.automatic) {
+        Vec2 lo = Vec2::Constant(std::numeric_limits<Real>::max());
+        Vec2 hi = Vec2::Constant(std::numeric_limits<Real>::lowest());
+        for (const Vec2& p : particles.x) {
+            lo = lo.cwiseMin(p);
+            hi = hi.cwiseMax(p);
+        }
+        const Vec2 margin = Vec2::Constant(Real(0.1) * (hi - lo).maxCoeff() + 4 * re);
+        domainLower = lo - margin;
+        domainUpper = hi + margin;
+    } else {
+        domainLower = settings.domain.lower;
+        domainUpper = settings.domain.upper;
+    }
+    solver = std::make_unique<PressureSolver>();
+    const std::size_t n = particles.Size();
+    xStar.resize(n);
+    uStar.resize(n);
+    xPre.resize(n);
+    nStar.resize(n);
+    rateN.resize(n);
+    rateStar.resize(n);
+    rhoMix.resize(n);
+    ComputeNumberDensity(particles.x, particles.n);
+}
+
+Simulation::~Simulation() = default;
+
+int Simulation::NumFluid() const {
+    return static_cast<int>(std::count(particles.type.begin(), particles.type.end(),
+                                       static_cast<std::uint8_t>(ParticleType::Fluid)));
+}
+
+Real Simulation::StableTimeStep() const {
+    const TimeSettings& t = settings.time;
+    Real umax = 0;
+    for (std::size_t i = 0; i < particles.Size(); ++i)
+        if (IsFluid(particles.type[i])) umax = std::max(umax, particles.u[i].squaredNorm());
+    umax = std::sqrt(umax);
+    Real dt = t.maxDt;
+    if (umax > 0) dt = std::min(dt, t.cfl * d0 / umax);                 // CFL (§13)
+    const Real g = settings.fluid.gravity.norm();
+    if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));       // gravity start-up
+    if (settings.fluid.nu > 0)
+        dt = std::min(dt, t.viscousNumber * kernel.H() * kernel.H() / settings.fluid.nu);
+    return dt;
+}
+
+/// n_i = sum_j W(r_ij) including self, for fluid and wall particles (isph.md §2.3).
+void Simulation::ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<Real>& out) const {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const bool haveLists = grid.TotalPairs() > 0 || step > 0;
+    if (!haveLists) {
+        // Before the first step: a throw-away grid at the initial positions.
+        NeighbourGrid g;
+        std::vector<std::uint8_t> binned(n), centre(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            binned[i] = type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
+            centre[i] = IsSolved(type[i]);
+        }
+        g.Bin(pos, binned, domainLower, domainUpper, kernel.Support());
+        g.BuildLists(pos, centre, kernel.Support());
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!IsSolved(type[i])) continue;
+            out[i] = NumberDensityAt(kernel, pos.data(), i, g.Data() + g.Begin(i),
+                                     g.Data() + g.End(i), [](std::int32_t) { return true; });
+        }
+        return;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolved(type[i])) continue;
+        out[i] = NumberDensityAt(kernel, pos.data(), i, list + grid.Begin(i), list + grid.End(i),
+                                 [](std::int32_t) { return true; });
+    }
+}
+
+/// (Dn/Dt)_i = sum_j W'(r_ij) r_ji . u_ji / r_ij over fluid, wall and dummy neighbours
+/// (isph.md §5.3, eq. in §5.1).
+void Simulation::ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec2>& vel,
+                             std::vector<Real>& out, bool fluidOnly) const {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolved(type[i])) continue;
+        out[i] = NumberDensityRateAt(kernel, pos.data(), vel.data(), i, list + grid.Begin(i),
+                                     list + grid.End(i), [&](std::int32_t j) {
+                                         return !fluidOnly || IsFluid(type[j]);
+                                     });
+    }
+}
+
+StepStatus Simulation::Step(Real dtCap) {
+    StepStatus status = StepOk;
+    Real dt = StableTimeStep();
+    if (dtCap > 0) dt = std::min(dt, dtCap);
+    if (dt < settings.time.minDt && !(dtCap > 0 && dtCap < settings.time.minDt))
+        return TimeStepTooSmall;
+
+    const std::size_t n = particles.Size();
+    {
+        StageTimer t(timers, Stage::Neighbours);
+        std::vector<std::uint8_t> binned(n), centre(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            binned[i] = particles.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
+            centre[i] = binned[i];
+        }
+        // Skin: relative displacement of a pair within the step (CFL-bounded) plus margin.
+        const Real g = settings.fluid.gravity.norm();
+        const Real skin = 2 * (settings.time.cfl * d0 + g * dt * dt) + Real(0.1) * d0;
+        const Real radius = kernel.Support() + skin;
+        grid.Bin(particles.x, binned, domainLower, domainUpper, radius);
+        grid.BuildLists(particles.x, centre, radius);
+    }
+    {
+        StageTimer t(timers, Stage::Diagnostics);
+        ComputeNumberDensity(particles.x, particles.n);
+        ComputeRate(particles.x, particles.u, rateN,
+                    settings.pressure.wall == WallPressure::Extrapolated);
+    }
+    {
+        StageTimer t(timers, Stage::Predict);
+        PredictVelocity(dt);
+        UpdateWallDensity();
+        DetectFreeSurface();
+    }
+    AssembleAndSolve(dt);
+    {
+        StageTimer t(timers, Stage::Correct);
+        CorrectVelocity(dt);
+    }
+    {
+        StageTimer t(timers, Stage::Stabilise);
+        if (settings.scheme.ds) Stabilise(dt);
+        GuardWalls();
+    }
+    if (lastIterations >= settings.pressure.maxIterations &&
+        lastResidual > settings.pressure.tolerance)
+        status |= PressureNotConverged;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(particles.type[i])) continue;
+        if (!particles.x[i].allFinite() || !particles.u[i].allFinite() ||
+            !std::isfinite(particles.p[i])) {
+            status |= NonFinite;
+            break;
+        }
+    }
+    time += dt;
+    ++step;
+    lastDt = dt;
+    return status;
+}
+
+void Simulation::PredictVelocity(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real v0 = d0 * d0, nu = settings.fluid.nu;
+    const bool hl = settings.scheme.hl;
+    const Real kappa = settings.scheme.hlKappa == HlKappa::Consistent ? Real(0.5) : Real(1);
+    const Vec2 g = settings.fluid.gravity;
+    const auto& x = particles.x;
+    const auto& u = particles.u;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(type[i])) {
+            xStar[i] = x[i];
+            uStar[i] = u[i];
+            continue;
+        }
+        const Vec2 lap =
+            nu > 0 ? LaplacianAt(kernel, hl, kappa, v0, x.data(), u.data(), i, list + grid.Begin(i),
+                                 list + grid.End(i),
+                                 [&](std::int32_t j) { return IsSolved(type[j]); })
+                   : Vec2(Vec2::Zero());
+        uStar[i] = u[i] + dt * (g + nu * lap);
+        xStar[i] = x[i] + dt * uStar[i];
+    }
+}
+
+/// Wall particles take the Shepard average of their fluid neighbours' density, so the
+/// PPE pair weight 2/(rho_i + rho_j) sees the local fluid (variable density).
+void Simulation::UpdateWallDensity() {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (IsFluid(type[i])) {
+            rhoMix[i] = particles.rho[i];
+        } else if (IsWall(type[i])) {
+            Real sw = 0, srho = 0;
+            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                const std::int32_t j = list[k];
+                if (!IsFluid(type[j])) continue;
+                const Real w = kernel.W((xStar[j] - xStar[i]).norm());
+                sw += w;
+                srho += w * particles.rho[j];
+            }
+            rhoMix[i] = sw > 0 ? srho / sw : settings.fluid.rho0;
+        } else {
+            rhoMix[i] = settings.fluid.rho0;
+        }
+    }
+}
+
+/// Free surface at r*: n* < beta n0, or too few neighbours (isph.md §4.1, §3.4).
+void Simulation::DetectFreeSurface() {
+    ComputeNumberDensity(xStar, nStar);
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real re = kernel.Support();
+    const Real limit = settings.freeSurface.beta * n0;
+    const int minN = settings.freeSurface.minNeighbours;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolved(type[i])) {
+            particles.surface[i] = 0;
+            continue;
+        }
+        int count = 0;
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (IsSolved(type[j]) && (xStar[j] - xStar[i]).squaredNorm() < re * re) ++count;
+        }
+        particles.surface[i] = (nStar[i] < limit || count < minN) ? 1 : 0;
+    }
+}
+
+void Simulation::AssembleAndSolve(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real v0 = d0 * d0;
+    const bool hl = settings.scheme.hl;
+    const Real kappa = settings.scheme.hlKappa == HlKappa::Consistent ? Real(0.5) : Real(1);
+    const Real re = kernel.Support();
+    const bool extrapolate = settings.pressure.wall == WallPressure::Extrapolated;
+    const bool hs = settings.scheme.hs, ecs = settings.scheme.ecs;
+    const Real invN0 = 1 / n0;
+    const Real relax = settings.scheme.densityRelaxation;
+    std::vector<int>& unknown = unknownIndex;
+    unknown.assign(n, -1);
+    rowParticle.clear();
+    {
+        StageTimer t(timers, Stage::PpeAssembly);
+        // HS rate at r*: with extrapolated wall pressure the wall enters through the
+        // boundary pressures, so fluid rows count fluid neighbours only.
+        ComputeRate(xStar, uStar, rateStar, extrapolate);
+        for (std::size_t i = 0; i < n; ++i) {
+            const bool candidate = extrapolate ? IsFluid(type[i]) : IsSolved(type[i]);
+            if (candidate && !particles.surface[i]) {
+                unknown[i] = static_cast<int>(rowParticle.size());
+                rowParticle.push_back(static_cast<std::int32_t>(i));
+            } else if (IsSolved(type[i]) || IsDummy(type[i])) {
+                particles.p[i] = 0;   // Dirichlet (isph.md §4.3) or not yet extrapolated
+            }
+        }
+        if (extrapolate) BuildBoundaryExtrapolation(dt);
+        const int rows = static_cast<int>(rowParticle.size());
+        rowEntries.resize(static_cast<std::size_t>(rows));
+        rowRhs.resize(static_cast<std::size_t>(rows));
+#pragma omp parallel for schedule(static)
+        for (int r = 0; r < rows; ++r) {
+            const std::int32_t i = rowParticle[static_cast<std::size_t>(r)];
+            auto& e = rowEntries[static_cast<std::size_t>(r)];
+            e.clear();
+            Real diag = 0, rhsExtra = 0;
+            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                const std::int32_t j = list[k];
+                const bool boundary = IsWall(type[j]) || IsDummy(type[j]);
+                if (!(IsFluid(type[j]) || (extrapolate ? boundary : IsWall(type[j])))) continue;
+                const Real rr = (xStar[j] - xStar[i]).norm();
+                if (rr >= re) continue;
+                const Real a =
+                    LaplacianWeight(kernel, hl, kappa, v0, rr) * 2 / (rhoMix[i] + rhoMix[j]);
+                diag += a;
+                if (extrapolate && boundary) {
+                    // p_j = sum_f w_jf p_f + c_j: fold into the fluid columns and the RHS.
+                    for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m) {
+                        const int col = unknown[bndFluid[static_cast<std::size_t>(m)]];
+                        if (col >= 0) e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
+                    }
+                    rhsExtra += a * bndConst[j];
+                } else if (unknown[j] >= 0) {
+                    e.emplace_back(unknown[j], -a);
+                }
+            }
+            e.emplace_back(r, diag);
+            std::sort(e.begin(), e.end(),
+                      [](const auto& p, const auto& q) { return p.first < q.first; });
+            // Merge repeated columns (a fluid particle reached directly and via walls).
+            std::size_t w = 0;
+            for (std::size_t q = 0; q < e.size(); ++q) {
+                if (w > 0 && e[w - 1].first == e[q].first) {
+                    e[w - 1].second += e[q].second;
+                } else {
+                    e[w++] = e[q];
+                }
+            }
+            e.resize(w);
+            // Source (isph.md §6.2 boxed, §7.4), in the 1/rho form.
+            Real src;
+            if (hs) {
+                src = rateStar[i];
+                if (ecs && IsFluid(type[i])) {
+                    const Real eps = (particles.n[i] - n0) * invN0;
+                    src += std::abs(eps) * rateN[i] + std::abs(rateN[i]) * eps;
+                }
+                src *= invN0 / dt;
+                if (IsFluid(type[i])) src += relax * (nStar[i] - n0) * invN0 / (dt * dt);
+            } else {
+                src = (nStar[i] - n0) * invN0 / (dt * dt);   // Shao & Lo density invariance
+            }
+            rowRhs[static_cast<std::size_t>(r)] = src + rhsExtra;
+        }
+        std::vector<int> counts(static_cast<std::size_t>(rows));
+        for (int r = 0; r < rows; ++r)
+            counts[static_cast<std::size_t>(r)] = static_cast<int>(rowEntries[static_cast<std::size_t>(r)].size());
+        solver->Reserve(rows, counts);
+        int* outer = solver->OuterIndex();
+        int* inner = solver->InnerIndex();
+        Real* val = solver->Values();
+#pragma omp parallel for schedule(static)
+        for (int r = 0; r < rows; ++r) {
+            int at = outer[r];
+            for (const auto& [c, v] : rowEntries[static_cast<std::size_t>(r)]) {
+                inner[at] = c;
+                val[at] = v;
+                ++at;
+            }
+            solver->b[r] = rowRhs[static_cast<std::size_t>(r)];
+            solver->x[r] = particles.p[rowParticle[static_cast<std::size_t>(r)]];
+        }
+    }
+    {
+        StageTimer t(timers, Stage::PpeSolve);
+        const PressureSolver::Result res = solver->Solve(settings.pressure, !extrapolate);
+        lastIterations = res.iterations;
+        lastResidual = res.residual;
+        const int rows = static_cast<int>(rowParticle.size());
+        const bool clamp = settings.pressure.clampNegative;
+        for (int r = 0; r < rows; ++r) {
+            Real pv = solver->x[r];
+            if (clamp && pv < 0) pv = 0;
+            particles.p[rowParticle[static_cast<std::size_t>(r)]] = pv;
+        }
+        if (extrapolate) {
+#pragma omp parallel for schedule(static)
+            for (std::size_t j = 0; j < n; ++j) {
+                if (!(IsWall(type[j]) || IsDummy(type[j]))) continue;
+                Real pv = bndConst[j];
+                for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
+                    pv += bndWeight[static_cast<std::size_t>(m)] *
+                          particles.p[bndFluid[static_cast<std::size_t>(m)]];
+                particles.p[j] = pv;
+            }
+        }
+    }
+}
+
+/// Boundary pressure as an affine function of the fluid pressures (Adami, Hu & Adams 2012,
+/// isph.md §3.3, with g - a_w replaced by the predicted acceleration u*_f / dt of the
+/// projection): p_b = sum_f W_bf [p_f + rho_f a_f . (r_b - r_f)] / sum_f W_bf, where a_f has
+/// the wall-normal part of (u*_f - u_b)/dt and the tangential part of g.
+void Simulation::BuildBoundaryExtrapolation(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const bool hs = settings.scheme.hs;
+    const Vec2 g = settings.fluid.gravity;
+    bndOffset.assign(n + 1, 0);
+    for (std::size_t j = 0; j < n; ++j) {
+        std::int64_t c = 0;
+        if (IsWall(type[j]) || IsDummy(type[j])) {
+            for (auto k = grid.Begin(j); k < grid.End(j); ++k)
+                if (IsFluid(type[list[k]])) ++c;
+        }
+        bndOffset[j + 1] = bndOffset[j] + c;
+    }
+    bndFluid.resize(static_cast<std::size_t>(bndOffset[n]));
+    bndWeight.resize(bndFluid.size());
+    bndConst.assign(n, 0);
+#pragma omp parallel for schedule(static)
+    for (std::size_t j = 0; j < n; ++j) {
+        if (!(IsWall(type[j]) || IsDummy(type[j]))) continue;
+        Real sw = 0, sc = 0;
+        std::int64_t at = bndOffset[j];
+        for (auto k = grid.Begin(j); k < grid.End(j); ++k) {
+            const std::int32_t f = list[k];
+            if (!IsFluid(type[f])) continue;
+            const Vec2 rbf = xStar[j] - xStar[f];
+            const Real w = kernel.W(rbf.norm());
+            // Wall-normal part from the prediction (no penetration), tangential part from
+            // gravity (hydrostatics along side walls).
+            const Vec2 nb = particles.normal[j];
+            const Vec2 accP = (uStar[f] - uStar[j]) / dt;
+            const Vec2 acc = hs ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb)) : g;
+            bndFluid[static_cast<std::size_t>(at)] = f;
+            bndWeight[static_cast<std::size_t>(at)] = w;
+            ++at;
+            sw += w;
+            sc += w * particles.rho[f] * acc.dot(rbf);
+        }
+        if (sw > 0) {
+            for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
+                bndWeight[static_cast<std::size_t>(m)] /= sw;
+            bndConst[j] = sc / sw;
+        }
+    }
+}
+
+/// u^{n+1} = u* - dt/rho_i <grad p>_i with the GC gradient L_i sum_j V0 (p_j - p_i) grad W
+/// over fluid and wall neighbours (isph.md §9.3); r^{n+1} = r* + dt (u^{n+1} - u*).
+void Simulation::CorrectVelocity(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real v0 = d0 * d0;
+    const bool gc = settings.scheme.gc;
+    const bool withDummies = settings.pressure.wall == WallPressure::Extrapolated;
+    const Real detLimit = Real(0.1) * detM0;
+    auto& p = particles.p;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        xPre[i] = xStar[i];
+        if (!IsFluid(type[i])) {
+            particles.x[i] = xStar[i];
+            particles.u[i] = uStar[i];
+            continue;
+        }
+        const Vec2 grad = GradientAt(
+            kernel, v0, xStar.data(), p.data(), i, list + grid.Begin(i), list + grid.End(i),
+            [&](std::int32_t j) { return IsSolved(type[j]) || (withDummies && IsDummy(type[j])); },
+            gc, detLimit);
+        const Vec2 du = -dt / rhoMix[i] * grad;
+        particles.u[i] = uStar[i] + du;
+        particles.x[i] = xStar[i] + dt * du;
+    }
+}
+
+/// Dynamic stabilisation (isph.md §10.2): pairs closer than d_DS are pushed apart along the
+/// direction of their pre-correction positions.
+void Simulation::Stabilise(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real dds = settings.scheme.dsThreshold * d0;
+    const Real coef = settings.scheme.dsCoefficient / (2 * dt);
+    auto& x = particles.x;
+    std::vector<Vec2> du(n, Vec2::Zero());
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(type[i])) continue;
+        Vec2 acc = Vec2::Zero();
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (!IsSolved(type[j])) continue;
+            const Vec2 rji = x[j] - x[i];
+            const Real r2 = rji.squaredNorm();
+            if (r2 >= dds * dds) continue;
+            Vec2 e = xPre[j] - xPre[i];
+            const Real el = e.norm();
+            if (el <= 0) continue;
+            e /= el;
+            const Real rpar = rji.dot(e);
+            const Real rperp2 = std::max(Real(0), r2 - rpar * rpar);
+            const Real delta = std::sqrt(std::max(Real(0), dds * dds - rperp2)) - rpar;
+            if (delta <= 0) continue;
+            acc -= delta * e;
+        }
+        du[i] = coef * acc;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(type[i])) continue;
+        particles.u[i] += du[i];
+        x[i] += dt * du[i];
+    }
+}
+
+/// Last-resort guards: a fluid particle that crossed a wall surface is put back d0/4 in
+/// front of it with its wall-normal velocity removed; one that left the domain is retired.
+void Simulation::GuardWalls() {
+    const std::size_t n = particles.Size();
+    auto& x = particles.x;
+    auto& u = particles.u;
+    const auto& walls = settings.walls;
+    const Real band = (DummyLayers(kernel.Support(), d0) + 1) * d0;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(particles.type[i])) continue;
+        for (const WallPolyline& w : walls) {
+            Vec2 q, nrm;
+            NearestOnWall(w, x[i], q, nrm);
+            const Vec2 dq = x[i] - q;
+            const Real dist = dq.norm();
+            if (dist > band || dq.dot(nrm) >= 0) continue;
+            x[i] = q + Real(0.25) * d0 * nrm;
+            const Real un = u[i].dot(nrm);
+            if (un < 0) u[i] -= un * nrm;
+        }
+        if ((x[i].array() < domainLower.array()).any() ||
+            (x[i].array() > domainUpper.array()).any()) {
+            particles.type[i] = static_cast<std::uint8_t>(ParticleType::Retired);
+            u[i].setZero();
+            particles.p[i] = 0;
+        }
+    }
+}
+
+Diagnostics Simulation::Diagnose() {
+    Diagnostics d;
+    d.time = time;
+    d.step = step;
+    d.dt = lastDt;
+    d.ppeIterations = lastIterations;
+    d.ppeResidual = lastResidual;
+    const std::size_t n = particles.Size();
+    // Number density at the current positions with a fresh neighbour grid.
+    NeighbourGrid g;
+    std::vector<std::uint8_t> binned(n), centre(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        binned[i] = particles.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
+        centre[i] = IsSolved(particles.type[i]);
+    }
+    const Real re = kernel.Support();
+    g.Bin(particles.x, binned, domainLower, domainUpper, re);
+    g.BuildLists(particles.x, centre, re);
+    const Real limit = settings.freeSurface.beta * n0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolved(particles.type[i])) continue;
+        Real sum = kernel.W(0);
+        for (auto k = g.Begin(i); k < g.End(i); ++k)
+            sum += kernel.W((particles.x[g.Data()[k]] - particles.x[i]).norm());
+        particles.n[i] = sum;
+    }
+    // Density error over the fully supported interior: fluid particles that are not at the
+    // free surface (n >= beta n0) and have no free-surface neighbour (isph.md §15.2).
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(particles.type[i])) continue;
+        ++d.nFluid;
+        const Real m = particles.rho[i] * d0 * d0;
+        d.kineticEnergy += Real(0.5) * m * particles.u[i].squaredNorm();
+        if (particles.n[i] < limit) continue;
+        bool interior = true;
+        for (auto k = g.Begin(i); k < g.End(i) && interior; ++k) {
+            const std::int32_t j = g.Data()[k];
+            if (IsSolved(particles.type[j]) && particles.n[j] < limit &&
+                (particles.x[j] - particles.x[i]).norm() < re)
+                interior = IsWall(particles.type[j]);   // dry wall above the water is fine
+        }
+        if (interior)
+            d.maxDensityError = std::max(d.maxDensityError, std::abs(particles.n[i] - n0) / n0);
+    }
+    d.fluidVolume = d.nFluid * d0 * d0;
+    std::vector<std::int32_t> near;
+    for (const ProbeSettings& pr : settings.probes) {
+        Real value = 0;
+        if (pr.kind == ProbeKind::Pressure) {
+            // Shepard (kernel-normalised) average over fluid and wall particles.
+            g.Query(particles.x, pr.position, re, near);
+            Real sw = 0, sp = 0;
+            for (std::int32_t j : near) {
+                if (!IsSolved(particles.type[j])) continue;
+                const Real w = kernel.W((particles.x[j] - pr.position).norm());
+                sw += w;
+                sp += w * particles.p[j];
+            }
+            value = sw > 0 ? sp / sw : 0;
+        } else {
+            // Leading edge: the furthest fluid particle within the band above the floor,
+            // plus half a spacing (the particle's extent).
+            const Real band = pr.band > 0 ? pr.band : 2 * d0;
+            Real front = pr.position.x();
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!IsFluid(particles.type[i])) continue;
+                if (particles.x[i].y() > pr.position.y() + band) continue;
+                front = std::max(front, particles.x[i].x() + Real(0.5) * d0);
+            }
+            value = front;
+        }
+        d.probes.emplace_back(pr.name, value);
+    }
+    return d;
+}
+
+std::uint64_t Simulation::StateHash() const {
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const void* data, std::size_t bytes) {
+        const auto* c = static_cast<const unsigned char*>(data);
+        for (std::size_t k = 0; k < bytes; ++k) {
+            h ^= c[k];
+            h *= 1099511628211ull;
+        }
+    };
+    mix(&time, sizeof(time));
+    mix(&step, sizeof(step));
+    auto& self = const_cast<ParticleArrays&>(particles);
+    for (const FieldInfo& f : self.Fields()) {
+        if (f.kind != FieldKind::State) continue;
+        std::visit([&](auto* v) { mix(v->data(), v->size() * sizeof((*v)[0])); }, f.data);
+    }
+    return h;
+}
+
+}  // namespace nigori

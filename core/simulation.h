@@ -1,0 +1,109 @@
+#pragma once
+/// A Simulation value owns settings, particle state, neighbour structures and solver
+/// workspace; no globals, so several can run side by side.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kernel.h"
+#include "neighbour_grid.h"
+#include "particles.h"
+#include "settings.h"
+#include "stage_timer.h"
+#include "step_status.h"
+
+namespace nigori {
+
+/// One row of diagnostics.csv.
+struct Diagnostics {
+    Real time = 0;              ///< s
+    std::int64_t step = 0;
+    Real dt = 0;                ///< s, last step size
+    int nFluid = 0;             ///< active fluid particles
+    int ppeIterations = 0;      ///< CG iterations of the last step
+    Real ppeResidual = 0;       ///< relative residual of the last step
+    Real maxDensityError = 0;   ///< max |n - n0| / n0 over interior fluid particles
+    Real kineticEnergy = 0;     ///< J/m (per metre width)
+    Real fluidVolume = 0;       ///< m^2 (per metre width), n_fluid * d0^2
+    std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
+};
+
+class PressureSolver;  // pressure_projection.h
+
+class Simulation {
+public:
+    explicit Simulation(const SimulationSettings& settings);
+    ~Simulation();
+    Simulation(const Simulation&) = delete;
+    Simulation& operator=(const Simulation&) = delete;
+
+    /// Advance one time step (isph.md §14). dtCap (s) limits the step, e.g. to land on an
+    /// output time; 0 means no cap.
+    StepStatus Step(Real dtCap = 0);
+
+    /// Measure the current state (number density is recomputed at the current positions).
+    Diagnostics Diagnose();
+
+    const SimulationSettings& Settings() const { return settings; }
+    ParticleArrays& Particles() { return particles; }
+    const ParticleArrays& Particles() const { return particles; }
+    Real Time() const { return time; }
+    std::int64_t StepCount() const { return step; }
+    Real LastDt() const { return lastDt; }
+    int LastPpeIterations() const { return lastIterations; }
+    Real LastPpeResidual() const { return lastResidual; }
+    const StageTimers& Timers() const { return timers; }
+    StageTimers& Timers() { return timers; }
+    const WendlandKernel& Kernel() const { return kernel; }
+    Real N0() const { return n0; }        ///< 1/m^2, lattice reference number density
+    int NumFluid() const;
+
+    /// FNV-1a hash over the raw bits of every State field, time and step.
+    std::uint64_t StateHash() const;
+
+    /// The time step the next Step() would take before any cap (s).
+    Real StableTimeStep() const;
+
+private:
+
+    void ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<Real>& out) const;
+    void ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec2>& vel,
+                     std::vector<Real>& out, bool fluidOnly) const;
+    void BuildBoundaryExtrapolation(Real dt);
+    void PredictVelocity(Real dt);
+    void DetectFreeSurface();
+    void AssembleAndSolve(Real dt);
+    void CorrectVelocity(Real dt);
+    void Stabilise(Real dt);
+    void GuardWalls();
+    void UpdateWallDensity();
+
+    SimulationSettings settings;
+    WendlandKernel kernel;
+    ParticleArrays particles;
+    NeighbourGrid grid;
+    std::unique_ptr<PressureSolver> solver;
+    StageTimers timers;
+
+    Real time = 0;
+    std::int64_t step = 0;
+    Real lastDt = 0;
+    int lastIterations = 0;
+    Real lastResidual = 0;
+
+    Real d0 = 0, n0 = 0, n0w = 0, detM0 = 0;
+    Vec2 domainLower{0, 0}, domainUpper{0, 0};
+
+    // Scratch for one step (derived).
+    std::vector<Vec2> xStar, uStar, xPre;
+    std::vector<Real> nStar, rateN, rateStar, rhoMix;
+    std::vector<int> unknownIndex;                 ///< PPE row of each particle or -1
+    std::vector<std::int32_t> rowParticle;         ///< particle of each PPE row
+    std::vector<std::vector<std::pair<int, Real>>> rowEntries;
+    std::vector<Real> rowRhs;
+    std::vector<std::int64_t> bndOffset;           ///< boundary extrapolation (CSR)
+    std::vector<std::int32_t> bndFluid;
+    std::vector<Real> bndWeight, bndConst;
+};
+
+}  // namespace nigori

@@ -1,0 +1,83 @@
+#pragma once
+/// SPH operators at one particle, over a neighbour range (isph.md §2, §5, §7, §9). Each
+/// takes the neighbour indices [begin, end) and a predicate `use(j)` selecting which
+/// neighbours take part; pairs at or beyond the kernel support are skipped.
+#include <cmath>
+#include <cstdint>
+
+#include "kernel.h"
+
+namespace nigori {
+
+/// n_i = sum_j W(r_ij) including the self term W(0) (isph.md §2.3), 1/m^2.
+template <class Use>
+Real NumberDensityAt(const WendlandKernel& k, const Vec2* x, std::size_t i,
+                     const std::int32_t* begin, const std::int32_t* end, Use use) {
+    Real sum = k.W(0);
+    for (const std::int32_t* p = begin; p != end; ++p)
+        if (use(*p)) sum += k.W((x[*p] - x[i]).norm());
+    return sum;
+}
+
+/// HS rate (Dn/Dt)_i = sum_j W'(r_ij) r_ji . u_ji / r_ij (isph.md §5.3), 1/(m^2 s).
+template <class Use>
+Real NumberDensityRateAt(const WendlandKernel& k, const Vec2* x, const Vec2* u, std::size_t i,
+                         const std::int32_t* begin, const std::int32_t* end, Use use) {
+    Real sum = 0;
+    for (const std::int32_t* p = begin; p != end; ++p) {
+        if (!use(*p)) continue;
+        const Vec2 rji = x[*p] - x[i];
+        sum += k.dWOverR(rji.norm()) * rji.dot(u[*p] - u[i]);
+    }
+    return sum;
+}
+
+/// Laplacian pair weight a_ij = kappa V0 (W'' - W'/r) (HL, isph.md §7.3) or the Brookshaw
+/// weight 2 V0 (-W'/r) r^2 / (r^2 + eta^2), eta = 0.1 h (§1.2); 1/m^2.
+inline Real LaplacianWeight(const WendlandKernel& k, bool hl, Real kappa, Real v0, Real r) {
+    if (hl) return kappa * v0 * k.Khl(r);
+    const Real eta2 = Real(0.01) * k.H() * k.H();
+    return 2 * v0 * (-k.dWOverR(r)) * r * r / (r * r + eta2);
+}
+
+/// <lap phi>_i = sum_j a_ij (phi_j - phi_i) for a scalar or vector field phi.
+template <class T, class Use>
+T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Vec2* x, const T* phi,
+              std::size_t i, const std::int32_t* begin, const std::int32_t* end, Use use) {
+    T sum = phi[i] * Real(0);
+    const Real re = k.Support();
+    for (const std::int32_t* p = begin; p != end; ++p) {
+        if (!use(*p)) continue;
+        const Real r = (x[*p] - x[i]).norm();
+        if (r >= re) continue;
+        sum += LaplacianWeight(k, hl, kappa, v0, r) * (phi[*p] - phi[i]);
+    }
+    return sum;
+}
+
+/// Gradient of f at i: sum_j V0 (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1} when
+/// gc is set (isph.md §9.3), M_i = -sum_j V0 (W'/r) r_ji (x) r_ji. Falls back to the plain
+/// sum when M_i is ill-conditioned (det M_i <= detLimit) or fewer than 6 neighbours (§9.5).
+template <class Use>
+Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
+                const std::int32_t* begin, const std::int32_t* end, Use use, bool gc,
+                Real detLimit) {
+    Vec2 grad = Vec2::Zero();
+    Mat2 m = Mat2::Zero();
+    int count = 0;
+    const Real re = k.Support();
+    for (const std::int32_t* p = begin; p != end; ++p) {
+        if (!use(*p)) continue;
+        const Vec2 rji = x[*p] - x[i];
+        const Real r = rji.norm();
+        if (r >= re) continue;
+        const Real w = k.dWOverR(r);   // grad_i W = -w r_ji
+        grad -= v0 * (f[*p] - f[i]) * w * rji;
+        m -= v0 * w * rji * rji.transpose();
+        ++count;
+    }
+    if (gc && count >= 6 && m.determinant() > detLimit) return m.inverse() * grad;
+    return grad;
+}
+
+}  // namespace nigori

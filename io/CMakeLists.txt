@@ -1,0 +1,16 @@
+add_library(nigori_io STATIC field_writer.cpp diagnostics_writer.cpp run.cpp)
+target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})
+# FindHDF5 (CMake >= 3.19) defines hdf5::hdf5; older module versions only set variables.
+if(TARGET hdf5::hdf5)
+  set(NIGORI_HDF5_TARGET hdf5::hdf5)
+else()
+  add_library(nigori_hdf5 INTERFACE)
+  target_include_directories(nigori_hdf5 INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+  target_compile_definitions(nigori_hdf5 INTERFACE ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
+  target_link_libraries(nigori_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+  set(NIGORI_HDF5_TARGET nigori_hdf5)
+endif()
+target_link_libraries(nigori_io PUBLIC nigori_core nigori_case ${NIGORI_HDF5_TARGET} fmt::fmt
+                                       spdlog::spdlog
+                                PRIVATE nigori_warnings)
+target_compile_definitions(nigori_io PRIVATE NIGORI_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+add_library(nigori_test_main STATIC support/test_main.cpp)
+target_link_libraries(nigori_test_main PUBLIC GTest::gtest nigori_options)
+
+# One gtest binary per module; the folder decides the ctest label.
+function(nigori_test_binary name label)
+  file(GLOB srcs CONFIGURE_DEPENDS ${ARGN})
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${name} ${srcs})
+  target_link_libraries(${name} PRIVATE nigori_test_main ${NIGORI_TEST_LIBS} nigori_warnings nigori_options)
+  target_compile_definitions(${name} PRIVATE NIGORI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             NIGORI_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+set(NIGORI_TEST_LIBS nigori_core)
+nigori_test_binary(nigori_core_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/core/*.cpp)
+set(NIGORI_TEST_LIBS nigori_case)
+nigori_test_binary(nigori_case_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/case/*.cpp)
+set(NIGORI_TEST_LIBS nigori_io nigori_case)
+nigori_test_binary(nigori_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/*.cpp)
+set(NIGORI_TEST_LIBS nigori_core nigori_case nigori_io)
+nigori_test_binary(nigori_verification_tests verification ${CMAKE_CURRENT_SOURCE_DIR}/verification/*.cpp)
+nigori_test_binary(nigori_slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)

@@ -1,0 +1,28 @@
+#pragma once
+/// Small simulations built in code (no TOML), shared by the tests.
+#include "core/settings.h"
+
+namespace nigori::testing {
+
+/// Still water of depth H in an open-top tank of width W (walls 1.5 H high).
+inline SimulationSettings Hydrostatic(Real d0, Real H = 0.5, Real W = 0.5) {
+    SimulationSettings s;
+    s.particles.spacing = d0;
+    s.fluidBlocks.push_back({"water", Vec2(0, 0), Vec2(W, H), 1000.0});
+    s.walls.push_back({"tank", {Vec2(0, 1.5 * H), Vec2(0, 0), Vec2(W, 0), Vec2(W, 1.5 * H)}, true});
+    s.probes.push_back({ProbeKind::Pressure, "p_bottom", Vec2(W / 2, 0), 0});
+    return s;
+}
+
+/// Koshizuka & Oka (1996) dam break: column L x 2L in a tank 4L wide (isph.md §15.3).
+inline SimulationSettings DamBreak(int columnsAcrossL, Real L = 0.146) {
+    SimulationSettings s;
+    const Real d0 = L / columnsAcrossL;
+    s.particles.spacing = d0;
+    s.fluidBlocks.push_back({"column", Vec2(0, 0), Vec2(L, 2 * L), 1000.0});
+    s.walls.push_back({"tank", {Vec2(0, 3 * L), Vec2(0, 0), Vec2(4 * L, 0), Vec2(4 * L, 3 * L)}, true});
+    s.probes.push_back({ProbeKind::Front, "front_x", Vec2(0, 0), 0});
+    return s;
+}
+
+}  // namespace nigori::testing
