@@ -306,6 +306,14 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
         "particles are PPE unknowns, Gotoh-group practice, CG)",
         {{"extrapolated", WallPressure::Extrapolated}, {"ppe_rows", WallPressure::PpeRows}},
         NIGORI_FIELD(c.sim.pressure.wall)));
+    keys.push_back(Choice<PressureSettings::WallAcceleration>(
+        "pressure.wall_acceleration",
+        "extrapolated walls: acceleration in p_b = <p_f + rho a . (r_b - r_f)>; full: (u*_f - "
+        "u_b)/dt (Adami's form with the projection acceleration); normal: its wall-normal part "
+        "plus the tangential part of gravity",
+        {{"full", PressureSettings::WallAcceleration::Full},
+         {"normal", PressureSettings::WallAcceleration::Normal}},
+        NIGORI_FIELD(c.sim.pressure.wallAcceleration)));
 
     for (const bool lower : {true, false}) {
         KeyDef corner = Point(lower ? "domain.lower" : "domain.upper", "m",

@@ -101,6 +101,10 @@ struct PressureSettings {
     bool warmStart = true;        ///< start CG from the previous pressure
     bool clampNegative = false;   ///< set p < 0 to 0 after the solve (tensile guard)
     WallPressure wall = WallPressure::Extrapolated;
+    /// Extrapolated walls: acceleration a_f in p_b = <p_f + rho_f a_f . (r_b - r_f)>.
+    /// Full: (u*_f - u_b)/dt as a whole vector (Adami's form with the projection
+    /// acceleration); Normal: its wall-normal part plus the tangential part of g.
+    enum class WallAcceleration { Full, Normal } wallAcceleration = WallAcceleration::Full;
 };
 
 /// Bounds of the computational domain; fluid particles that leave it are retired.

@@ -443,14 +443,17 @@ void Simulation::AssembleAndSolve(Real dt) {
 
 /// Boundary pressure as an affine function of the fluid pressures (Adami, Hu & Adams 2012,
 /// isph.md §3.3, with g - a_w replaced by the predicted acceleration u*_f / dt of the
-/// projection): p_b = sum_f W_bf [p_f + rho_f a_f . (r_b - r_f)] / sum_f W_bf, where a_f has
-/// the wall-normal part of (u*_f - u_b)/dt and the tangential part of g.
+/// projection): p_b = sum_f W_bf [p_f + rho_f a_f . (r_b - r_f)] / sum_f W_bf, where a_f is
+/// (u*_f - u_b)/dt, or (pressure.wall_acceleration = "normal") its wall-normal part plus
+/// the tangential part of g.
 void Simulation::BuildBoundaryExtrapolation(Real dt) {
     const std::size_t n = particles.Size();
     const std::uint8_t* type = particles.type.data();
     const std::int32_t* list = grid.Data();
     const bool hs = settings.scheme.hs;
     const Vec2 g = settings.fluid.gravity;
+    const bool normalOnly =
+        settings.pressure.wallAcceleration == PressureSettings::WallAcceleration::Normal;
     bndOffset.assign(n + 1, 0);
     for (std::size_t j = 0; j < n; ++j) {
         std::int64_t c = 0;
@@ -477,7 +480,9 @@ void Simulation::BuildBoundaryExtrapolation(Real dt) {
             // gravity (hydrostatics along side walls).
             const Vec2 nb = particles.normal[j];
             const Vec2 accP = (uStar[f] - uStar[j]) / dt;
-            const Vec2 acc = hs ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb)) : g;
+            const Vec2 acc = !hs ? g
+                             : normalOnly ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb))
+                                          : accP;
             bndFluid[static_cast<std::size_t>(at)] = f;
             bndWeight[static_cast<std::size_t>(at)] = w;
             ++at;

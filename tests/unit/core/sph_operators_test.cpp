@@ -1,0 +1,105 @@
+// Operator patch tests of isph.md §15.1 on a square lattice and a jittered one.
+#include "core/sph_operators.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace nigori {
+namespace {
+
+struct Patch {
+    std::vector<Vec2> x;
+    std::vector<std::int32_t> others;   ///< every particle but the centre
+    std::size_t centre = 0;
+    Real d0 = 0.01;
+
+    Patch(Real jitter, unsigned seed = 1) {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<Real> u(-jitter, jitter);
+        const int m = 6;
+        for (int a = -m; a <= m; ++a)
+            for (int b = -m; b <= m; ++b) {
+                Vec2 p(a * d0, b * d0);
+                if (a != 0 || b != 0) p += d0 * Vec2(u(rng), u(rng));
+                if (a == 0 && b == 0) centre = x.size();
+                x.push_back(p);
+            }
+        for (std::size_t j = 0; j < x.size(); ++j)
+            if (j != centre) others.push_back(static_cast<std::int32_t>(j));
+    }
+    const std::int32_t* Begin() const { return others.data(); }
+    const std::int32_t* End() const { return others.data() + others.size(); }
+};
+
+const auto All = [](std::int32_t) { return true; };
+
+TEST(SphOperators, GcGradientExactForLinearFields) {
+    for (Real jitter : {0.0, 0.1}) {
+        const Patch patch(jitter);
+        const WendlandKernel k(1.2 * patch.d0);
+        const Vec2 grad(3.5, -9810.0);
+        std::vector<Real> f(patch.x.size());
+        for (std::size_t j = 0; j < f.size(); ++j) f[j] = 100.0 + grad.dot(patch.x[j]);
+        const Vec2 g = GradientAt(k, patch.d0 * patch.d0, patch.x.data(), f.data(), patch.centre,
+                                  patch.Begin(), patch.End(), All, true, 0);
+        EXPECT_LT((g - grad).norm() / grad.norm(), 1e-10) << "jitter " << jitter;
+    }
+}
+
+TEST(SphOperators, UncorrectedGradientLatticeFactor) {
+    const Patch patch(0.0);
+    const WendlandKernel k(1.2 * patch.d0);
+    std::vector<Real> f(patch.x.size());
+    for (std::size_t j = 0; j < f.size(); ++j) f[j] = patch.x[j].x();
+    const Vec2 g = GradientAt(k, patch.d0 * patch.d0, patch.x.data(), f.data(), patch.centre,
+                              patch.Begin(), patch.End(), All, false, 0);
+    EXPECT_NEAR(g.x(), 0.964, 1e-3);   // isph.md §2.2 table
+    EXPECT_NEAR(g.y(), 0.0, 1e-12);
+}
+
+TEST(SphOperators, HlLaplacianOfRSquaredNearFour) {
+    // isph.md §15.1: 3.842 (h = 1.2 d0), 4.121 (1.3), 4.014 (1.5), 4.023 (2.0).
+    const struct {
+        Real ratio, value;
+    } rows[] = {{1.2, 3.842}, {1.3, 4.121}, {1.5, 4.014}, {2.0, 4.023}};
+    const Patch patch(0.0);
+    std::vector<Real> f(patch.x.size());
+    for (std::size_t j = 0; j < f.size(); ++j) f[j] = patch.x[j].squaredNorm();
+    for (const auto& row : rows) {
+        const WendlandKernel k(row.ratio * patch.d0);
+        const Real lap = LaplacianAt(k, true, 0.5, patch.d0 * patch.d0, patch.x.data(), f.data(),
+                                     patch.centre, patch.Begin(), patch.End(), All);
+        EXPECT_NEAR(lap, row.value, 2e-3) << "h/d0 = " << row.ratio;
+        EXPECT_NEAR(lap, 4.0, 0.2);   // within 5 % of the exact 4
+    }
+    // Brookshaw (HL off) at h = 1.2 d0: 3.855 without eta (§2.2 table), 3.814 with eta = 0.1 h.
+    const WendlandKernel k(1.2 * patch.d0);
+    const Real lapB = LaplacianAt(k, false, 0.5, patch.d0 * patch.d0, patch.x.data(), f.data(),
+                                  patch.centre, patch.Begin(), patch.End(), All);
+    EXPECT_NEAR(lapB, 3.814, 1e-3);
+}
+
+TEST(SphOperators, HsRateZeroForTranslationAndLatticeDivergence) {
+    for (Real jitter : {0.0, 0.1}) {
+        const Patch patch(jitter, 3);
+        const WendlandKernel k(1.2 * patch.d0);
+        std::vector<Vec2> u(patch.x.size(), Vec2(0.7, -1.3));
+        const Real rate = NumberDensityRateAt(k, patch.x.data(), u.data(), patch.centre,
+                                              patch.Begin(), patch.End(), All);
+        EXPECT_EQ(rate, 0.0);
+    }
+    const Patch patch(0.0);
+    const WendlandKernel k(1.2 * patch.d0);
+    std::vector<Vec2> u(patch.x.size());
+    for (std::size_t j = 0; j < u.size(); ++j) u[j] = Vec2(patch.x[j].x(), 0);
+    const Real rate = NumberDensityRateAt(k, patch.x.data(), u.data(), patch.centre,
+                                          patch.Begin(), patch.End(), All);
+    const Real n0 = NumberDensityAt(k, patch.x.data(), patch.centre, patch.Begin(), patch.End(), All);
+    EXPECT_NEAR(-patch.d0 * patch.d0 * rate, 0.964, 1e-3);   // = SPH divergence (§15.1)
+    EXPECT_NEAR(-rate / n0, 0.947, 1e-3);
+    EXPECT_NEAR(n0 * patch.d0 * patch.d0, 1.0180, 1e-4);
+}
+
+}  // namespace
+}  // namespace nigori

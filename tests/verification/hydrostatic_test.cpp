@@ -1,0 +1,108 @@
+// Hydrostatic tank (isph.md §15.2) and the stratified (two-density) variant.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/simulation.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+struct Settled {
+    Real meanBottom = 0;      ///< Pa, mean of p_bottom over the last third
+    Real rmsFluctuation = 0;  ///< Pa
+    Real maxSpeed = 0;        ///< m/s at the end
+    Real maxDensityError = 0; ///< at the end
+    Real surfaceSpread = 0;   ///< m, max - min height of the top row at the end
+};
+
+/// Run to 10 sqrt(H/g) and measure (isph.md §15.2).
+Settled RunToRest(Simulation& sim, Real H) {
+    const Real tEnd = 10 * std::sqrt(H / 9.81);
+    std::vector<Real> samples;
+    Real next = 0;
+    while (sim.Time() < tEnd) {
+        const StepStatus st = sim.Step();
+        EXPECT_EQ(st & NonFinite, 0u);
+        if (sim.Time() >= next && sim.Time() > 2 * tEnd / 3) {
+            samples.push_back(sim.Diagnose().probes[0].second);
+            next = sim.Time() + 0.01;
+        }
+    }
+    Settled r;
+    for (Real s : samples) r.meanBottom += s / samples.size();
+    for (Real s : samples) r.rmsFluctuation += (s - r.meanBottom) * (s - r.meanBottom) / samples.size();
+    r.rmsFluctuation = std::sqrt(r.rmsFluctuation);
+    const Diagnostics d = sim.Diagnose();
+    r.maxDensityError = d.maxDensityError;
+    const auto& p = sim.Particles();
+    Real top = -1e9, topMin = 1e9;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        r.maxSpeed = std::max(r.maxSpeed, p.u[i].norm());
+        top = std::max(top, p.x[i].y());
+    }
+    // The top row: fluid particles within half a spacing of the highest one, away from walls.
+    const Real d0 = sim.Settings().particles.spacing;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Fluid && p.x[i].y() > top - d0)
+            topMin = std::min(topMin, p.x[i].y());
+    r.surfaceSpread = top - topMin;
+    return r;
+}
+
+void ExpectAtRest(const Settled& r, Real rhoGH, Real H, Real d0) {
+    EXPECT_NEAR(r.meanBottom, rhoGH, 0.02 * rhoGH);
+    EXPECT_LT(r.rmsFluctuation, 0.05 * rhoGH);
+    EXPECT_LT(r.maxSpeed, 0.01 * std::sqrt(9.81 * H));
+    EXPECT_LT(r.maxDensityError, 0.01);
+    EXPECT_LT(r.surfaceSpread, 0.5 * d0);
+}
+
+TEST(Hydrostatic, BottomPressureIsRhoGH) {
+    const Real H = 0.5, d0 = 0.01;
+    Simulation sim(testing::Hydrostatic(d0, H));
+    const Settled r = RunToRest(sim, H);
+    std::printf("hydrostatic: p_bottom %.1f Pa (rho g H = 4905), rms %.2f Pa, max|u| %.2e m/s, "
+                "max|eps| %.2e, surface spread %.2e m\n",
+                r.meanBottom, r.rmsFluctuation, r.maxSpeed, r.maxDensityError, r.surfaceSpread);
+    ExpectAtRest(r, 1000 * 9.81 * H, H, d0);
+}
+
+TEST(Hydrostatic, BottomPressureIsRhoGHWithoutEcs) {
+    const Real H = 0.5, d0 = 0.01;
+    SimulationSettings s = testing::Hydrostatic(d0, H);
+    s.scheme.ecs = false;
+    Simulation sim(s);
+    const Settled r = RunToRest(sim, H);
+    ExpectAtRest(r, 1000 * 9.81 * H, H, d0);
+}
+
+TEST(Hydrostatic, StratifiedPressureFollowsLayeredRhoGH) {
+    // Heavy layer (1300 kg/m^3) under light water (1000 kg/m^3), each 0.25 m.
+    const Real d0 = 0.01, H = 0.5;
+    SimulationSettings s = testing::Hydrostatic(d0, H);
+    s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), 1300.0},
+                     {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), 1000.0}};
+    s.probes = {{ProbeKind::Pressure, "p_bottom", Vec2(0.25, 0.0), 0},
+                {ProbeKind::Pressure, "p_interface", Vec2(0.25, 0.25), 0},
+                {ProbeKind::Pressure, "p_mid_heavy", Vec2(0.25, 0.125), 0},
+                {ProbeKind::Pressure, "p_mid_light", Vec2(0.25, 0.375), 0}};
+    Simulation sim(s);
+    const Settled r = RunToRest(sim, H);
+    const Diagnostics d = sim.Diagnose();
+    const Real g = 9.81;
+    const Real expect[] = {g * (1300 * 0.25 + 1000 * 0.25), g * 1000 * 0.25,
+                           g * (1300 * 0.125 + 1000 * 0.25), g * 1000 * 0.125};
+    for (int k = 0; k < 4; ++k) {
+        std::printf("stratified: %s %.1f Pa, expected %.1f Pa\n", d.probes[k].first.c_str(),
+                    d.probes[k].second, expect[k]);
+        EXPECT_NEAR(d.probes[k].second, expect[k], 0.02 * expect[k]) << d.probes[k].first;
+    }
+    EXPECT_NEAR(r.meanBottom, expect[0], 0.02 * expect[0]);
+    EXPECT_LT(r.maxSpeed, 0.01 * std::sqrt(g * H));
+}
+
+}  // namespace
+}  // namespace nigori
