@@ -81,9 +81,10 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
             lo = lo.cwiseMin(p);
             hi = hi.cwiseMax(p);
         }
+        // Splashes rise and fall back: leave the height of the geometry free above it.
         const Vec2 margin = Vec2::Constant(Real(0.1) * (hi - lo).maxCoeff() + 4 * re);
         domainLower = lo - margin;
-        domainUpper = hi + margin;
+        domainUpper = hi + margin + Vec2(0, hi.y() - lo.y());
     } else {
         domainLower = settings.domain.lower;
         domainUpper = settings.domain.upper;

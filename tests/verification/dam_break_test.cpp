@@ -34,12 +34,21 @@ TEST(DamBreak, SurgeFrontMatchesExperiments) {
     Simulation sim(testing::DamBreak(40, L));
     const Real ts = std::sqrt(2 * 9.81 / L);
     const int n0 = sim.NumFluid();
+    // Step naturally (no dt cap, which would perturb the run) and interpolate the front
+    // linearly between the two diagnostics that bracket each T.
+    Real prevT = 0, prevZ = sim.Diagnose().probes[0].second / L;
     for (Real T : {1.5, 2.0, 2.5}) {
-        while (sim.Time() * ts < T) {
-            const Real cap = T / ts - sim.Time();
-            ASSERT_EQ(sim.Step(cap > 0 ? cap : 0) & NonFinite, 0u);
+        Real curT = prevT, curZ = prevZ;
+        while (curT < T) {
+            prevT = curT;
+            prevZ = curZ;
+            ASSERT_EQ(sim.Step() & NonFinite, 0u);
+            curT = sim.Time() * ts;
+            curZ = sim.Diagnose().probes[0].second / L;
         }
-        const Real z = sim.Diagnose().probes[0].second / L;
+        const Real z = prevZ + (T - prevT) / (curT - prevT) * (curZ - prevZ);
+        prevT = curT;
+        prevZ = curZ;
         // The two experiments differ by up to 5 %; the reference is their mean.
         const Real ko = Interp(KoshizukaOka, T), mm = Interp(MartinMoyce, T);
         const Real ref = 0.5 * (ko + mm);
