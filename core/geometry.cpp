@@ -16,7 +16,7 @@ Vec2 FluidNormal(const WallPolyline& w, const Vec2& a, const Vec2& b) {
 
 /// Spatial hash of kept points for de-duplication (cell = tolerance).
 class PointSet {
-public:
+  public:
     explicit PointSet(Real tol_) : tol(tol_) {}
     bool Near(const Vec2& p) const {
         const auto [cx, cy] = Cell(p);
@@ -34,11 +34,14 @@ public:
         cells[Key(cx, cy)].push_back(p);
     }
 
-private:
+  private:
     std::pair<long, long> Cell(const Vec2& p) const {
-        return {static_cast<long>(std::floor(p.x() / tol)), static_cast<long>(std::floor(p.y() / tol))};
+        return {static_cast<long>(std::floor(p.x() / tol)),
+                static_cast<long>(std::floor(p.y() / tol))};
     }
-    static long long Key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+    static long long Key(long x, long y) {
+        return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL);
+    }
     Real tol;
     std::unordered_map<long long, std::vector<Vec2>> cells;
 };

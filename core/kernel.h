@@ -6,12 +6,12 @@
 namespace nigori {
 
 class WendlandKernel {
-public:
+  public:
     WendlandKernel() = default;
     explicit WendlandKernel(Real h_) : h(h_), alpha(Real(7) / (4 * Pi * h_ * h_)) {}
 
     Real H() const { return h; }
-    Real Support() const { return 2 * h; }   ///< m, r_e = 2h
+    Real Support() const { return 2 * h; }  ///< m, r_e = 2h
 
     /// 1/m^2, W(r).
     Real W(Real r) const {
@@ -51,7 +51,7 @@ public:
     /// Gradient with respect to r_i of W(|r_i - r_j|), given rij = r_i - r_j.
     Vec2 Grad(const Vec2& rij, Real r) const { return dWOverR(r) * rij; }
 
-private:
+  private:
     Real h = 1;
     Real alpha = 1;
 };

@@ -13,12 +13,12 @@
 namespace nigori {
 
 class NeighbourGrid {
-public:
+  public:
     /// Bin the positions with binned[i] != 0 into cells of side `cell` covering
     /// [lower, upper]; positions outside are clamped into the border cells. Particles not
     /// binned are never anyone's neighbour.
-    void Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned,
-             const Vec2& lower, const Vec2& upper, Real cell);
+    void Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned, const Vec2& lower,
+             const Vec2& upper, Real cell);
 
     /// Build the neighbour lists (excluding self) of the particles i with centre[i] != 0,
     /// containing every particle j with |x_i - x_j| < radius (radius <= cell of Bin()).
@@ -35,17 +35,17 @@ public:
     void Query(const std::vector<Vec2>& x, const Vec2& y, Real radius,
                std::vector<std::int32_t>& out) const;
 
-private:
+  private:
     int CellX(Real px) const;
     int CellY(Real py) const;
 
     Vec2 lower{0, 0};
     Real cellSize = 1;
     int nx = 1, ny = 1;
-    std::vector<std::int32_t> cellStart;   ///< size nx*ny+1
-    std::vector<std::int32_t> sorted;      ///< particle indices ordered by cell
-    std::vector<std::int32_t> cellOf;      ///< cell index of each particle
-    std::vector<std::int64_t> offset;      ///< size N+1
+    std::vector<std::int32_t> cellStart;  ///< size nx*ny+1
+    std::vector<std::int32_t> sorted;     ///< particle indices ordered by cell
+    std::vector<std::int32_t> cellOf;     ///< cell index of each particle
+    std::vector<std::int64_t> offset;     ///< size N+1
     std::vector<std::int32_t> list;
 };
 

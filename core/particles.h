@@ -11,18 +11,18 @@
 namespace nigori {
 
 enum class ParticleType : std::uint8_t {
-    Fluid = 0,    ///< full dynamics
-    Wall = 1,     ///< boundary layer: PPE unknown, fixed position
-    Dummy = 2,    ///< behind the wall: completes the kernel support for n and HS only
-    Retired = 3   ///< a fluid particle that left the domain; ignored by every stage
+    Fluid = 0,   ///< full dynamics
+    Wall = 1,    ///< boundary layer: PPE unknown, fixed position
+    Dummy = 2,   ///< behind the wall: completes the kernel support for n and HS only
+    Retired = 3  ///< a fluid particle that left the domain; ignored by every stage
 };
 
 /// Whether a field is part of the state (saved in checkpoints) or rebuilt from it.
 enum class FieldKind { State, Derived };
 
 struct FieldInfo {
-    std::string name;   ///< e.g. "velocity"
-    std::string unit;   ///< e.g. "m/s"; "1" for dimensionless
+    std::string name;  ///< e.g. "velocity"
+    std::string unit;  ///< e.g. "m/s"; "1" for dimensionless
     FieldKind kind;
     std::variant<std::vector<Real>*, std::vector<Vec2>*, std::vector<std::uint8_t>*,
                  std::vector<std::int32_t>*>
@@ -31,18 +31,18 @@ struct FieldInfo {
 
 struct ParticleArrays {
     // State.
-    std::vector<Vec2> x;               ///< m, position
-    std::vector<Vec2> u;               ///< m/s, velocity
-    std::vector<Real> p;               ///< Pa, pressure (warm start of the next PPE)
-    std::vector<Real> rho;             ///< kg/m^3, material density of the particle
-    std::vector<std::uint8_t> type;    ///< ParticleType
-    std::vector<std::int32_t> id;      ///< stable particle id (creation order)
-    std::vector<std::int32_t> group;   ///< index of the fluid block or wall that made it
+    std::vector<Vec2> x;              ///< m, position
+    std::vector<Vec2> u;              ///< m/s, velocity
+    std::vector<Real> p;              ///< Pa, pressure (warm start of the next PPE)
+    std::vector<Real> rho;            ///< kg/m^3, material density of the particle
+    std::vector<std::uint8_t> type;   ///< ParticleType
+    std::vector<std::int32_t> id;     ///< stable particle id (creation order)
+    std::vector<std::int32_t> group;  ///< index of the fluid block or wall that made it
 
     // Derived (rebuilt every step).
-    std::vector<Real> n;               ///< 1/m^2, Wendland number density at level n
-    std::vector<std::uint8_t> surface; ///< 1 if Dirichlet (free surface) in the last PPE
-    std::vector<Vec2> normal;          ///< 1, wall/dummy: unit normal of their wall, into fluid
+    std::vector<Real> n;                ///< 1/m^2, Wendland number density at level n
+    std::vector<std::uint8_t> surface;  ///< 1 if Dirichlet (free surface) in the last PPE
+    std::vector<Vec2> normal;           ///< 1, wall/dummy: unit normal of their wall, into fluid
 
     std::size_t Size() const { return x.size(); }
     ParticleType Type(std::size_t i) const { return static_cast<ParticleType>(type[i]); }

@@ -44,12 +44,14 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
             run(bicg);
         }
     } else if (s.preconditioner == Preconditioner::IncompleteCholesky) {
-        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper,
-                                 Eigen::IncompleteCholesky<Real, Eigen::Lower, Eigen::AMDOrdering<int>>>
+        Eigen::ConjugateGradient<
+            SpMat, Eigen::Lower | Eigen::Upper,
+            Eigen::IncompleteCholesky<Real, Eigen::Lower, Eigen::AMDOrdering<int>>>
             cg;
         run(cg);
     } else {
-        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<Real>>
+        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper,
+                                 Eigen::DiagonalPreconditioner<Real>>
             cg;
         run(cg);
     }

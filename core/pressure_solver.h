@@ -8,13 +8,13 @@
 namespace nigori {
 
 class PressureSolver {
-public:
+  public:
     using SpMat = Eigen::SparseMatrix<Real, Eigen::RowMajor, int>;
     using Vector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
 
     struct Result {
         int iterations = 0;
-        Real residual = 0;      ///< relative residual |b - Ax| / |b|
+        Real residual = 0;  ///< relative residual |b - Ax| / |b|
         bool converged = true;
     };
 
@@ -25,8 +25,8 @@ public:
     int* InnerIndex() { return A.innerIndexPtr(); }
     Real* Values() { return A.valuePtr(); }
 
-    Vector b;   ///< right-hand side
-    Vector x;   ///< initial guess on entry, solution on exit
+    Vector b;  ///< right-hand side
+    Vector x;  ///< initial guess on entry, solution on exit
 
     /// Solve A x = b with CG (symmetric A) or BiCGSTAB. Inner indices of every row must be
     /// sorted ascending.
@@ -34,7 +34,7 @@ public:
 
     const SpMat& Matrix() const { return A; }
 
-private:
+  private:
     SpMat A;
 };
 

@@ -10,18 +10,18 @@ namespace nigori {
 
 /// A rectangle of fluid filled with particles on the square lattice of spacing d0.
 struct FluidBlock {
-    std::string name;             ///< label used in messages and outputs
-    Vec2 lower{0, 0};             ///< m, lower-left corner
-    Vec2 upper{0, 0};             ///< m, upper-right corner
-    Real density = 0;             ///< kg/m^3; 0 means fluid.rho0
+    std::string name;  ///< label used in messages and outputs
+    Vec2 lower{0, 0};  ///< m, lower-left corner
+    Vec2 upper{0, 0};  ///< m, upper-right corner
+    Real density = 0;  ///< kg/m^3; 0 means fluid.rho0
 };
 
 /// A wall given as a polyline along its fluid-facing surface; wall and dummy particle layers
 /// are generated behind it at (k + 1/2) d0, k = 0 (wall layer), 1..nd (dummy layers).
 struct WallPolyline {
-    std::string name;             ///< label used in messages
-    std::vector<Vec2> points;     ///< m, vertices in order
-    bool solidOnRight = true;     ///< solid lies to the right of the direction of travel
+    std::string name;          ///< label used in messages
+    std::vector<Vec2> points;  ///< m, vertices in order
+    bool solidOnRight = true;  ///< solid lies to the right of the direction of travel
 };
 
 enum class ProbeKind { Front, Pressure };
@@ -29,48 +29,48 @@ enum class ProbeKind { Front, Pressure };
 /// A point or line measurement written as one column of diagnostics.csv.
 struct ProbeSettings {
     ProbeKind kind = ProbeKind::Pressure;
-    std::string name;             ///< column name in diagnostics.csv
-    Vec2 position{0, 0};          ///< m; pressure: sample point; front: point on the floor
-    Real band = 0;                ///< m; front: height above position.y counted as "on the
-                                  ///< floor" (0 means 2 d0)
+    std::string name;     ///< column name in diagnostics.csv
+    Vec2 position{0, 0};  ///< m; pressure: sample point; front: point on the floor
+    Real band = 0;        ///< m; front: height above position.y counted as "on the
+                          ///< floor" (0 means 2 d0)
 };
 
 struct ParticleSettings {
-    Real spacing = 0.01;          ///< m, initial lattice spacing d0
-    Real smoothingRatio = 1.2;    ///< h / d0 (Wendland C2 support r_e = 2h)
+    Real spacing = 0.01;        ///< m, initial lattice spacing d0
+    Real smoothingRatio = 1.2;  ///< h / d0 (Wendland C2 support r_e = 2h)
 };
 
 struct FluidSettings {
-    Real rho0 = 1000.0;           ///< kg/m^3, reference density
-    Real nu = 1.0e-6;             ///< m^2/s, kinematic viscosity (laminar)
-    Vec2 gravity{0, -9.81};       ///< m/s^2
+    Real rho0 = 1000.0;      ///< kg/m^3, reference density
+    Real nu = 1.0e-6;        ///< m^2/s, kinematic viscosity (laminar)
+    Vec2 gravity{0, -9.81};  ///< m/s^2
 };
 
 struct TimeSettings {
-    Real end = 1.0;               ///< s, simulated end time
-    Real cfl = 0.1;               ///< Courant number C_r: dt <= C_r d0 / max|u| (isph.md §13)
-    Real maxDt = 1.0e-3;          ///< s, upper bound on dt
-    Real minDt = 1.0e-8;          ///< s, a step below this stops the run
-    Real viscousNumber = 0.125;   ///< dt <= this * h^2 / nu
+    Real end = 1.0;              ///< s, simulated end time
+    Real cfl = 0.1;              ///< Courant number C_r: dt <= C_r d0 / max|u| (isph.md §13)
+    Real maxDt = 1.0e-3;         ///< s, upper bound on dt
+    Real minDt = 1.0e-8;         ///< s, a step below this stops the run
+    Real viscousNumber = 0.125;  ///< dt <= this * h^2 / nu
 };
 
 /// HL normalisation kappa_HL (isph.md §7.3, uncertainty register §16.2).
 enum class HlKappa {
-    Consistent,                   ///< kappa = 1/2: continuum-consistent with the SPH divergence
-    Unnormalised                  ///< kappa = 1: raw W'' - W'/r weight
+    Consistent,   ///< kappa = 1/2: continuum-consistent with the SPH divergence
+    Unnormalised  ///< kappa = 1: raw W'' - W'/r weight
 };
 
 /// The five enhancements of ISPH-HS-HL-ECS-GC-DS; each can be switched off to compare
 /// with the plain scheme.
 struct SchemeSettings {
-    bool hs = true;               ///< higher-order source (else density-invariant Shao-Lo)
-    bool ecs = true;              ///< error-compensating source terms
-    bool hl = true;               ///< higher-order Laplacian (else Brookshaw/Shao-Lo Laplacian)
-    bool gc = true;               ///< gradient correction of the pressure gradient
-    bool ds = true;               ///< dynamic stabilisation
+    bool hs = true;   ///< higher-order source (else density-invariant Shao-Lo)
+    bool ecs = true;  ///< error-compensating source terms
+    bool hl = true;   ///< higher-order Laplacian (else Brookshaw/Shao-Lo Laplacian)
+    bool gc = true;   ///< gradient correction of the pressure gradient
+    bool ds = true;   ///< dynamic stabilisation
     HlKappa hlKappa = HlKappa::Consistent;
-    Real dsCoefficient = 0;       ///< C_DS; 0 means 1 / n0w (MPS weight reference, §10.3)
-    Real dsThreshold = 0;         ///< d_DS / d0; 0 means 1 - cfl (§10.2)
+    Real dsCoefficient = 0;  ///< C_DS; 0 means 1 / n0w (MPS weight reference, §10.3)
+    Real dsThreshold = 0;    ///< d_DS / d0; 0 means 1 - cfl (§10.2)
     /// gamma of an added density-invariance term gamma (n* - n0) / (n0 dt^2) in the PPE source
     /// of fluid rows (Asai et al. 2012 style relaxation; 0 = off, the paper's pure HS+ECS).
     Real densityRelaxation = 0.05;
@@ -88,18 +88,18 @@ enum class WallPressure {
 };
 
 struct FreeSurfaceSettings {
-    Real beta = 0.97;             ///< Dirichlet if n* < beta n0 (isph.md §4.1)
-    int minNeighbours = 4;        ///< fewer non-dummy neighbours inside r_e -> Dirichlet
+    Real beta = 0.97;       ///< Dirichlet if n* < beta n0 (isph.md §4.1)
+    int minNeighbours = 4;  ///< fewer non-dummy neighbours inside r_e -> Dirichlet
 };
 
 enum class Preconditioner { Jacobi, IncompleteCholesky };
 
 struct PressureSettings {
     Preconditioner preconditioner = Preconditioner::Jacobi;
-    Real tolerance = 1.0e-8;      ///< relative residual |b - Ap| / |b|
-    int maxIterations = 2000;     ///< CG iteration cap per step
-    bool warmStart = true;        ///< start CG from the previous pressure
-    bool clampNegative = false;   ///< set p < 0 to 0 after the solve (tensile guard)
+    Real tolerance = 1.0e-8;     ///< relative residual |b - Ap| / |b|
+    int maxIterations = 2000;    ///< CG iteration cap per step
+    bool warmStart = true;       ///< start CG from the previous pressure
+    bool clampNegative = false;  ///< set p < 0 to 0 after the solve (tensile guard)
     WallPressure wall = WallPressure::Extrapolated;
     /// Extrapolated walls: acceleration a_f in p_b = <p_f + rho_f a_f . (r_b - r_f)>.
     /// Full: (u*_f - u_b)/dt as a whole vector (Adami's form with the projection
@@ -109,9 +109,9 @@ struct PressureSettings {
 
 /// Bounds of the computational domain; fluid particles that leave it are retired.
 struct DomainSettings {
-    bool automatic = true;        ///< derive from the geometry (bounding box + margin)
-    Vec2 lower{0, 0};             ///< m
-    Vec2 upper{0, 0};             ///< m
+    bool automatic = true;  ///< derive from the geometry (bounding box + margin)
+    Vec2 lower{0, 0};       ///< m
+    Vec2 upper{0, 0};       ///< m
 };
 
 struct SimulationSettings {

@@ -115,9 +115,9 @@ Real Simulation::StableTimeStep() const {
         if (IsFluid(particles.type[i])) umax = std::max(umax, particles.u[i].squaredNorm());
     umax = std::sqrt(umax);
     Real dt = t.maxDt;
-    if (umax > 0) dt = std::min(dt, t.cfl * d0 / umax);                 // CFL (§13)
+    if (umax > 0) dt = std::min(dt, t.cfl * d0 / umax);  // CFL (§13)
     const Real g = settings.fluid.gravity.norm();
-    if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));       // gravity start-up
+    if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));  // gravity start-up
     if (settings.fluid.nu > 0)
         dt = std::min(dt, t.viscousNumber * kernel.H() * kernel.H() / settings.fluid.nu);
     return dt;
@@ -165,10 +165,9 @@ void Simulation::ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolved(type[i])) continue;
-        out[i] = NumberDensityRateAt(kernel, pos.data(), vel.data(), i, list + grid.Begin(i),
-                                     list + grid.End(i), [&](std::int32_t j) {
-                                         return !fluidOnly || IsFluid(type[j]);
-                                     });
+        out[i] = NumberDensityRateAt(
+            kernel, pos.data(), vel.data(), i, list + grid.Begin(i), list + grid.End(i),
+            [&](std::int32_t j) { return !fluidOnly || IsFluid(type[j]); });
     }
 }
 
@@ -250,11 +249,10 @@ void Simulation::PredictVelocity(Real dt) {
             uStar[i] = u[i];
             continue;
         }
-        const Vec2 lap =
-            nu > 0 ? LaplacianAt(kernel, hl, kappa, v0, x.data(), u.data(), i, list + grid.Begin(i),
-                                 list + grid.End(i),
-                                 [&](std::int32_t j) { return IsSolved(type[j]); })
-                   : Vec2(Vec2::Zero());
+        const Vec2 lap = nu > 0 ? LaplacianAt(kernel, hl, kappa, v0, x.data(), u.data(), i,
+                                              list + grid.Begin(i), list + grid.End(i),
+                                              [&](std::int32_t j) { return IsSolved(type[j]); })
+                                : Vec2(Vec2::Zero());
         uStar[i] = u[i] + dt * (g + nu * lap);
         xStar[i] = x[i] + dt * uStar[i];
     }
@@ -336,7 +334,7 @@ void Simulation::AssembleAndSolve(Real dt) {
                 unknown[i] = static_cast<int>(rowParticle.size());
                 rowParticle.push_back(static_cast<std::int32_t>(i));
             } else if (IsSolved(type[i]) || IsDummy(type[i])) {
-                particles.p[i] = 0;   // Dirichlet (isph.md §4.3) or not yet extrapolated
+                particles.p[i] = 0;  // Dirichlet (isph.md §4.3) or not yet extrapolated
             }
         }
         if (extrapolate) BuildBoundaryExtrapolation(dt);
@@ -362,7 +360,8 @@ void Simulation::AssembleAndSolve(Real dt) {
                     // p_j = sum_f w_jf p_f + c_j: fold into the fluid columns and the RHS.
                     for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m) {
                         const int col = unknown[bndFluid[static_cast<std::size_t>(m)]];
-                        if (col >= 0) e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
+                        if (col >= 0)
+                            e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
                     }
                     rhsExtra += a * bndConst[j];
                 } else if (unknown[j] >= 0) {
@@ -393,13 +392,14 @@ void Simulation::AssembleAndSolve(Real dt) {
                 src *= invN0 / dt;
                 if (IsFluid(type[i])) src += relax * (nStar[i] - n0) * invN0 / (dt * dt);
             } else {
-                src = (nStar[i] - n0) * invN0 / (dt * dt);   // Shao & Lo density invariance
+                src = (nStar[i] - n0) * invN0 / (dt * dt);  // Shao & Lo density invariance
             }
             rowRhs[static_cast<std::size_t>(r)] = src + rhsExtra;
         }
         std::vector<int> counts(static_cast<std::size_t>(rows));
         for (int r = 0; r < rows; ++r)
-            counts[static_cast<std::size_t>(r)] = static_cast<int>(rowEntries[static_cast<std::size_t>(r)].size());
+            counts[static_cast<std::size_t>(r)] =
+                static_cast<int>(rowEntries[static_cast<std::size_t>(r)].size());
         solver->Reserve(rows, counts);
         int* outer = solver->OuterIndex();
         int* inner = solver->InnerIndex();
@@ -481,7 +481,7 @@ void Simulation::BuildBoundaryExtrapolation(Real dt) {
             // gravity (hydrostatics along side walls).
             const Vec2 nb = particles.normal[j];
             const Vec2 accP = (uStar[f] - uStar[j]) / dt;
-            const Vec2 acc = !hs ? g
+            const Vec2 acc = !hs          ? g
                              : normalOnly ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb))
                                           : accP;
             bndFluid[static_cast<std::size_t>(at)] = f;
@@ -636,7 +636,7 @@ Diagnostics Simulation::Diagnose() {
             const std::int32_t j = g.Data()[k];
             if (IsSolved(particles.type[j]) && particles.n[j] < limit &&
                 (particles.x[j] - particles.x[i]).norm() < re)
-                interior = IsWall(particles.type[j]);   // dry wall above the water is fine
+                interior = IsWall(particles.type[j]);  // dry wall above the water is fine
         }
         if (interior)
             d.maxDensityError = std::max(d.maxDensityError, std::abs(particles.n[i] - n0) / n0);

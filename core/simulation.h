@@ -16,22 +16,22 @@ namespace nigori {
 
 /// One row of diagnostics.csv.
 struct Diagnostics {
-    Real time = 0;              ///< s
+    Real time = 0;  ///< s
     std::int64_t step = 0;
-    Real dt = 0;                ///< s, last step size
-    int nFluid = 0;             ///< active fluid particles
-    int ppeIterations = 0;      ///< CG iterations of the last step
-    Real ppeResidual = 0;       ///< relative residual of the last step
-    Real maxDensityError = 0;   ///< max |n - n0| / n0 over interior fluid particles
-    Real kineticEnergy = 0;     ///< J/m (per metre width)
-    Real fluidVolume = 0;       ///< m^2 (per metre width), n_fluid * d0^2
+    Real dt = 0;               ///< s, last step size
+    int nFluid = 0;            ///< active fluid particles
+    int ppeIterations = 0;     ///< CG iterations of the last step
+    Real ppeResidual = 0;      ///< relative residual of the last step
+    Real maxDensityError = 0;  ///< max |n - n0| / n0 over interior fluid particles
+    Real kineticEnergy = 0;    ///< J/m (per metre width)
+    Real fluidVolume = 0;      ///< m^2 (per metre width), n_fluid * d0^2
     std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
 };
 
 class PressureSolver;  // pressure_projection.h
 
 class Simulation {
-public:
+  public:
     explicit Simulation(const SimulationSettings& settings);
     ~Simulation();
     Simulation(const Simulation&) = delete;
@@ -55,7 +55,7 @@ public:
     const StageTimers& Timers() const { return timers; }
     StageTimers& Timers() { return timers; }
     const WendlandKernel& Kernel() const { return kernel; }
-    Real N0() const { return n0; }        ///< 1/m^2, lattice reference number density
+    Real N0() const { return n0; }  ///< 1/m^2, lattice reference number density
     int NumFluid() const;
 
     /// FNV-1a hash over the raw bits of every State field, time and step.
@@ -64,8 +64,7 @@ public:
     /// The time step the next Step() would take before any cap (s).
     Real StableTimeStep() const;
 
-private:
-
+  private:
     void ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<Real>& out) const;
     void ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec2>& vel,
                      std::vector<Real>& out, bool fluidOnly) const;
@@ -97,11 +96,11 @@ private:
     // Scratch for one step (derived).
     std::vector<Vec2> xStar, uStar, xPre;
     std::vector<Real> nStar, rateN, rateStar, rhoMix;
-    std::vector<int> unknownIndex;                 ///< PPE row of each particle or -1
-    std::vector<std::int32_t> rowParticle;         ///< particle of each PPE row
+    std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
+    std::vector<std::int32_t> rowParticle;  ///< particle of each PPE row
     std::vector<std::vector<std::pair<int, Real>>> rowEntries;
     std::vector<Real> rowRhs;
-    std::vector<std::int64_t> bndOffset;           ///< boundary extrapolation (CSR)
+    std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)
     std::vector<std::int32_t> bndFluid;
     std::vector<Real> bndWeight, bndConst;
 };

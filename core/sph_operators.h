@@ -71,7 +71,7 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, 
         const Vec2 rji = x[*p] - x[i];
         const Real r = rji.norm();
         if (r >= re) continue;
-        const Real w = k.dWOverR(r);   // grad_i W = -w r_ji
+        const Real w = k.dWOverR(r);  // grad_i W = -w r_ji
         grad -= v0 * (f[*p] - f[i]) * w * rji;
         m -= v0 * w * rji * rji.transpose();
         ++count;

@@ -6,18 +6,18 @@
 namespace nigori {
 
 enum class Stage : int {
-    Neighbours,     ///< cell sort + neighbour lists
-    Diagnostics,    ///< level-n number density, HS rate, ECS terms
-    Predict,        ///< viscosity + gravity prediction, free surface at r*
-    PpeAssembly,    ///< HS/ECS source and HL matrix
-    PpeSolve,       ///< preconditioned CG
-    Correct,        ///< GC pressure gradient, velocity/position correction
-    Stabilise,      ///< DS and wall guard
+    Neighbours,   ///< cell sort + neighbour lists
+    Diagnostics,  ///< level-n number density, HS rate, ECS terms
+    Predict,      ///< viscosity + gravity prediction, free surface at r*
+    PpeAssembly,  ///< HS/ECS source and HL matrix
+    PpeSolve,     ///< preconditioned CG
+    Correct,      ///< GC pressure gradient, velocity/position correction
+    Stabilise,    ///< DS and wall guard
     Count
 };
 
 constexpr const char* StageName(Stage s) {
-    constexpr const char* names[] = {"neighbours", "diagnostics", "predict", "ppe_assembly",
+    constexpr const char* names[] = {"neighbours", "diagnostics", "predict",  "ppe_assembly",
                                      "ppe_solve",  "correct",     "stabilise"};
     return names[static_cast<int>(s)];
 }
@@ -29,7 +29,7 @@ struct StageTimers {
 };
 
 class StageTimer {
-public:
+  public:
     StageTimer(StageTimers& t, Stage s)
         : timers(t), stage(s), start(std::chrono::steady_clock::now()) {}
     ~StageTimer() {
@@ -39,7 +39,7 @@ public:
     StageTimer(const StageTimer&) = delete;
     StageTimer& operator=(const StageTimer&) = delete;
 
-private:
+  private:
     StageTimers& timers;
     Stage stage;
     std::chrono::steady_clock::time_point start;

@@ -3,3 +3,10 @@ target_link_libraries(nigori PRIVATE nigori_io nigori_case CLI11::CLI11 nigori_o
                                      nigori_warnings)
 target_compile_definitions(nigori PRIVATE NIGORI_VERSION="${PROJECT_VERSION}")
 set_target_properties(nigori PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Benchmark of the time step (tools/bench runs it).
+add_executable(nigori_bench bench.cpp)
+target_link_libraries(nigori_bench PRIVATE nigori_case nigori_core CLI11::CLI11 fmt::fmt
+                                           nigori_options nigori_warnings)
+target_compile_definitions(nigori_bench PRIVATE NIGORI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(nigori_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -20,7 +20,8 @@ inline SimulationSettings DamBreak(int columnsAcrossL, Real L = 0.146) {
     const Real d0 = L / columnsAcrossL;
     s.particles.spacing = d0;
     s.fluidBlocks.push_back({"column", Vec2(0, 0), Vec2(L, 2 * L), 1000.0});
-    s.walls.push_back({"tank", {Vec2(0, 4 * L), Vec2(0, 0), Vec2(4 * L, 0), Vec2(4 * L, 4 * L)}, true});
+    s.walls.push_back(
+        {"tank", {Vec2(0, 4 * L), Vec2(0, 0), Vec2(4 * L, 0), Vec2(4 * L, 4 * L)}, true});
     s.probes.push_back({ProbeKind::Front, "front_x", Vec2(0, 0), 0});
     return s;
 }

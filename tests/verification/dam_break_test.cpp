@@ -14,8 +14,8 @@ namespace {
 Real Interp(const std::vector<std::pair<Real, Real>>& d, Real T) {
     for (std::size_t k = 1; k < d.size(); ++k)
         if (T <= d[k].first)
-            return d[k - 1].second +
-                   (T - d[k - 1].first) / (d[k].first - d[k - 1].first) * (d[k].second - d[k - 1].second);
+            return d[k - 1].second + (T - d[k - 1].first) / (d[k].first - d[k - 1].first) *
+                                         (d[k].second - d[k - 1].second);
     return d.back().second;
 }
 
@@ -52,9 +52,10 @@ TEST(DamBreak, SurgeFrontMatchesExperiments) {
         // The two experiments differ by up to 5 %; the reference is their mean.
         const Real ko = Interp(KoshizukaOka, T), mm = Interp(MartinMoyce, T);
         const Real ref = 0.5 * (ko + mm);
-        std::printf("dam break T = %.2f: Z/L = %.3f, K&O %.3f (%+.1f%%), M&M %.3f (%+.1f%%), "
-                    "mean %+.1f%%\n",
-                    T, z, ko, 100 * (z - ko) / ko, mm, 100 * (z - mm) / mm, 100 * (z - ref) / ref);
+        std::printf(
+            "dam break T = %.2f: Z/L = %.3f, K&O %.3f (%+.1f%%), M&M %.3f (%+.1f%%), "
+            "mean %+.1f%%\n",
+            T, z, ko, 100 * (z - ko) / ko, mm, 100 * (z - mm) / mm, 100 * (z - ref) / ref);
         EXPECT_NEAR(z, ref, 0.10 * ref) << "T = " << T;
     }
     EXPECT_EQ(sim.NumFluid(), n0);

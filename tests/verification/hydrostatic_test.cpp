@@ -10,11 +10,11 @@ namespace nigori {
 namespace {
 
 struct Settled {
-    Real meanBottom = 0;      ///< Pa, mean of p_bottom over the last third
-    Real rmsFluctuation = 0;  ///< Pa
-    Real maxSpeed = 0;        ///< m/s at the end
-    Real maxDensityError = 0; ///< at the end
-    Real surfaceSpread = 0;   ///< m, max - min height of the top row at the end
+    Real meanBottom = 0;       ///< Pa, mean of p_bottom over the last third
+    Real rmsFluctuation = 0;   ///< Pa
+    Real maxSpeed = 0;         ///< m/s at the end
+    Real maxDensityError = 0;  ///< at the end
+    Real surfaceSpread = 0;    ///< m, max - min height of the top row at the end
 };
 
 /// Run to 10 sqrt(H/g) and measure (isph.md §15.2).
@@ -32,7 +32,8 @@ Settled RunToRest(Simulation& sim, Real H) {
     }
     Settled r;
     for (Real s : samples) r.meanBottom += s / samples.size();
-    for (Real s : samples) r.rmsFluctuation += (s - r.meanBottom) * (s - r.meanBottom) / samples.size();
+    for (Real s : samples)
+        r.rmsFluctuation += (s - r.meanBottom) * (s - r.meanBottom) / samples.size();
     r.rmsFluctuation = std::sqrt(r.rmsFluctuation);
     const Diagnostics d = sim.Diagnose();
     r.maxDensityError = d.maxDensityError;
@@ -64,9 +65,10 @@ TEST(Hydrostatic, BottomPressureIsRhoGH) {
     const Real H = 0.5, d0 = 0.01;
     Simulation sim(testing::Hydrostatic(d0, H));
     const Settled r = RunToRest(sim, H);
-    std::printf("hydrostatic: p_bottom %.1f Pa (rho g H = 4905), rms %.2f Pa, max|u| %.2e m/s, "
-                "max|eps| %.2e, surface spread %.2e m\n",
-                r.meanBottom, r.rmsFluctuation, r.maxSpeed, r.maxDensityError, r.surfaceSpread);
+    std::printf(
+        "hydrostatic: p_bottom %.1f Pa (rho g H = 4905), rms %.2f Pa, max|u| %.2e m/s, "
+        "max|eps| %.2e, surface spread %.2e m\n",
+        r.meanBottom, r.rmsFluctuation, r.maxSpeed, r.maxDensityError, r.surfaceSpread);
     ExpectAtRest(r, 1000 * 9.81 * H, H, d0);
 }
 
@@ -102,7 +104,8 @@ TEST(Hydrostatic, StratifiedPressureFollowsLayeredRhoGH) {
         std::printf("stratified: %s %.1f Pa, expected %.1f Pa (%+.2f%%)\n",
                     d.probes[k].first.c_str(), d.probes[k].second, expect[k],
                     100 * (d.probes[k].second - expect[k]) / expect[k]);
-        if (k < 3) EXPECT_NEAR(d.probes[k].second, expect[k], 0.02 * expect[k]) << d.probes[k].first;
+        if (k < 3)
+            EXPECT_NEAR(d.probes[k].second, expect[k], 0.02 * expect[k]) << d.probes[k].first;
     }
     EXPECT_NEAR(r.meanBottom, expect[0], 0.02 * expect[0]);
     EXPECT_LT(r.maxSpeed, 0.01 * std::sqrt(g * H));

@@ -1,9 +1,9 @@
 #include "core/neighbour_grid.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
-#include <omp.h>
 #include <random>
 
 namespace nigori {
@@ -17,8 +17,8 @@ TEST(NeighbourGrid, ListsEqualBruteForce) {
     std::vector<std::uint8_t> binned(n, 1), centre(n, 1);
     for (std::size_t i = 0; i < n; ++i) {
         x[i] = Vec2(ux(rng), uy(rng));
-        binned[i] = (i % 17) != 0;   // some particles are not binned (retired)
-        centre[i] = (i % 5) != 0;    // some have no list of their own
+        binned[i] = (i % 17) != 0;  // some particles are not binned (retired)
+        centre[i] = (i % 5) != 0;   // some have no list of their own
     }
     const Real radius = 0.037;
     NeighbourGrid g;

@@ -33,7 +33,8 @@ void Assemble(PressureSolver& s, int m, Real skew, PressureSolver::Vector& exact
     exact.resize(rows);
     for (int b = 0; b < m; ++b)
         for (int a = 0; a < m; ++a)
-            exact[id(a, b)] = 1000 * std::sin(Pi * (a + 1) / (m + 1)) * std::sin(Pi * (b + 1) / (m + 1));
+            exact[id(a, b)] =
+                1000 * std::sin(Pi * (a + 1) / (m + 1)) * std::sin(Pi * (b + 1) / (m + 1));
     s.b = s.Matrix() * exact;
 }
 

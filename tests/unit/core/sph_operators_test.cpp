@@ -10,7 +10,7 @@ namespace {
 
 struct Patch {
     std::vector<Vec2> x;
-    std::vector<std::int32_t> others;   ///< every particle but the centre
+    std::vector<std::int32_t> others;  ///< every particle but the centre
     std::size_t centre = 0;
     Real d0 = 0.01;
 
@@ -54,7 +54,7 @@ TEST(SphOperators, UncorrectedGradientLatticeFactor) {
     for (std::size_t j = 0; j < f.size(); ++j) f[j] = patch.x[j].x();
     const Vec2 g = GradientAt(k, patch.d0 * patch.d0, patch.x.data(), f.data(), patch.centre,
                               patch.Begin(), patch.End(), All, false, 0);
-    EXPECT_NEAR(g.x(), 0.964, 1e-3);   // isph.md §2.2 table
+    EXPECT_NEAR(g.x(), 0.964, 1e-3);  // isph.md §2.2 table
     EXPECT_NEAR(g.y(), 0.0, 1e-12);
 }
 
@@ -71,7 +71,7 @@ TEST(SphOperators, HlLaplacianOfRSquaredNearFour) {
         const Real lap = LaplacianAt(k, true, 0.5, patch.d0 * patch.d0, patch.x.data(), f.data(),
                                      patch.centre, patch.Begin(), patch.End(), All);
         EXPECT_NEAR(lap, row.value, 2e-3) << "h/d0 = " << row.ratio;
-        EXPECT_NEAR(lap, 4.0, 0.2);   // within 5 % of the exact 4
+        EXPECT_NEAR(lap, 4.0, 0.2);  // within 5 % of the exact 4
     }
     // Brookshaw (HL off) at h = 1.2 d0: 3.855 without eta (§2.2 table), 3.814 with eta = 0.1 h.
     const WendlandKernel k(1.2 * patch.d0);
@@ -93,10 +93,11 @@ TEST(SphOperators, HsRateZeroForTranslationAndLatticeDivergence) {
     const WendlandKernel k(1.2 * patch.d0);
     std::vector<Vec2> u(patch.x.size());
     for (std::size_t j = 0; j < u.size(); ++j) u[j] = Vec2(patch.x[j].x(), 0);
-    const Real rate = NumberDensityRateAt(k, patch.x.data(), u.data(), patch.centre,
-                                          patch.Begin(), patch.End(), All);
-    const Real n0 = NumberDensityAt(k, patch.x.data(), patch.centre, patch.Begin(), patch.End(), All);
-    EXPECT_NEAR(-patch.d0 * patch.d0 * rate, 0.964, 1e-3);   // = SPH divergence (§15.1)
+    const Real rate = NumberDensityRateAt(k, patch.x.data(), u.data(), patch.centre, patch.Begin(),
+                                          patch.End(), All);
+    const Real n0 =
+        NumberDensityAt(k, patch.x.data(), patch.centre, patch.Begin(), patch.End(), All);
+    EXPECT_NEAR(-patch.d0 * patch.d0 * rate, 0.964, 1e-3);  // = SPH divergence (§15.1)
     EXPECT_NEAR(-rate / n0, 0.947, 1e-3);
     EXPECT_NEAR(n0 * patch.d0 * patch.d0, 1.0180, 1e-4);
 }

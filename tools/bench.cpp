@@ -1,0 +1,70 @@
+// nigori_bench: cost per time step of the dam break at several resolutions.
+//
+// Loads cases/dambreak_ko1996.toml (or --case), sets particles.spacing so the column holds
+// about 3 k, 13 k and 50 k fluid particles, runs warm-up steps, then times a fixed number of
+// steps and prints ms per step, fluid-particle-steps per second, the split by stage and the
+// mean PPE iterations.
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+
+#include "case/case_loader.h"
+#include "core/simulation.h"
+
+int main(int argc, char** argv) {
+    using namespace nigori;
+    CLI::App app{
+        "nigori_bench: per-stage cost of the dam-break time step at 3k, 13k and 50k "
+        "fluid particles"};
+    std::string casePath = std::string(NIGORI_SOURCE_DIR) + "/cases/dambreak_ko1996.toml";
+    std::vector<int> columns = {40, 80, 160};
+    int warmup = 100, steps = 50, threads = 0;
+    std::vector<std::string> sets;
+    app.add_option("--case", casePath, "case file (a column of width 0.146 m is assumed)");
+    app.add_option("--columns", columns, "particles across the column width L (40 80 160)");
+    app.add_option("--warmup", warmup, "steps before timing");
+    app.add_option("--steps", steps, "timed steps");
+    app.add_option("--threads", threads, "OpenMP threads (0: default)");
+    app.add_option("--set", sets, "KEY=VALUE case override");
+    CLI11_PARSE(app, argc, argv);
+    if (threads > 0) omp_set_num_threads(threads);
+
+    fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",
+               "fluid-steps/s", "ppe-it", "stage seconds (share)");
+    double prevMs = 0, prevN = 0;
+    for (int c : columns) {
+        std::vector<std::string> o = sets;
+        o.push_back(fmt::format("particles.spacing={:.17g}", 0.146 / c));
+        const Case cs = LoadCaseFile(casePath, o);
+        Simulation sim(cs.sim);
+        for (int k = 0; k < warmup; ++k) sim.Step();
+        sim.Timers().Reset();
+        long iterations = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int k = 0; k < steps; ++k) {
+            sim.Step();
+            iterations += sim.LastPpeIterations();
+        }
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double ms = 1e3 * wall / steps;
+        const int nf = sim.NumFluid();
+        std::string split;
+        for (int s = 0; s < static_cast<int>(Stage::Count); ++s) {
+            const double sec = sim.Timers().seconds[static_cast<std::size_t>(s)];
+            split += fmt::format("{} {:.3f} ({:.0f}%)  ", StageName(static_cast<Stage>(s)), sec,
+                                 100 * sec / wall);
+        }
+        fmt::print("{:>7} {:>8} {:>9.2f} {:>12.3g} {:>8.1f} | {}\n", nf, sim.Particles().Size(), ms,
+                   nf * steps / wall, double(iterations) / steps, split);
+        if (prevN > 0)
+            fmt::print("        cost growth exponent from {} to {} particles: {:.2f}\n", prevN, nf,
+                       std::log(ms / prevMs) / std::log(nf / prevN));
+        prevMs = ms;
+        prevN = nf;
+    }
+    return 0;
+}
