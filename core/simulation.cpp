@@ -258,7 +258,7 @@ void Simulation::PredictVelocity(Real dt) {
     }
 }
 
-/// Wall particles take the Shepard average of their fluid neighbours' density, so the
+/// Wall and dummy particles take the Shepard average of their fluid neighbours' density, so the
 /// PPE pair weight 2/(rho_i + rho_j) sees the local fluid (variable density).
 void Simulation::UpdateWallDensity() {
     const std::size_t n = particles.Size();
@@ -268,7 +268,7 @@ void Simulation::UpdateWallDensity() {
     for (std::size_t i = 0; i < n; ++i) {
         if (IsFluid(type[i])) {
             rhoMix[i] = particles.rho[i];
-        } else if (IsWall(type[i])) {
+        } else if (IsWall(type[i]) || IsDummy(type[i])) {
             Real sw = 0, srho = 0;
             for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
                 const std::int32_t j = list[k];
@@ -498,8 +498,9 @@ void Simulation::BuildBoundaryExtrapolation(Real dt) {
     }
 }
 
-/// u^{n+1} = u* - dt/rho_i <grad p>_i with the GC gradient L_i sum_j V0 (p_j - p_i) grad W
-/// over fluid and wall neighbours (isph.md §9.3); r^{n+1} = r* + dt (u^{n+1} - u*).
+/// u^{n+1} = u* - dt <(1/rho) grad p>_i with the GC gradient
+/// L_i sum_j V0 2/(rho_i + rho_j) (p_j - p_i) grad W over fluid, wall (and, with extrapolated
+/// wall pressure, dummy) neighbours (isph.md §9.3); r^{n+1} = r* + dt (u^{n+1} - u*).
 void Simulation::CorrectVelocity(Real dt) {
     const std::size_t n = particles.Size();
     const std::uint8_t* type = particles.type.data();
@@ -517,11 +518,13 @@ void Simulation::CorrectVelocity(Real dt) {
             particles.u[i] = uStar[i];
             continue;
         }
-        const Vec2 grad = GradientAt(
+        // (1/rho) grad p with the pair density 2 / (rho_i + rho_j) of the PPE (isph.md §7.3),
+        // so a layered fluid at rest is balanced across a density jump.
+        const Vec2 gradOverRho = GradientAt(
             kernel, v0, xStar.data(), p.data(), i, list + grid.Begin(i), list + grid.End(i),
             [&](std::int32_t j) { return IsSolved(type[j]) || (withDummies && IsDummy(type[j])); },
-            gc, detLimit);
-        const Vec2 du = -dt / rhoMix[i] * grad;
+            gc, detLimit, [&](std::int32_t j) { return 2 / (rhoMix[i] + rhoMix[j]); });
+        const Vec2 du = -dt * gradOverRho;
         particles.u[i] = uStar[i] + du;
         particles.x[i] = xStar[i] + dt * du;
     }

@@ -55,13 +55,14 @@ T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Vec2*
     return sum;
 }
 
-/// Gradient of f at i: sum_j V0 (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1} when
-/// gc is set (isph.md §9.3), M_i = -sum_j V0 (W'/r) r_ji (x) r_ji. Falls back to the plain
-/// sum when M_i is ill-conditioned (det M_i <= detLimit) or fewer than 6 neighbours (§9.5).
-template <class Use>
+/// Gradient of f at i: sum_j V0 s_ij (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1}
+/// when gc is set (isph.md §9.3), M_i = -sum_j V0 (W'/r) r_ji (x) r_ji. Falls back to the
+/// plain sum when M_i is ill-conditioned (det M_i <= detLimit) or has fewer than 6
+/// neighbours (§9.5). s_ij = pairScale(j) (e.g. 2 / (rho_i + rho_j)); 1 for a plain gradient.
+template <class Use, class Scale>
 Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
-                const std::int32_t* begin, const std::int32_t* end, Use use, bool gc,
-                Real detLimit) {
+                const std::int32_t* begin, const std::int32_t* end, Use use, bool gc, Real detLimit,
+                Scale pairScale) {
     Vec2 grad = Vec2::Zero();
     Mat2 m = Mat2::Zero();
     int count = 0;
@@ -72,12 +73,21 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, 
         const Real r = rji.norm();
         if (r >= re) continue;
         const Real w = k.dWOverR(r);  // grad_i W = -w r_ji
-        grad -= v0 * (f[*p] - f[i]) * w * rji;
+        grad -= v0 * pairScale(*p) * (f[*p] - f[i]) * w * rji;
         m -= v0 * w * rji * rji.transpose();
         ++count;
     }
     if (gc && count >= 6 && m.determinant() > detLimit) return m.inverse() * grad;
     return grad;
+}
+
+/// Plain (unscaled) gradient.
+template <class Use>
+Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
+                const std::int32_t* begin, const std::int32_t* end, Use use, bool gc,
+                Real detLimit) {
+    return GradientAt(k, v0, x, f, i, begin, end, use, gc, detLimit,
+                      [](std::int32_t) { return Real(1); });
 }
 
 }  // namespace nigori

@@ -104,8 +104,9 @@ TEST(Hydrostatic, StratifiedPressureFollowsLayeredRhoGH) {
         std::printf("stratified: %s %.1f Pa, expected %.1f Pa (%+.2f%%)\n",
                     d.probes[k].first.c_str(), d.probes[k].second, expect[k],
                     100 * (d.probes[k].second - expect[k]) / expect[k]);
-        if (k < 3)
+        if (k < 3) {
             EXPECT_NEAR(d.probes[k].second, expect[k], 0.02 * expect[k]) << d.probes[k].first;
+        }
     }
     EXPECT_NEAR(r.meanBottom, expect[0], 0.02 * expect[0]);
     EXPECT_LT(r.maxSpeed, 0.01 * std::sqrt(g * H));
