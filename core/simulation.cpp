@@ -174,7 +174,13 @@ void Simulation::ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec
 StepStatus Simulation::Step(Real dtCap) {
     StepStatus status = StepOk;
     Real dt = StableTimeStep();
-    if (dtCap > 0) dt = std::min(dt, dtCap);
+    // Land on the stop time with steps evened out: a sliver step would blow up the
+    // 1/dt and 1/dt^2 terms of the source (ECS, density relaxation) and of DS.
+    if (dtCap > 0 && dtCap <= dt) {
+        dt = dtCap;
+    } else if (dtCap > 0 && dtCap < 2 * dt) {
+        dt = Real(0.5) * dtCap;
+    }
     if (dt < settings.time.minDt && !(dtCap > 0 && dtCap < settings.time.minDt))
         return TimeStepTooSmall;
 

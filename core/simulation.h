@@ -37,8 +37,9 @@ class Simulation {
     Simulation(const Simulation&) = delete;
     Simulation& operator=(const Simulation&) = delete;
 
-    /// Advance one time step (isph.md §14). dtCap (s) limits the step, e.g. to land on an
-    /// output time; 0 means no cap.
+    /// Advance one time step (isph.md §14). dtCap (s) is the time left to the next stop (an
+    /// output time); steps are evened out so the stop is reached exactly without a step
+    /// shorter than half the stable one. 0 means no stop.
     StepStatus Step(Real dtCap = 0);
 
     /// Measure the current state (number density is recomputed at the current positions).
