@@ -98,10 +98,21 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
     rateN.resize(n);
     rateStar.resize(n);
     rhoMix.resize(n);
+    BuildNeighbours(grid, particles.x, kernel.Support());
     ComputeNumberDensity(particles.x, particles.n);
 }
 
 Simulation::~Simulation() = default;
+
+void Simulation::BuildNeighbours(NeighbourGrid& g, const std::vector<Vec2>& pos,
+                                 Real radius) const {
+    const std::size_t n = particles.Size();
+    std::vector<std::uint8_t> binned(n);
+    for (std::size_t i = 0; i < n; ++i)
+        binned[i] = particles.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
+    g.Bin(pos, binned, domainLower, domainUpper, radius);
+    g.BuildLists(pos, binned, radius);
+}
 
 int Simulation::NumFluid() const {
     return static_cast<int>(std::count(particles.type.begin(), particles.type.end(),
@@ -128,25 +139,6 @@ void Simulation::ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<
     const std::size_t n = particles.Size();
     const std::uint8_t* type = particles.type.data();
     const std::int32_t* list = grid.Data();
-    const bool haveLists = grid.TotalPairs() > 0 || step > 0;
-    if (!haveLists) {
-        // Before the first step: a throw-away grid at the initial positions.
-        NeighbourGrid g;
-        std::vector<std::uint8_t> binned(n), centre(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            binned[i] = type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
-            centre[i] = IsSolved(type[i]);
-        }
-        g.Bin(pos, binned, domainLower, domainUpper, kernel.Support());
-        g.BuildLists(pos, centre, kernel.Support());
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!IsSolved(type[i])) continue;
-            out[i] = NumberDensityAt(kernel, pos.data(), i, g.Data() + g.Begin(i),
-                                     g.Data() + g.End(i), [](std::int32_t) { return true; });
-        }
-        return;
-    }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolved(type[i])) continue;
@@ -187,17 +179,10 @@ StepStatus Simulation::Step(Real dtCap) {
     const std::size_t n = particles.Size();
     {
         StageTimer t(timers, Stage::Neighbours);
-        std::vector<std::uint8_t> binned(n), centre(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            binned[i] = particles.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
-            centre[i] = binned[i];
-        }
         // Skin: relative displacement of a pair within the step (CFL-bounded) plus margin.
         const Real g = settings.fluid.gravity.norm();
         const Real skin = 2 * (settings.time.cfl * d0 + g * dt * dt) + Real(0.1) * d0;
-        const Real radius = kernel.Support() + skin;
-        grid.Bin(particles.x, binned, domainLower, domainUpper, radius);
-        grid.BuildLists(particles.x, centre, radius);
+        BuildNeighbours(grid, particles.x, kernel.Support() + skin);
     }
     {
         StageTimer t(timers, Stage::Diagnostics);
@@ -616,21 +601,13 @@ Diagnostics Simulation::Diagnose() {
     const std::size_t n = particles.Size();
     // Number density at the current positions with a fresh neighbour grid.
     NeighbourGrid g;
-    std::vector<std::uint8_t> binned(n), centre(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        binned[i] = particles.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
-        centre[i] = IsSolved(particles.type[i]);
-    }
     const Real re = kernel.Support();
-    g.Bin(particles.x, binned, domainLower, domainUpper, re);
-    g.BuildLists(particles.x, centre, re);
+    BuildNeighbours(g, particles.x, re);
     const Real limit = settings.freeSurface.beta * n0;
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolved(particles.type[i])) continue;
-        Real sum = kernel.W(0);
-        for (auto k = g.Begin(i); k < g.End(i); ++k)
-            sum += kernel.W((particles.x[g.Data()[k]] - particles.x[i]).norm());
-        particles.n[i] = sum;
+        particles.n[i] = NumberDensityAt(kernel, particles.x.data(), i, g.Data() + g.Begin(i),
+                                         g.Data() + g.End(i), [](std::int32_t) { return true; });
     }
     // Density error over the fully supported interior: fluid particles that are not at the
     // free surface (n >= beta n0) and have no free-surface neighbour (isph.md §15.2).

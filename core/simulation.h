@@ -66,6 +66,8 @@ class Simulation {
     Real StableTimeStep() const;
 
   private:
+    /// Bin every particle that is not retired and list its neighbours within radius.
+    void BuildNeighbours(NeighbourGrid& g, const std::vector<Vec2>& pos, Real radius) const;
     void ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<Real>& out) const;
     void ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec2>& vel,
                      std::vector<Real>& out, bool fluidOnly) const;
