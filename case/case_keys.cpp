@@ -288,8 +288,13 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
 
     keys.push_back(Choice<Preconditioner>(
         "pressure.preconditioner",
-        "preconditioner of the pressure CG solve (ic: incomplete Cholesky)",
-        {{"jacobi", Preconditioner::Jacobi}, {"ic", Preconditioner::IncompleteCholesky}},
+        "preconditioner of the pressure solve: jacobi, ic (incomplete Cholesky for CG, "
+        "incomplete LU for BiCGSTAB), amg (smoothed-aggregation multigrid V-cycle) or auto "
+        "(amg from 6000 unknowns up, jacobi below)",
+        {{"auto", Preconditioner::Auto},
+         {"jacobi", Preconditioner::Jacobi},
+         {"ic", Preconditioner::IncompleteCholesky},
+         {"amg", Preconditioner::Amg}},
         NIGORI_FIELD(c.sim.pressure.preconditioner)));
     keys.push_back(Number("pressure.tolerance", "", Interval(0, false, 1, false),
                           "relative residual |b - Ap| / |b| at which CG stops",

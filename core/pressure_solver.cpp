@@ -2,6 +2,8 @@
 
 #include <Eigen/IterativeLinearSolvers>
 
+#include "amg_preconditioner.h"
+
 namespace nigori {
 
 void PressureSolver::Reserve(int rows, const std::vector<int>& rowCounts) {
@@ -34,8 +36,19 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
         res.residual = (b - A * x).norm() / bnorm;
         res.converged = cg.info() == Eigen::Success;
     };
-    if (!symmetric) {
-        if (s.preconditioner == Preconditioner::IncompleteCholesky) {
+    Preconditioner pre = s.preconditioner;
+    if (pre == Preconditioner::Auto)
+        pre = A.rows() >= AutoAmgRows ? Preconditioner::Amg : Preconditioner::Jacobi;
+    if (pre == Preconditioner::Amg) {
+        if (symmetric) {
+            Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, AmgPreconditioner> cg;
+            run(cg);
+        } else {
+            Eigen::BiCGSTAB<SpMat, AmgPreconditioner> bicg;
+            run(bicg);
+        }
+    } else if (!symmetric) {
+        if (pre == Preconditioner::IncompleteCholesky) {
             Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<Real>> bicg;
             bicg.preconditioner().setDroptol(1e-4);
             run(bicg);
@@ -43,7 +56,7 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
             Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<Real>> bicg;
             run(bicg);
         }
-    } else if (s.preconditioner == Preconditioner::IncompleteCholesky) {
+    } else if (pre == Preconditioner::IncompleteCholesky) {
         Eigen::ConjugateGradient<
             SpMat, Eigen::Lower | Eigen::Upper,
             Eigen::IncompleteCholesky<Real, Eigen::Lower, Eigen::AMDOrdering<int>>>

@@ -92,10 +92,18 @@ struct FreeSurfaceSettings {
     int minNeighbours = 4;  ///< fewer non-dummy neighbours inside r_e -> Dirichlet
 };
 
-enum class Preconditioner { Jacobi, IncompleteCholesky };
+enum class Preconditioner {
+    Jacobi,              ///< diagonal
+    IncompleteCholesky,  ///< IC (CG) or ILUT (BiCGSTAB), factorised every step
+    Amg,                 ///< smoothed-aggregation multigrid V-cycle (amg_preconditioner.h)
+    Auto                 ///< Amg from AutoAmgRows unknowns up, Jacobi below (cheaper there)
+};
+
+/// Unknowns from which Preconditioner::Auto picks the multigrid V-cycle.
+constexpr int AutoAmgRows = 6000;
 
 struct PressureSettings {
-    Preconditioner preconditioner = Preconditioner::Jacobi;
+    Preconditioner preconditioner = Preconditioner::Auto;
     Real tolerance = 1.0e-8;     ///< relative residual |b - Ap| / |b|
     int maxIterations = 2000;    ///< CG iteration cap per step
     bool warmStart = true;       ///< start CG from the previous pressure

@@ -1,7 +1,7 @@
 // Test runner: floating-point traps on, so a NaN or division by zero fails where it is made.
-#include <cfenv>
-
 #include <gtest/gtest.h>
+
+#include <cfenv>
 
 int main(int argc, char** argv) {
     testing::InitGoogleTest(&argc, argv);

@@ -39,7 +39,8 @@ void Assemble(PressureSolver& s, int m, Real skew, PressureSolver::Vector& exact
 }
 
 TEST(PressureSolver, SolvesManufacturedProblem) {
-    for (auto pre : {Preconditioner::Jacobi, Preconditioner::IncompleteCholesky}) {
+    for (auto pre :
+         {Preconditioner::Jacobi, Preconditioner::IncompleteCholesky, Preconditioner::Amg}) {
         for (Real skew : {0.0, 0.2}) {
             PressureSolver s;
             PressureSolver::Vector exact;

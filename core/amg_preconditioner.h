@@ -1,0 +1,71 @@
+#pragma once
+/// Smoothed-aggregation algebraic multigrid (Vanek, Mandel & Brezina 1996) used as the
+/// preconditioner of the PPE Krylov solve: one V-cycle with damped-Jacobi smoothing per
+/// application. Krylov iterations with a Jacobi preconditioner grow like the number of
+/// particles across the domain; with this V-cycle they stay nearly constant.
+///
+/// Design: aggregation is greedy over rows in index order (deterministic), with strong
+/// connections |a_ij| >= theta max_k |a_ik|; the tentative prolongator is piecewise constant,
+/// smoothed once with (I - omega D^-1 A), omega = 2/3 (the PPE matrix is weakly diagonally
+/// dominant, so rho(D^-1 A) <= 2); coarse operators are Galerkin P^T A P; the coarsest level
+/// is solved with a dense LU. Every product runs row by row, so the result does not depend
+/// on the number of threads.
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <vector>
+
+#include "base.h"
+
+namespace nigori {
+
+class AmgPreconditioner {
+  public:
+    using Scalar = Real;
+    using StorageIndex = int;
+    using SpMat = Eigen::SparseMatrix<Real, Eigen::RowMajor, int>;
+    using Vector = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
+    enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic };
+
+    AmgPreconditioner() = default;
+
+    template <class MatType>
+    AmgPreconditioner& analyzePattern(const MatType&) {
+        return *this;
+    }
+    template <class MatType>
+    AmgPreconditioner& factorize(const MatType& a) {
+        Setup(SpMat(a));
+        return *this;
+    }
+    template <class MatType>
+    AmgPreconditioner& compute(const MatType& a) {
+        return factorize(a);
+    }
+
+    /// One V-cycle approximating A^-1 b.
+    template <class Rhs>
+    Vector solve(const Rhs& b) const {
+        return Cycle(0, Vector(b));
+    }
+
+    Eigen::ComputationInfo info() const { return Eigen::Success; }
+    Eigen::Index rows() const { return levels.empty() ? 0 : levels[0].a.rows(); }
+    Eigen::Index cols() const { return rows(); }
+    int NumLevels() const { return static_cast<int>(levels.size()); }
+
+  private:
+    struct Level {
+        SpMat a;         ///< operator on this level
+        Vector invDiag;  ///< omega / a_ii (damped Jacobi)
+        SpMat p;         ///< prolongation to this level from the next coarser one
+        SpMat r;         ///< restriction P^T
+    };
+
+    void Setup(SpMat a);
+    Vector Cycle(std::size_t l, const Vector& b) const;
+
+    std::vector<Level> levels;
+    Eigen::PartialPivLU<Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>> coarse;
+};
+
+}  // namespace nigori
