@@ -62,16 +62,22 @@ TEST(DamBreak, SurgeFrontMatchesExperiments) {
 }
 
 TEST(DamBreak, SameStateHashWithOneAndTwoThreads) {
-    auto run = [](int threads) {
-        omp_set_num_threads(threads);
-        Simulation sim(testing::DamBreak(20, L));
-        for (int k = 0; k < 300; ++k) sim.Step();
-        return sim.StateHash();
-    };
-    const auto one = run(1);
-    const auto two = run(2);
-    omp_set_num_threads(2);
-    EXPECT_EQ(one, two);
+    // Once with each preconditioner family: Jacobi (the default at this size) and the
+    // multigrid V-cycle, whose setup runs in parallel too.
+    for (Preconditioner pre : {Preconditioner::Auto, Preconditioner::Amg}) {
+        auto run = [pre](int threads) {
+            omp_set_num_threads(threads);
+            SimulationSettings s = testing::DamBreak(20, L);
+            s.pressure.preconditioner = pre;
+            Simulation sim(s);
+            for (int k = 0; k < 300; ++k) sim.Step();
+            return sim.StateHash();
+        };
+        const auto one = run(1);
+        const auto two = run(2);
+        omp_set_num_threads(2);
+        EXPECT_EQ(one, two);
+    }
 }
 
 /// Carry the dam break through wall impact, plunging wave and sloshing to t = 2 s: no
