@@ -5,8 +5,13 @@
 //   the kernel at its own positions (r^n, r*, r^{n+1}) and ignores pairs beyond r_e.
 // - Every stage writes only particle i's own entries, so results do not depend on the
 //   OpenMP schedule; global reductions are serial in index order.
-// - Dummies complete the kernel support in n and dn/dt only; they are never PPE unknowns
-//   and never take part in gradients, viscosity or DS (isph.md §3.1).
+// - Walls (pressure.wall): "extrapolated" (default) gives wall and dummy particles a
+//   pressure that is an affine function of the fluid pressures (Adami et al. 2012 with the
+//   projection acceleration); it is folded into the fluid PPE rows (non-symmetric, BiCGSTAB),
+//   wall and dummy particles then take part in the Laplacian and the gradient, and the HS
+//   source counts fluid neighbours only. "ppe_rows" makes wall particles PPE unknowns with
+//   their own HS rows and leaves dummies in n and dn/dt only (isph.md §3.1; symmetric, CG).
+//   Viscosity (no-slip) and DS see fluid and wall particles only.
 // - Variable density: the PPE is div(1/rho grad p) = div(u*)/dt with 2/(rho_i + rho_j) in
 //   the pair weight (isph.md §7.3); number density, not rho, drives HS/ECS/free surface.
 #include "simulation.h"
@@ -147,8 +152,8 @@ void Simulation::ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<
     }
 }
 
-/// (Dn/Dt)_i = sum_j W'(r_ij) r_ji . u_ji / r_ij over fluid, wall and dummy neighbours
-/// (isph.md §5.3, eq. in §5.1).
+/// (Dn/Dt)_i = sum_j W'(r_ij) r_ji . u_ji / r_ij over fluid, wall and dummy neighbours, or
+/// fluid neighbours only (isph.md §5.3, eq. in §5.1).
 void Simulation::ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec2>& vel,
                              std::vector<Real>& out, bool fluidOnly) const {
     const std::size_t n = particles.Size();
