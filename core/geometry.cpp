@@ -48,6 +48,10 @@ class PointSet {
 
 }  // namespace
 
+bool IsClosed(const WallPolyline& w) {
+    return w.points.size() > 3 && (w.points.front() - w.points.back()).norm() == 0;
+}
+
 void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& normal) {
     Real best = -1;
     const std::size_t ns = w.points.size() - 1;
@@ -61,11 +65,15 @@ void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& no
         best = d2;
         nearest = q;
         normal = FluidNormal(w, a, b);
-        // At an interior vertex use the pseudo-normal of the two segments meeting there.
-        if (t <= 0 && s > 0) {
-            normal = (normal + FluidNormal(w, w.points[s - 1], a)).normalized();
-        } else if (t >= 1 && s + 1 < ns) {
-            normal = (normal + FluidNormal(w, b, w.points[s + 2])).normalized();
+        // At an interior vertex (or the joint of a closed polyline) use the pseudo-normal of
+        // the two segments meeting there.
+        const bool closed = IsClosed(w);
+        if (t <= 0 && (s > 0 || closed)) {
+            const std::size_t prev = s > 0 ? s - 1 : ns - 1;
+            normal = (normal + FluidNormal(w, w.points[prev], w.points[prev + 1])).normalized();
+        } else if (t >= 1 && (s + 1 < ns || closed)) {
+            const std::size_t next = s + 1 < ns ? s + 1 : 0;
+            normal = (normal + FluidNormal(w, w.points[next], w.points[next + 1])).normalized();
         }
     }
 }
@@ -95,7 +103,8 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
             const Real len = (b - a).norm();
             const Vec2 e = (b - a) / len;
             const Vec2 solid = -FluidNormal(w, a, b);
-            const bool startInterior = seg > 0, endInterior = seg + 1 < ns;
+            const bool closed = IsClosed(w);
+            const bool startInterior = seg > 0 || closed, endInterior = seg + 1 < ns || closed;
             const Real extStart = startInterior ? (nd + 1) * d0 : 0;
             const Real extEnd = endInterior ? (nd + 1) * d0 : 0;
             // Sample from the end that is a corner, so lattices of adjacent walls line up.

@@ -16,6 +16,10 @@
 
 namespace nigori {
 
+/// A polyline whose last point equals its first encloses the fluid (e.g. a tank with a lid);
+/// its joint is a corner like any interior vertex.
+bool IsClosed(const WallPolyline& wall);
+
 /// Signed distance from p to the polyline: > 0 on the fluid side, < 0 on the solid side (m).
 /// Beyond an open end the point counts as fluid side.
 Real SignedDistance(const WallPolyline& wall, const Vec2& p);

@@ -11,7 +11,7 @@ namespace {
 
 TEST(DamBreakSlow, CarriesOnToTwoSecondsAtFinerSpacing) {
     const Real L = 0.146;
-    Simulation sim(testing::DamBreak(40, L));
+    Simulation sim(testing::DamBreakClosed(40, L));
     const int nFluid = sim.NumFluid();
     const Real d0 = sim.Settings().particles.spacing;
     while (sim.Time() < 2.0) {

@@ -26,4 +26,13 @@ inline SimulationSettings DamBreak(int columnsAcrossL, Real L = 0.146) {
     return s;
 }
 
+/// The same dam break in a tank closed by a lid at 4L, for runs long enough to splash over
+/// open walls.
+inline SimulationSettings DamBreakClosed(int columnsAcrossL, Real L = 0.146) {
+    SimulationSettings s = DamBreak(columnsAcrossL, L);
+    s.walls[0].points = {Vec2(0, 4 * L), Vec2(0, 0), Vec2(4 * L, 0), Vec2(4 * L, 4 * L),
+                         Vec2(0, 4 * L)};
+    return s;
+}
+
 }  // namespace nigori::testing

@@ -83,7 +83,7 @@ TEST(DamBreak, SameStateHashWithOneAndTwoThreads) {
 /// Carry the dam break through wall impact, plunging wave and sloshing to t = 2 s: no
 /// particle leaves the tank, nothing becomes non-finite, particle count and volume conserved.
 void RunToTwoSeconds(int columnsAcrossL) {
-    Simulation sim(testing::DamBreak(columnsAcrossL, L));
+    Simulation sim(testing::DamBreakClosed(columnsAcrossL, L));
     const int nFluid = sim.NumFluid();
     const Real volume = sim.Diagnose().fluidVolume;
     const Real d0 = sim.Settings().particles.spacing;

@@ -1,0 +1,59 @@
+#include "core/geometry.h"
+
+#include <gtest/gtest.h>
+
+#include "core/simulation.h"
+
+namespace nigori {
+namespace {
+
+SimulationSettings FilledBox(bool closed) {
+    SimulationSettings s;
+    s.particles.spacing = 0.01;
+    s.fluidBlocks.push_back({"water", Vec2(0, 0), Vec2(0.2, 0.1), 1000.0});
+    std::vector<Vec2> pts = {Vec2(0, 0.1), Vec2(0, 0), Vec2(0.2, 0), Vec2(0.2, 0.1)};
+    if (closed) pts.push_back(Vec2(0, 0.1));
+    s.walls.push_back({"box", pts, true});
+    return s;
+}
+
+TEST(Geometry, LatticeContinuesIntoWallsAndCorners) {
+    // A box closed by a lid and filled with water: wall and dummy layers continue the fluid
+    // lattice, so every fluid particle -- corners included -- has exactly the lattice n0.
+    Simulation sim(FilledBox(true));
+    const auto& p = sim.Particles();
+    int fluid = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        ++fluid;
+        EXPECT_NEAR(p.n[i] / sim.N0(), 1.0, 1e-12) << "x = " << p.x[i].transpose();
+    }
+    EXPECT_EQ(fluid, 20 * 10);
+    // No two particles closer than the de-duplication distance.
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        for (std::size_t j = i + 1; j < p.Size(); ++j)
+            ASSERT_GE((p.x[i] - p.x[j]).norm(), 0.75 * 0.01);
+}
+
+TEST(Geometry, SignedDistanceAndLayers) {
+    const SimulationSettings s = FilledBox(false);
+    const WallPolyline& w = s.walls[0];
+    EXPECT_NEAR(SignedDistance(w, Vec2(0.1, 0.03)), 0.03, 1e-12);    // above the floor
+    EXPECT_NEAR(SignedDistance(w, Vec2(0.1, -0.02)), -0.02, 1e-12);  // inside the floor
+    EXPECT_NEAR(SignedDistance(w, Vec2(0.05, 0.06)), 0.05, 1e-12);   // nearest: left wall
+    EXPECT_GT(SignedDistance(w, Vec2(0.1, 0.5)), 0);                 // above the open top
+    EXPECT_EQ(DummyLayers(2.4 * 0.01, 0.01), 2);                     // isph.md §3.1
+    // Open box: walls and dummies at (k + 1/2) d0 behind the surface.
+    Simulation sim(s);
+    const auto& p = sim.Particles();
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) == ParticleType::Wall) {
+            EXPECT_NEAR(-SignedDistance(w, p.x[i]), 0.005, 0.0021 + 1e-12);
+        } else if (p.Type(i) == ParticleType::Dummy) {
+            EXPECT_LT(SignedDistance(w, p.x[i]), -0.01 + 1e-12);
+        }
+    }
+}
+
+}  // namespace
+}  // namespace nigori
