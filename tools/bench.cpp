@@ -13,6 +13,7 @@
 
 #include "case/case_loader.h"
 #include "core/simulation.h"
+#include "tune_malloc.h"
 
 int main(int argc, char** argv) {
     using namespace nigori;
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
     app.add_option("--threads", threads, "OpenMP threads (0: default)");
     app.add_option("--set", sets, "KEY=VALUE case override");
     CLI11_PARSE(app, argc, argv);
+    TuneMalloc();
     if (threads > 0) omp_set_num_threads(threads);
 
     fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",

@@ -11,6 +11,7 @@
 #include "case/case_loader.h"
 #include "core/particles.h"
 #include "io/run.h"
+#include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
 #define NIGORI_VERSION "unknown"
@@ -94,6 +95,7 @@ int Run(const RunArgs& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    nigori::TuneMalloc();
     CLI::App app{
         "nigori " NIGORI_VERSION
         ": a 2-D incompressible SPH (ISPH) water simulator.\n"
