@@ -43,7 +43,7 @@ std::string DescribeStepStatus(StepStatus s) {
     };
     if (s & PressureNotConverged)
         add("pressure solve did not converge (raise pressure.max_iterations, use "
-            "pressure.preconditioner = \"ic\", or lower time.cfl)");
+            "pressure.preconditioner = \"amg\", or lower time.cfl)");
     if (s & NonFinite)
         add("a position, velocity or pressure became non-finite (lower time.cfl or "
             "time.max_dt)");
@@ -211,8 +211,9 @@ StepStatus Simulation::Step(Real dtCap) {
         if (settings.scheme.ds) Stabilise(dt);
         GuardWalls();
     }
-    if (lastIterations >= settings.pressure.maxIterations &&
-        lastResidual > settings.pressure.tolerance)
+    // The Krylov solver's own verdict (cap reached or breakdown), confirmed by the true
+    // residual (which may exceed the tolerance by rounding when the solver succeeded).
+    if (!lastConverged && lastResidual > settings.pressure.tolerance)
         status |= PressureNotConverged;
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluid(particles.type[i])) continue;
@@ -417,6 +418,7 @@ void Simulation::AssembleAndSolve(Real dt) {
         const PressureSolver::Result res = solver->Solve(settings.pressure, !extrapolate);
         lastIterations = res.iterations;
         lastResidual = res.residual;
+        lastConverged = res.converged;
         const int rows = static_cast<int>(rowParticle.size());
         const bool clamp = settings.pressure.clampNegative;
         for (int r = 0; r < rows; ++r) {

@@ -91,6 +91,7 @@ class Simulation {
     std::int64_t step = 0;
     Real lastDt = 0;
     int lastIterations = 0;
+    bool lastConverged = true;
     Real lastResidual = 0;
 
     Real d0 = 0, n0 = 0, n0w = 0, detM0 = 0;

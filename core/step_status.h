@@ -8,7 +8,7 @@ namespace nigori {
 enum StepStatusBits : std::uint32_t {
     StepOk = 0,
     /// CG hit pressure.max_iterations before pressure.tolerance: raise the cap, use
-    /// pressure.preconditioner = "ic", or lower time.cfl.
+    /// pressure.preconditioner = "amg", or lower time.cfl.
     PressureNotConverged = 1u << 0,
     /// A position, velocity or pressure became NaN/Inf: lower time.cfl or time.max_dt.
     NonFinite = 1u << 1,
