@@ -283,7 +283,6 @@ void Simulation::UpdateWallDensity() {
 
 /// Free surface at r*: n* < beta n0, or too few neighbours (isph.md §4.1, §3.4).
 void Simulation::DetectFreeSurface() {
-    ComputeNumberDensity(xStar, nStar);
     const std::size_t n = particles.Size();
     const std::uint8_t* type = particles.type.data();
     const std::int32_t* list = grid.Data();
@@ -296,12 +295,17 @@ void Simulation::DetectFreeSurface() {
             particles.surface[i] = 0;
             continue;
         }
+        // One pass: n* (all neighbours, isph.md §2.3) and the non-dummy neighbour count.
+        Real sum = kernel.W(0);
         int count = 0;
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
-            if (IsSolved(type[j]) && (xStar[j] - xStar[i]).squaredNorm() < re * re) ++count;
+            const Real r = (xStar[j] - xStar[i]).norm();
+            sum += kernel.W(r);
+            if (IsSolved(type[j]) && r < re) ++count;
         }
-        particles.surface[i] = (nStar[i] < limit || count < minN) ? 1 : 0;
+        nStar[i] = sum;
+        particles.surface[i] = (sum < limit || count < minN) ? 1 : 0;
     }
 }
 
