@@ -38,11 +38,19 @@ struct ParticleArrays {
     std::vector<std::uint8_t> type;   ///< ParticleType
     std::vector<std::int32_t> id;     ///< stable particle id (creation order)
     std::vector<std::int32_t> group;  ///< index of the fluid block or wall that made it
+    std::vector<Real> c;              ///< 1, sediment volume fraction C (fluid particles)
+    std::vector<Real> k;              ///< m^2/s^2, turbulent kinetic energy (k-epsilon)
+    std::vector<Real> eps;            ///< m^2/s^3, dissipation rate (k-epsilon)
+    std::vector<Real> deposit;        ///< m^3/m, deposited sediment volume (wall particles)
+    std::vector<Vec2> accel;          ///< m/s^2, filtered fluid acceleration Du/Dt (Model-2)
 
     // Derived (rebuilt every step).
     std::vector<Real> n;                ///< 1/m^2, Wendland number density at level n
     std::vector<std::uint8_t> surface;  ///< 1 if Dirichlet (free surface) in the last PPE
     std::vector<Vec2> normal;           ///< 1, wall/dummy: unit normal of their wall, into fluid
+    std::vector<Vec2> us;               ///< m/s, settling velocity relative to the fluid
+    std::vector<Real> nut;              ///< m^2/s, eddy viscosity nu_t
+    std::vector<Real> shields;          ///< 1, wall particles: Shields number tau_* of the bed
 
     std::size_t Size() const { return x.size(); }
     ParticleType Type(std::size_t i) const { return static_cast<ParticleType>(type[i]); }

@@ -109,6 +109,12 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
 
 Simulation::~Simulation() = default;
 
+void Simulation::Restore(const SimulationCounters& c) {
+    ctr = c;
+    BuildNeighbours(grid, particles.x, kernel.Support());
+    ComputeNumberDensity(particles.x, particles.n);
+}
+
 void Simulation::BuildNeighbours(NeighbourGrid& g, const std::vector<Vec2>& pos,
                                  Real radius) const {
     const std::size_t n = particles.Size();
@@ -213,7 +219,7 @@ StepStatus Simulation::Step(Real dtCap) {
     }
     // The Krylov solver's own verdict (cap reached or breakdown), confirmed by the true
     // residual (which may exceed the tolerance by rounding when the solver succeeded).
-    if (!lastConverged && lastResidual > settings.pressure.tolerance)
+    if (!ctr.lastConverged && ctr.lastResidual > settings.pressure.tolerance)
         status |= PressureNotConverged;
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluid(particles.type[i])) continue;
@@ -223,9 +229,9 @@ StepStatus Simulation::Step(Real dtCap) {
             break;
         }
     }
-    time += dt;
-    ++step;
-    lastDt = dt;
+    ctr.time += dt;
+    ++ctr.step;
+    ctr.lastDt = dt;
     return status;
 }
 
@@ -420,9 +426,9 @@ void Simulation::AssembleAndSolve(Real dt) {
     {
         StageTimer t(timers, Stage::PpeSolve);
         const PressureSolver::Result res = solver->Solve(settings.pressure, !extrapolate);
-        lastIterations = res.iterations;
-        lastResidual = res.residual;
-        lastConverged = res.converged;
+        ctr.lastIterations = res.iterations;
+        ctr.lastResidual = res.residual;
+        ctr.lastConverged = res.converged;
         const int rows = static_cast<int>(rowParticle.size());
         const bool clamp = settings.pressure.clampNegative;
         for (int r = 0; r < rows; ++r) {
@@ -604,11 +610,11 @@ void Simulation::GuardWalls() {
 
 Diagnostics Simulation::Diagnose() {
     Diagnostics d;
-    d.time = time;
-    d.step = step;
-    d.dt = lastDt;
-    d.ppeIterations = lastIterations;
-    d.ppeResidual = lastResidual;
+    d.time = ctr.time;
+    d.step = ctr.step;
+    d.dt = ctr.lastDt;
+    d.ppeIterations = ctr.lastIterations;
+    d.ppeResidual = ctr.lastResidual;
     const std::size_t n = particles.Size();
     // Number density at the current positions with a fresh neighbour grid.
     NeighbourGrid g;
@@ -679,8 +685,11 @@ std::uint64_t Simulation::StateHash() const {
             h *= 1099511628211ull;
         }
     };
-    mix(&time, sizeof(time));
-    mix(&step, sizeof(step));
+    mix(&ctr.time, sizeof(ctr.time));
+    mix(&ctr.step, sizeof(ctr.step));
+    mix(&ctr.lastDt, sizeof(ctr.lastDt));
+    mix(&ctr.sedimentInitial, sizeof(ctr.sedimentInitial));
+    mix(&ctr.sedimentRetired, sizeof(ctr.sedimentRetired));
     auto& self = const_cast<ParticleArrays&>(particles);
     for (const FieldInfo& f : self.Fields()) {
         if (f.kind != FieldKind::State) continue;

@@ -28,6 +28,21 @@ struct Diagnostics {
     std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
 };
 
+/// The scalar state of a simulation besides the particle arrays' State fields: with those,
+/// everything the next step reads (what a checkpoint stores; derived data is rebuilt).
+struct SimulationCounters {
+    Real time = 0;  ///< s
+    std::int64_t step = 0;
+    Real lastDt = 0;  ///< s, size of the last step (the time-step controller's memory)
+    int lastIterations = 0;
+    Real lastResidual = 0;
+    bool lastConverged = true;
+    /// m^3/m, sediment volume (suspended + deposited) when the run's lineage started; the
+    /// reference of sediment_mass_error.
+    Real sedimentInitial = 0;
+    Real sedimentRetired = 0;  ///< m^3/m, carried out of the domain by retired particles
+};
+
 class PressureSolver;  // pressure_projection.h
 
 class Simulation {
@@ -48,18 +63,25 @@ class Simulation {
     const SimulationSettings& Settings() const { return settings; }
     ParticleArrays& Particles() { return particles; }
     const ParticleArrays& Particles() const { return particles; }
-    Real Time() const { return time; }
-    std::int64_t StepCount() const { return step; }
-    Real LastDt() const { return lastDt; }
-    int LastPpeIterations() const { return lastIterations; }
-    Real LastPpeResidual() const { return lastResidual; }
+    Real Time() const { return ctr.time; }
+    std::int64_t StepCount() const { return ctr.step; }
+    Real LastDt() const { return ctr.lastDt; }
+    int LastPpeIterations() const { return ctr.lastIterations; }
+    Real LastPpeResidual() const { return ctr.lastResidual; }
+
+    /// Scalar state (time, step, controller memory, sediment budget reference).
+    const SimulationCounters& Counters() const { return ctr; }
+    /// Restore a saved state: set the counters after overwriting the State fields of
+    /// Particles() (same particle count and types as this simulation was built with).
+    /// Derived data is rebuilt, so the next Step() continues bit for bit.
+    void Restore(const SimulationCounters& c);
     const StageTimers& Timers() const { return timers; }
     StageTimers& Timers() { return timers; }
     const WendlandKernel& Kernel() const { return kernel; }
     Real N0() const { return n0; }  ///< 1/m^2, lattice reference number density
     int NumFluid() const;
 
-    /// FNV-1a hash over the raw bits of every State field, time and step.
+    /// FNV-1a hash over the raw bits of every State field and of the counters.
     std::uint64_t StateHash() const;
 
     /// The time step the next Step() would take before any cap (s).
@@ -87,12 +109,7 @@ class Simulation {
     std::unique_ptr<PressureSolver> solver;
     StageTimers timers;
 
-    Real time = 0;
-    std::int64_t step = 0;
-    Real lastDt = 0;
-    int lastIterations = 0;
-    bool lastConverged = true;
-    Real lastResidual = 0;
+    SimulationCounters ctr;
 
     Real d0 = 0, n0 = 0, n0w = 0, detM0 = 0;
     Vec2 domainLower{0, 0}, domainUpper{0, 0};
