@@ -25,7 +25,10 @@ const std::vector<std::string> kReservedColumns = {"time",
                                                    "ppe_residual",
                                                    "max_density_error",
                                                    "kinetic_energy",
-                                                   "fluid_volume"};
+                                                   "fluid_volume",
+                                                   "suspended_volume",
+                                                   "deposited_volume",
+                                                   "sediment_mass_error"};
 
 Range GreaterThan(double v) { return Range{Bound{true, v, false}, Bound{}}; }
 Range AtLeast(double v) { return Range{Bound{true, v, true}, Bound{}}; }
@@ -341,6 +344,124 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
         keys.push_back(corner);
     }
 
+    keys.push_back(Choice<SettlingModelKind>(
+        "sediment.model",
+        "settling model: none (C is a passive density scalar), model_1 (constant Stokes "
+        "velocity, Kristof's donor branch, paper eq. 3) or model_2 (velocity from the fluid "
+        "acceleration, hindered settling, paper eqs. 4-6)",
+        {{"none", SettlingModelKind::None},
+         {"model_1", SettlingModelKind::Model1},
+         {"model_2", SettlingModelKind::Model2}},
+        NIGORI_FIELD(c.sim.sediment.model)));
+    keys.push_back(Number("sediment.d50", "m", GreaterThan(0), "grain diameter d50",
+                          NIGORI_FIELD(c.sim.sediment.d50)));
+    keys.push_back(Number("sediment.rho_s", "kg/m^3", GreaterThan(0), "grain density rho_s",
+                          NIGORI_FIELD(c.sim.sediment.rhoS)));
+    keys.push_back(Number("sediment.hindered_exponent", "", AtLeast(0),
+                          "n of the hindered settling (1 - C)^n (Richardson & Zaki), model_2",
+                          NIGORI_FIELD(c.sim.sediment.hinderedExponent)));
+    keys.push_back(Choice<DragLaw>(
+        "sediment.drag",
+        "drag law of the grain settling speed: stokes (f = 1), linear (f = 1 + 0.15 Re_p, the "
+        "paper's eq. 4), schiller_naumann (f = 1 + 0.15 Re_p^0.687) or auto (stokes for "
+        "model_1, linear for model_2)",
+        {{"auto", DragLaw::Auto},
+         {"stokes", DragLaw::Stokes},
+         {"linear", DragLaw::Linear},
+         {"schiller_naumann", DragLaw::SchillerNaumann}},
+        NIGORI_FIELD(c.sim.sediment.drag)));
+    keys.push_back(Choice<SettlingFlux>(
+        "sediment.flux",
+        "model_2 pair flux per component: godunov (exact Riemann flux of w0 C (1 - C)^n; donor "
+        "below the flux maximum) or donor (upwind value everywhere)",
+        {{"godunov", SettlingFlux::Godunov}, {"donor", SettlingFlux::Donor}},
+        NIGORI_FIELD(c.sim.sediment.flux)));
+    keys.push_back(Number("sediment.c_max", "", Interval(0, false, 1, true),
+                          "a particle at C >= c_max accepts no more settling sediment",
+                          NIGORI_FIELD(c.sim.sediment.cMax)));
+    keys.push_back(Number("sediment.diffusivity", "m^2/s", AtLeast(0),
+                          "background diffusivity added to nu_t / sigma_k",
+                          NIGORI_FIELD(c.sim.sediment.diffusivity)));
+    keys.push_back(Flag("sediment.lattice_normalisation",
+                        "divide the settling and diffusion operators by their value on the "
+                        "initial lattice (exact there; conservative)",
+                        NIGORI_FIELD(c.sim.sediment.latticeNormalisation)));
+    keys.push_back(Number("sediment.accel_filter_time", "s", AtLeast(0),
+                          "time constant of the exponential filter of Du/Dt (model_2); 0: off",
+                          NIGORI_FIELD(c.sim.sediment.accelFilterTime)));
+    keys.push_back(Flag("sediment.accel_shepard",
+                        "Shepard-average Du/Dt over fluid neighbours (model_2)",
+                        NIGORI_FIELD(c.sim.sediment.accelShepard)));
+    keys.push_back(Number("sediment.accel_clip", "", AtLeast(0),
+                          "clip |Du/Dt| to accel_clip * |g| (model_2)",
+                          NIGORI_FIELD(c.sim.sediment.accelClip)));
+    keys.push_back(Flag("sediment.pickup.enabled",
+                        "pick-up of deposited sediment (Nielsen 1992 / van Rijn 1984, paper eq. 7)",
+                        NIGORI_FIELD(c.sim.sediment.pickup.enabled)));
+    keys.push_back(Number("sediment.pickup.tau_c", "", GreaterThan(0),
+                          "critical Shields number tau*_c",
+                          NIGORI_FIELD(c.sim.sediment.pickup.tauC)));
+    keys.push_back(Number("sediment.pickup.cp", "", AtLeast(0), "pick-up constant C_p",
+                          NIGORI_FIELD(c.sim.sediment.pickup.cp)));
+    keys.push_back(Choice<ShieldsMethod>(
+        "sediment.pickup.shields",
+        "bed shear from the near-wall flow: log_smooth (smooth log law, viscous below y+ = 11), "
+        "log_rough (k_s = roughness * d50), viscous (u*^2 = nu u_t / y) or fixed (shields_fixed)",
+        {{"log_smooth", ShieldsMethod::LogSmooth},
+         {"log_rough", ShieldsMethod::LogRough},
+         {"viscous", ShieldsMethod::Viscous},
+         {"fixed", ShieldsMethod::Fixed}},
+        NIGORI_FIELD(c.sim.sediment.pickup.shields)));
+    keys.push_back(Number("sediment.pickup.shields_fixed", "", AtLeast(0),
+                          "prescribed Shields number for shields = \"fixed\"",
+                          NIGORI_FIELD(c.sim.sediment.pickup.shieldsFixed)));
+    keys.push_back(Number("sediment.pickup.kappa", "", GreaterThan(0),
+                          "von Karman constant of the bed shear laws",
+                          NIGORI_FIELD(c.sim.sediment.pickup.kappa)));
+    keys.push_back(Number("sediment.pickup.log_e", "", GreaterThan(1),
+                          "smooth-wall constant E of log_smooth",
+                          NIGORI_FIELD(c.sim.sediment.pickup.logE)));
+    keys.push_back(Number("sediment.pickup.roughness", "", GreaterThan(0),
+                          "k_s / d50 of log_rough", NIGORI_FIELD(c.sim.sediment.pickup.roughness)));
+
+    keys.push_back(Choice<TurbulenceModelKind>(
+        "turbulence.model", "none (laminar) or k_epsilon (standard k-epsilon, wall functions)",
+        {{"none", TurbulenceModelKind::None}, {"k_epsilon", TurbulenceModelKind::KEpsilon}},
+        NIGORI_FIELD(c.sim.turbulence.model)));
+    keys.push_back(Number("turbulence.sigma_k", "", GreaterThan(0),
+                          "sigma_k; also the turbulent Schmidt number of the sediment, "
+                          "D = nu_t / sigma_k",
+                          NIGORI_FIELD(c.sim.turbulence.sigmaK)));
+    keys.push_back(Number("turbulence.sigma_epsilon", "", GreaterThan(0), "sigma_epsilon",
+                          NIGORI_FIELD(c.sim.turbulence.sigmaEps)));
+    keys.push_back(Number("turbulence.c_mu", "", GreaterThan(0), "C_mu",
+                          NIGORI_FIELD(c.sim.turbulence.cMu)));
+    keys.push_back(Number("turbulence.c1", "", GreaterThan(0), "C_1epsilon",
+                          NIGORI_FIELD(c.sim.turbulence.c1)));
+    keys.push_back(Number("turbulence.c2", "", GreaterThan(1), "C_2epsilon",
+                          NIGORI_FIELD(c.sim.turbulence.c2)));
+    keys.push_back(Number("turbulence.k_initial", "m^2/s^2", GreaterThan(0),
+                          "initial k of the fluid", NIGORI_FIELD(c.sim.turbulence.kInitial)));
+    keys.push_back(Number("turbulence.epsilon_initial", "m^2/s^3", GreaterThan(0),
+                          "initial epsilon of the fluid",
+                          NIGORI_FIELD(c.sim.turbulence.epsInitial)));
+    keys.push_back(Number("turbulence.k_min", "m^2/s^2", GreaterThan(0), "floor of k",
+                          NIGORI_FIELD(c.sim.turbulence.kMin)));
+    keys.push_back(Number("turbulence.epsilon_min", "m^2/s^3", GreaterThan(0),
+                          "floor of epsilon", NIGORI_FIELD(c.sim.turbulence.epsMin)));
+    keys.push_back(Flag("turbulence.realizability",
+                        "Durbin's time-scale limit nu_t = C_mu k min(k/eps, 0.6/(sqrt(6) C_mu S))",
+                        NIGORI_FIELD(c.sim.turbulence.realizability)));
+    keys.push_back(Flag("turbulence.wall_functions",
+                        "log-law k, epsilon and wall shear for fluid within one spacing of a wall",
+                        NIGORI_FIELD(c.sim.turbulence.wallFunctions)));
+    keys.push_back(Number("turbulence.kappa", "", GreaterThan(0),
+                          "von Karman constant of the wall function",
+                          NIGORI_FIELD(c.sim.turbulence.kappa)));
+    keys.push_back(Number("turbulence.log_e", "", GreaterThan(1),
+                          "smooth-wall constant E of the wall function",
+                          NIGORI_FIELD(c.sim.turbulence.logE)));
+
     keys.push_back(Text("output.dir", "output directory; empty: the one given with -o",
                         NIGORI_FIELD(c.output.dir)));
     keys.push_back(Number("output.field_every", "s", AtLeast(0),
@@ -391,6 +512,11 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
     };
     keys.push_back(density);
 
+    keys.push_back(Number("fluid[].concentration", "", Interval(0, true, 1, false),
+                          "initial sediment volume fraction C; the particle density becomes "
+                          "density + (sediment.rho_s - water.density) C",
+                          NIGORI_FIELD(c.sim.fluidBlocks[i].concentration)));
+
     KeyDef wallName =
         Text("wall[].name", "label used in messages", NIGORI_FIELD(c.sim.walls[i].name));
     wallName.defaultText = "\"wall<index>\" (index from 0)";
@@ -427,8 +553,13 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
         {{"right", true}, {"left", false}}, NIGORI_FIELD(c.sim.walls[i].solidOnRight)));
 
     KeyDef kind = Choice<ProbeKind>(
-        "probe[].kind", "front: leading edge of the fluid on the floor; pressure: point pressure",
-        {{"front", ProbeKind::Front}, {"pressure", ProbeKind::Pressure}},
+        "probe[].kind",
+        "front: leading edge of the fluid on the floor; pressure: point pressure; "
+        "current_front: furthest bed position where the near-bed concentration exceeds "
+        "threshold",
+        {{"front", ProbeKind::Front},
+         {"pressure", ProbeKind::Pressure},
+         {"current_front", ProbeKind::CurrentFront}},
         NIGORI_FIELD(c.sim.probes[i].kind));
     kind.required = true;
     kind.defaultText = "required";
@@ -436,7 +567,8 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
 
     KeyDef probeName =
         Text("probe[].name", "column name in diagnostics.csv", NIGORI_FIELD(c.sim.probes[i].name));
-    probeName.defaultText = "\"front_x\" (front); required (pressure)";
+    probeName.defaultText =
+        "\"front_x\" (front), \"current_front_x\" (current_front); required (pressure)";
     probeName.allowedText = "letters, digits and _; unique; not a diagnostics column";
     probeName.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
         const auto& s = std::get<std::string>(v);
@@ -461,7 +593,9 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
 
     KeyDef position =
         Point("probe[].position", "m",
-              "pressure: sample point; front: a point on the floor (its y is the floor height)",
+              "pressure: sample point; front: a point on the floor (its y is the floor height); "
+              "current_front: origin of the distance along direction (reported as its x + the "
+              "distance)",
               NIGORI_FIELD(c.sim.probes[i].position));
     position.defaultText = "[0.0, 0.0] (front); required (pressure)";
     keys.push_back(position);
@@ -469,21 +603,61 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
     KeyDef band = Number("probe[].band", "m", AtLeast(0),
                          "front only: height above position.y counted as on the floor; 0: 2 d0",
                          NIGORI_FIELD(c.sim.probes[i].band));
+    band.description =
+        "front: height above position.y counted as on the floor (0: 2 d0); current_front: "
+        "distance from a wall counted as near the bed (0: 3 d0)";
     band.defaultText = "0.0";
-    band.allowedText = "front probes only";
+    band.allowedText = "front and current_front probes only";
     band.check = [](const Case& c, std::size_t i, const KeyValue&) -> std::string {
-        if (c.sim.probes[i].kind == ProbeKind::Front) {
+        if (c.sim.probes[i].kind != ProbeKind::Pressure) {
             return "";
         }
-        return "applies only to front probes (kind = \"front\"); remove it";
+        return "applies only to front and current_front probes; remove it";
     };
     band.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
-        if (c.sim.probes[i].kind != ProbeKind::Front) {
+        if (c.sim.probes[i].kind == ProbeKind::Pressure) {
             return std::nullopt;
         }
         return Some<Real>(c.sim.probes[i].band);
     };
     keys.push_back(band);
+
+    KeyDef threshold = Number("probe[].threshold", "", Interval(0, true, 1, false),
+                              "current_front only: concentration that marks the current",
+                              NIGORI_FIELD(c.sim.probes[i].threshold));
+    threshold.allowedText = "current_front probes only";
+    threshold.check = [](const Case& c, std::size_t i, const KeyValue&) -> std::string {
+        if (c.sim.probes[i].kind == ProbeKind::CurrentFront) {
+            return "";
+        }
+        return "applies only to current_front probes (kind = \"current_front\"); remove it";
+    };
+    threshold.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
+        if (c.sim.probes[i].kind != ProbeKind::CurrentFront) {
+            return std::nullopt;
+        }
+        return Some<Real>(c.sim.probes[i].threshold);
+    };
+    keys.push_back(threshold);
+
+    KeyDef direction = Point("probe[].direction", "",
+                             "current_front only: direction along the bed in which the front "
+                             "advances (normalised)",
+                             NIGORI_FIELD(c.sim.probes[i].direction));
+    direction.allowedText = "current_front probes only; not [0, 0]";
+    direction.check = [](const Case& c, std::size_t i, const KeyValue& v) -> std::string {
+        if (c.sim.probes[i].kind != ProbeKind::CurrentFront) {
+            return "applies only to current_front probes (kind = \"current_front\"); remove it";
+        }
+        return std::get<Vec2>(v).squaredNorm() > 0 ? "" : "must not be [0, 0]";
+    };
+    direction.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
+        if (c.sim.probes[i].kind != ProbeKind::CurrentFront) {
+            return std::nullopt;
+        }
+        return Some<Vec2>(c.sim.probes[i].direction);
+    };
+    keys.push_back(direction);
 }
 
 std::vector<BlockDef> MakeBlocks() {
@@ -527,7 +701,7 @@ std::vector<BlockDef> MakeBlocks() {
                 ctx.Fail(ValuePath("probe", true, i, "name"),
                          "missing; a pressure probe needs a name (its diagnostics column)");
             }
-            p.name = "front_x";
+            p.name = p.kind == ProbeKind::CurrentFront ? "current_front_x" : "front_x";
         }
         if (pressure && !ctx.Given(ValuePath("probe", true, i, "position"))) {
             ctx.Fail(ValuePath("probe", true, i, "position"),

@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -50,6 +51,14 @@ const KeyDef* FindKey(const std::string& table, bool inBlock, const std::string&
         }
     }
     return nullptr;
+}
+
+/// Whether some key of the table starts with prefix (a subtable of dotted keys, "pickup.").
+bool HasKeysUnder(const std::string& table, bool inBlock, const std::string& prefix) {
+    const auto& keys = casekeys::Keys();
+    return std::any_of(keys.begin(), keys.end(), [&](const KeyDef& d) {
+        return d.table == table && d.inBlock == inBlock && d.key.rfind(prefix, 0) == 0;
+    });
 }
 
 /// Edit distance with adjacent transpositions counted as one edit ("edn" -> "end" is 1).
@@ -322,6 +331,8 @@ class Loader final : public casekeys::KeyContext {
                 fmt::format("[[{0}]] keys need a block index, e.g. {0}.0.{1}", parts[0], parts[1]));
         } else if (parts.size() == 2) {
             def = FindKey(parts[0], false, parts[1]);
+        } else if (parts.size() == 3 && IsPlainTable(parts[0])) {
+            def = FindKey(parts[0], false, parts[1] + "." + parts[2]);
         } else if (parts.size() == 1) {
             def = FindKey("", false, parts[0]);
         }
@@ -374,10 +385,19 @@ class Loader final : public casekeys::KeyContext {
             parsed = toml::table{};
         }
         toml::node* value = parsed.size() == 1 ? parsed.get("v") : nullptr;
+        std::string leaf = def->key;
+        for (auto dot = leaf.find('.'); dot != std::string::npos; dot = leaf.find('.')) {
+            const std::string head = leaf.substr(0, dot);
+            if (target->get(head) == nullptr || target->get(head)->as_table() == nullptr) {
+                target->insert_or_assign(head, toml::table{});
+            }
+            target = target->get(head)->as_table();
+            leaf = leaf.substr(dot + 1);
+        }
         if (value != nullptr) {
-            value->visit([&](auto& v) { target->insert_or_assign(def->key, std::move(v)); });
+            value->visit([&](auto& v) { target->insert_or_assign(leaf, std::move(v)); });
         } else {
-            target->insert_or_assign(def->key, valueText);
+            target->insert_or_assign(leaf, valueText);
         }
         overridden_[path] = where;
     }
@@ -407,15 +427,25 @@ class Loader final : public casekeys::KeyContext {
             }
             issues.push_back({at, path, message});
         };
-        const auto checkTable = [&](const toml::table& t, const std::string& table,
-                                    const std::string& prefix, bool inBlock) {
-            for (auto&& [k, node] : t) {
-                const std::string key(k.str());
-                if (FindKey(table, inBlock, key) == nullptr) {
+        // keyPrefix: the dotted path inside the table of a subtable ("pickup.").
+        std::function<void(const toml::table&, const std::string&, const std::string&, bool,
+                           const std::string&)>
+            checkTable = [&](const toml::table& t, const std::string& table,
+                             const std::string& prefix, bool inBlock,
+                             const std::string& keyPrefix) {
+                for (auto&& [k, node] : t) {
+                    const std::string key = keyPrefix + std::string(k.str());
+                    if (FindKey(table, inBlock, key) != nullptr) {
+                        continue;
+                    }
+                    const toml::table* sub = node.as_table();
+                    if (sub != nullptr && HasKeysUnder(table, inBlock, key + ".")) {
+                        checkTable(*sub, table, prefix, inBlock, key + ".");
+                        continue;
+                    }
                     unknown(k, node, prefix + key, table, inBlock);
                 }
-            }
-        };
+            };
 
         for (auto&& [k, node] : root) {
             const std::string name(k.str());
@@ -424,7 +454,7 @@ class Loader final : public casekeys::KeyContext {
             }
             if (IsPlainTable(name)) {
                 if (const toml::table* t = node.as_table()) {
-                    checkTable(*t, name, name + ".", false);
+                    checkTable(*t, name, name + ".", false, "");
                 } else {
                     issues.push_back(
                         {Where(node, name), name,
@@ -443,7 +473,7 @@ class Loader final : public casekeys::KeyContext {
                 for (std::size_t i = 0; i < elements->size(); ++i) {
                     const std::string element = fmt::format("{}[{}]", name, i);
                     if (const toml::table* t = (*elements)[i].as_table()) {
-                        checkTable(*t, name, element + ".", true);
+                        checkTable(*t, name, element + ".", true, "");
                     } else {
                         issues.push_back(
                             {Where((*elements)[i], element), element,
@@ -467,9 +497,20 @@ class Loader final : public casekeys::KeyContext {
     }
 
     /// Reads, type-checks and validates one key (if present) and stores it into c.
+    /// A key inside a table; a dotted key ("pickup.enabled") goes through its subtables.
+    static const toml::node* Lookup(const toml::table& t, const std::string& key) {
+        const auto dot = key.find('.');
+        if (dot == std::string::npos) {
+            return t.get(key);
+        }
+        const toml::node* sub = t.get(key.substr(0, dot));
+        const toml::table* st = sub != nullptr ? sub->as_table() : nullptr;
+        return st != nullptr ? Lookup(*st, key.substr(dot + 1)) : nullptr;
+    }
+
     void ReadKey(const KeyDef& d, const toml::table* table, std::size_t index, Case& c) {
         const std::string path = casekeys::ValuePath(d.table, d.inBlock, index, d.key);
-        const toml::node* node = table != nullptr ? table->get(d.key) : nullptr;
+        const toml::node* node = table != nullptr ? Lookup(*table, d.key) : nullptr;
         if (node == nullptr) {
             if (d.required) {
                 std::string message = "missing (required)";

@@ -141,7 +141,9 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
         const FluidBlock& blk = s.fluidBlocks[bi];
         const int ni = static_cast<int>(std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6));
         const int nj = static_cast<int>(std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6));
-        const Real density = blk.density > 0 ? blk.density : s.fluid.rho0;
+        // Mixture density rho_l + (rho_s - rho_l) C (turbidity.md §6.1).
+        const Real density = (blk.density > 0 ? blk.density : s.fluid.rho0) +
+                             (s.sediment.rhoS - s.fluid.rho0) * blk.concentration;
         for (int j = 0; j < nj; ++j) {
             for (int i = 0; i < ni; ++i) {
                 const Vec2 pt = blk.lower + Vec2((i + Real(0.5)) * d0, (j + Real(0.5)) * d0);
@@ -155,6 +157,7 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
                 if (!ok || fluid.Near(pt)) continue;
                 fluid.Insert(pt);
                 particles.Add(pt, ParticleType::Fluid, density, static_cast<std::int32_t>(bi));
+                particles.c.back() = blk.concentration;
             }
         }
     }

@@ -13,7 +13,10 @@ struct FluidBlock {
     std::string name;  ///< label used in messages and outputs
     Vec2 lower{0, 0};  ///< m, lower-left corner
     Vec2 upper{0, 0};  ///< m, upper-right corner
-    Real density = 0;  ///< kg/m^3; 0 means fluid.rho0
+    Real density = 0;  ///< kg/m^3, density of the block's liquid; 0 means fluid.rho0
+    /// 1, initial sediment volume fraction C; the particle density is then the mixture
+    /// density + (rho_s - rho0) C (turbidity.md §6.1).
+    Real concentration = 0;
 };
 
 /// A wall given as a polyline along its fluid-facing surface; wall and dummy particle layers
@@ -24,7 +27,11 @@ struct WallPolyline {
     bool solidOnRight = true;  ///< solid lies to the right of the direction of travel
 };
 
-enum class ProbeKind { Front, Pressure };
+enum class ProbeKind {
+    Front,         ///< leading edge of the fluid on the floor
+    Pressure,      ///< point pressure (Shepard average)
+    CurrentFront   ///< furthest bed position where the near-bed concentration > threshold
+};
 
 /// A point or line measurement written as one column of diagnostics.csv.
 struct ProbeSettings {
@@ -32,7 +39,12 @@ struct ProbeSettings {
     std::string name;     ///< column name in diagnostics.csv
     Vec2 position{0, 0};  ///< m; pressure: sample point; front: point on the floor
     Real band = 0;        ///< m; front: height above position.y counted as "on the
-                          ///< floor" (0 means 2 d0)
+                          ///< floor"; current_front: distance from a wall counted as
+                          ///< "near the bed" (0 means 2 d0, resp. 3 d0)
+    Real threshold = 0.01;  ///< 1, current_front: concentration that marks the current
+    /// current_front: the bed position is measured along this direction from position
+    /// (the reported value is position.x + the furthest distance along it).
+    Vec2 direction{1, 0};
 };
 
 struct ParticleSettings {
@@ -122,6 +134,84 @@ struct DomainSettings {
     Vec2 upper{0, 0};       ///< m
 };
 
+/// Settling model (turbidity.md §1, §3): how the grains' velocity relative to the fluid is
+/// found and how the settling flux -div(u_s C) is discretised.
+enum class SettlingModelKind {
+    None,    ///< no settling: C is a passive scalar (diffusion only)
+    Model1,  ///< constant (Stokes) settling velocity, Kristof's donor branch (paper eq. 3)
+    Model2   ///< velocity from the fluid acceleration (eq. 4), hindered (eq. 5), eq. 6 branch
+};
+
+/// Drag law of the single-grain settling speed: w f(Re_p) = w_Stokes.
+enum class DragLaw {
+    Auto,             ///< stokes for model_1, linear for model_2 (the paper's choices)
+    Stokes,           ///< f = 1
+    Linear,           ///< f = 1 + 0.15 Re_p (the paper's eq. 4 as written)
+    SchillerNaumann   ///< f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933)
+};
+
+/// Pair flux of Model-2 across a pair, per component (turbidity.md §1.3 caveat).
+enum class SettlingFlux {
+    Godunov,  ///< exact Riemann flux of f(C) = w0 C (1 - C)^n (donor below the flux maximum)
+    Donor     ///< plain donor (upwind) value, also above the flux maximum C = 1/(n+1)
+};
+
+/// How the bed shear (Shields number) is found from the near-wall flow (turbidity.md §2.4).
+enum class ShieldsMethod {
+    LogSmooth,  ///< smooth-wall log law u_t/u* = ln(E y u*/nu)/kappa, viscous below y+ = 11
+    LogRough,   ///< rough log law u_t/u* = ln(30 y / k_s)/kappa, k_s = 2.5 d50
+    Viscous,    ///< viscous sublayer u*^2 = nu u_t / y
+    Fixed       ///< a prescribed Shields number (sediment.pickup.shields_fixed)
+};
+
+struct PickupSettings {
+    bool enabled = false;  ///< pick-up of deposited sediment (Nielsen 1992, paper eq. 7)
+    Real tauC = 0.05;      ///< 1, critical Shields number tau*_c
+    Real cp = 0.00033;     ///< 1, C_p (van Rijn 1984)
+    ShieldsMethod shields = ShieldsMethod::LogSmooth;
+    Real shieldsFixed = 0;  ///< 1, tau* for ShieldsMethod::Fixed
+    Real kappa = 0.4;       ///< von Karman constant of the bed shear laws
+    Real logE = 9.0;        ///< smooth-wall constant E
+    Real roughness = 2.5;   ///< k_s / d50 of the rough law
+};
+
+struct SedimentSettings {
+    SettlingModelKind model = SettlingModelKind::None;
+    Real d50 = 110e-6;             ///< m, grain diameter
+    Real rhoS = 3220;              ///< kg/m^3, grain density
+    Real hinderedExponent = 4.65;  ///< n of (1 - C)^n (Richardson & Zaki 1954), Model-2
+    DragLaw drag = DragLaw::Auto;
+    SettlingFlux flux = SettlingFlux::Godunov;
+    Real cMax = 0.6;          ///< 1, a particle at C >= cMax accepts no more sediment
+    Real diffusivity = 0;     ///< m^2/s, background diffusivity added to nu_t / sigma_k
+    /// Divide the settling and diffusion operators by their value on the initial lattice,
+    /// so that they are exact there (the SPH factor 0.964 at h = 1.2 d0; a scalar per
+    /// operator, so conservation is kept).
+    bool latticeNormalisation = true;
+    Real accelFilterTime = 0.02;  ///< s, time constant of the Du/Dt filter (Model-2); 0: off
+    bool accelShepard = true;     ///< Shepard-average Du/Dt over fluid neighbours (Model-2)
+    Real accelClip = 1.0;         ///< |Du/Dt| <= accelClip * |g| (Model-2)
+    PickupSettings pickup;
+};
+
+enum class TurbulenceModelKind { None, KEpsilon };
+
+/// Standard k-epsilon (isph.md §12) with log-law wall functions.
+struct TurbulenceSettings {
+    TurbulenceModelKind model = TurbulenceModelKind::None;
+    Real sigmaK = 1.0;    ///< sigma_k; also the turbulent Schmidt number: D = nu_t / sigma_k
+    Real sigmaEps = 1.3;  ///< sigma_epsilon
+    Real cMu = 0.09, c1 = 1.44, c2 = 1.92;
+    Real kInitial = 1e-6;    ///< m^2/s^2
+    Real epsInitial = 1e-6;  ///< m^2/s^3
+    Real kMin = 1e-10;       ///< m^2/s^2, floor
+    Real epsMin = 1e-10;     ///< m^2/s^3, floor
+    bool realizability = false;  ///< Durbin's time-scale limit on nu_t
+    bool wallFunctions = true;   ///< log-law k, epsilon and wall shear next to walls
+    Real kappa = 0.41;           ///< von Karman constant of the wall function
+    Real logE = 9.8;             ///< smooth-wall constant of the wall function
+};
+
 struct SimulationSettings {
     ParticleSettings particles;
     FluidSettings fluid;
@@ -130,6 +220,8 @@ struct SimulationSettings {
     FreeSurfaceSettings freeSurface;
     PressureSettings pressure;
     DomainSettings domain;
+    SedimentSettings sediment;
+    TurbulenceSettings turbulence;
     std::vector<FluidBlock> fluidBlocks;
     std::vector<WallPolyline> walls;
     std::vector<ProbeSettings> probes;

@@ -23,6 +23,7 @@
 #include "geometry.h"
 #include "pressure_solver.h"
 #include "sph_operators.h"
+#include "turbulence.h"
 
 namespace nigori {
 namespace {
@@ -95,6 +96,9 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
         domainUpper = settings.domain.upper;
     }
     solver = std::make_unique<PressureSolver>();
+    SelectModels();
+    turbulence->Initialise(settings, particles);
+    lattice = ComputeLatticeFactors(kernel, d0);
     const std::size_t n = particles.Size();
     xStar.resize(n);
     uStar.resize(n);
@@ -105,14 +109,59 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
     rhoMix.resize(n);
     BuildNeighbours(grid, particles.x, kernel.Support());
     ComputeNumberDensity(particles.x, particles.n);
+    sedimentWork.owner = DepositOwners(particles, grid, kernel.Support());
+    for (const FluidBlock& b : settings.fluidBlocks)
+        if (b.concentration > 0) sedimentActive = true;
+    ctr.sedimentInitial = SuspendedVolume() + DepositedVolume();
 }
 
 Simulation::~Simulation() = default;
+
+void Simulation::SelectModels() {
+    settling = MakeSettlingModel(settings.sediment.model);
+    turbulence = MakeTurbulenceModel(settings.turbulence.model);
+}
+
+void Simulation::SetSettings(const SimulationSettings& s) {
+    const bool hadTurbulence = settings.turbulence.model != TurbulenceModelKind::None;
+    settings = s;
+    if (settings.scheme.dsThreshold <= 0) settings.scheme.dsThreshold = 1 - settings.time.cfl;
+    if (settings.scheme.dsCoefficient <= 0) settings.scheme.dsCoefficient = 1 / n0w;
+    SelectModels();
+    // Turbulence switched on for a branch: start from the case's initial k and epsilon.
+    if (!hadTurbulence) turbulence->Initialise(settings, particles);
+}
+
+const char* Simulation::SettlingModelName() const { return settling->Name(); }
 
 void Simulation::Restore(const SimulationCounters& c) {
     ctr = c;
     BuildNeighbours(grid, particles.x, kernel.Support());
     ComputeNumberDensity(particles.x, particles.n);
+    for (std::size_t i = 0; i < particles.Size(); ++i)
+        if (particles.c[i] > 0 || particles.deposit[i] > 0) sedimentActive = true;
+}
+
+Real Simulation::SuspendedVolume() const {
+    Real v = 0;
+    for (std::size_t i = 0; i < particles.Size(); ++i)
+        if (IsFluid(particles.type[i])) v += particles.c[i];
+    return v * d0 * d0;
+}
+
+Real Simulation::DepositedVolume() const {
+    Real v = 0;
+    for (std::size_t i = 0; i < particles.Size(); ++i)
+        if (IsWall(particles.type[i])) v += particles.deposit[i];
+    return v;
+}
+
+Real Simulation::RetiredVolume() const {
+    Real v = 0;
+    for (std::size_t i = 0; i < particles.Size(); ++i)
+        if (particles.type[i] == static_cast<std::uint8_t>(ParticleType::Retired))
+            v += particles.c[i];
+    return v * d0 * d0;
 }
 
 void Simulation::BuildNeighbours(NeighbourGrid& g, const std::vector<Vec2>& pos,
@@ -140,8 +189,21 @@ Real Simulation::StableTimeStep() const {
     if (umax > 0) dt = std::min(dt, t.cfl * d0 / umax);  // CFL (§13)
     const Real g = settings.fluid.gravity.norm();
     if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));  // gravity start-up
-    if (settings.fluid.nu > 0)
-        dt = std::min(dt, t.viscousNumber * kernel.H() * kernel.H() / settings.fluid.nu);
+    // Viscous / diffusive limit with the eddy viscosity (isph.md §13), from the state
+    // (k, epsilon) so that a restart takes the same step.
+    Real nutMax = 0;
+    if (settings.turbulence.model == TurbulenceModelKind::KEpsilon) {
+        for (std::size_t i = 0; i < particles.Size(); ++i)
+            if (IsFluid(particles.type[i]))
+                nutMax = std::max(nutMax,
+                                  EddyViscosity(settings.turbulence, particles.k[i], particles.eps[i]));
+    }
+    Real diffusivity = settings.fluid.nu + nutMax;
+    if (sedimentActive)
+        diffusivity = std::max(diffusivity, nutMax / settings.turbulence.sigmaK +
+                                                settings.sediment.diffusivity);
+    if (diffusivity > 0)
+        dt = std::min(dt, t.viscousNumber * kernel.H() * kernel.H() / diffusivity);
     return dt;
 }
 
@@ -201,9 +263,20 @@ StepStatus Simulation::Step(Real dtCap) {
         ComputeRate(particles.x, particles.u, rateN,
                     settings.pressure.wall == WallPressure::Extrapolated);
     }
+    if (settings.turbulence.model != TurbulenceModelKind::None) {
+        StageTimer t(timers, Stage::Turbulence);
+        turbulence->Advance(Context(), particles, dt, nuWall);
+    }
+    // Sediment appears in a state by its blocks, a restore, or by being set by a caller.
+    if (!sedimentActive) {
+        for (std::size_t i = 0; i < n && !sedimentActive; ++i)
+            sedimentActive = particles.c[i] != 0 || particles.deposit[i] != 0;
+    }
+    if (sedimentActive) uOld = particles.u;
     {
         StageTimer t(timers, Stage::Predict);
         PredictVelocity(dt);
+        if (settings.turbulence.model != TurbulenceModelKind::None) AddTurbulentStress(dt);
         UpdateWallDensity();
         DetectFreeSurface();
     }
@@ -216,6 +289,11 @@ StepStatus Simulation::Step(Real dtCap) {
         StageTimer t(timers, Stage::Stabilise);
         if (settings.scheme.ds) Stabilise(dt);
         GuardWalls();
+    }
+    if (sedimentActive) {
+        StageTimer t(timers, Stage::Sediment);
+        AdvanceSediment(Context(), *settling, lattice, uOld, dt, particles, sedimentWork);
+        ctr.sedimentRetired = RetiredVolume();
     }
     // The Krylov solver's own verdict (cap reached or breakdown), confirmed by the true
     // residual (which may exceed the tolerance by rounding when the solver succeeded).
@@ -258,6 +336,40 @@ void Simulation::PredictVelocity(Real dt) {
                                 : Vec2(Vec2::Zero());
         uStar[i] = u[i] + dt * (g + nu * lap);
         xStar[i] = x[i] + dt * uStar[i];
+    }
+}
+
+/// Eddy-viscosity stress of k-epsilon (isph.md §11, §12.2) added to u*: Morris form
+/// sum_j V0 (nu_t,i + nu_t,j) u_ij (r_ij . grad W)/(r^2 + eta^2) over fluid neighbours; against
+/// a wall the pair viscosity is the wall function's 2 (nu_w - nu), so that the wall shear is
+/// rho u_tau^2 (the laminar part is already in u*).
+void Simulation::AddTurbulentStress(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real v0 = d0 * d0, re = kernel.Support(), nu = settings.fluid.nu;
+    const Real eta2 = Real(0.01) * kernel.H() * kernel.H();
+    const auto& x = particles.x;
+    const auto& u = particles.u;
+    const auto& nut = particles.nut;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(type[i])) continue;
+        Vec2 acc = Vec2::Zero();
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            const bool wall = IsWall(type[j]);
+            if (!IsFluid(type[j]) && !wall) continue;
+            const Vec2 rij = x[i] - x[j];
+            const Real r = rij.norm();
+            if (r >= re) continue;
+            const Real pair = !wall            ? nut[i] + nut[j]
+                              : nuWall[i] > 0 ? 2 * (nuWall[i] - nu)
+                                              : nut[i];
+            acc += v0 * pair * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);
+        }
+        uStar[i] += dt * acc;
+        xStar[i] += dt * dt * acc;
     }
 }
 
@@ -645,6 +757,12 @@ Diagnostics Simulation::Diagnose() {
             d.maxDensityError = std::max(d.maxDensityError, std::abs(particles.n[i] - n0) / n0);
     }
     d.fluidVolume = d.nFluid * d0 * d0;
+    d.suspendedVolume = SuspendedVolume();
+    d.depositedVolume = DepositedVolume();
+    if (ctr.sedimentInitial > 0)
+        d.sedimentMassError =
+            (d.suspendedVolume + d.depositedVolume + RetiredVolume() - ctr.sedimentInitial) /
+            ctr.sedimentInitial;
     std::vector<std::int32_t> near;
     for (const ProbeSettings& pr : settings.probes) {
         Real value = 0;
@@ -659,6 +777,32 @@ Diagnostics Simulation::Diagnose() {
                 sp += w * particles.p[j];
             }
             value = sw > 0 ? sp / sw : 0;
+        } else if (pr.kind == ProbeKind::CurrentFront) {
+            // Density-current front: the furthest fluid particle (along the probe's
+            // direction from its position) that lies within the band of a wall and carries
+            // more than the threshold concentration.
+            const Real band = pr.band > 0 ? pr.band : 3 * d0;
+            const Vec2 dir = pr.direction.normalized();
+            Real reach = 0;
+            bool found = false;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!IsFluid(particles.type[i]) || particles.c[i] <= pr.threshold) continue;
+                const Real along = (particles.x[i] - pr.position).dot(dir);
+                if (found && along <= reach) continue;
+                bool nearBed = false;
+                for (const WallPolyline& w : settings.walls) {
+                    Vec2 q, nrm;
+                    NearestOnWall(w, particles.x[i], q, nrm);
+                    if ((particles.x[i] - q).norm() <= band) {
+                        nearBed = true;
+                        break;
+                    }
+                }
+                if (!nearBed) continue;
+                reach = along;
+                found = true;
+            }
+            value = pr.position.x() + (found ? reach + Real(0.5) * d0 : Real(0));
         } else {
             // Leading edge: the furthest fluid particle within the band above the floor,
             // plus half a spacing (the particle's extent).

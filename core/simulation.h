@@ -8,6 +8,7 @@
 #include "kernel.h"
 #include "neighbour_grid.h"
 #include "particles.h"
+#include "sediment.h"
 #include "settings.h"
 #include "stage_timer.h"
 #include "step_status.h"
@@ -25,6 +26,11 @@ struct Diagnostics {
     Real maxDensityError = 0;  ///< max |n - n0| / n0 over interior fluid particles
     Real kineticEnergy = 0;    ///< J/m (per metre width)
     Real fluidVolume = 0;      ///< m^2 (per metre width), n_fluid * d0^2
+    Real suspendedVolume = 0;  ///< m^3/m, sum over fluid particles of V C
+    Real depositedVolume = 0;  ///< m^3/m, sum over wall particles of the deposit
+    /// (suspended + deposited + carried out of the domain - initial) / initial; 0 without
+    /// sediment.
+    Real sedimentMassError = 0;
     std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
 };
 
@@ -43,7 +49,8 @@ struct SimulationCounters {
     Real sedimentRetired = 0;  ///< m^3/m, carried out of the domain by retired particles
 };
 
-class PressureSolver;  // pressure_projection.h
+class PressureSolver;   // pressure_projection.h
+class TurbulenceModel;  // turbulence.h
 
 class Simulation {
   public:
@@ -61,6 +68,11 @@ class Simulation {
     Diagnostics Diagnose();
 
     const SimulationSettings& Settings() const { return settings; }
+    /// Replace the physics and output settings between steps (e.g. another settling model
+    /// for a branch). The caller keeps what describes the state (geometry, spacing, blocks)
+    /// unchanged; the models are picked anew by name.
+    void SetSettings(const SimulationSettings& s);
+    const char* SettlingModelName() const;
     ParticleArrays& Particles() { return particles; }
     const ParticleArrays& Particles() const { return particles; }
     Real Time() const { return ctr.time; }
@@ -87,6 +99,11 @@ class Simulation {
     /// The time step the next Step() would take before any cap (s).
     Real StableTimeStep() const;
 
+    /// m^3/m: sum over fluid particles of V C; deposits on walls; in retired particles.
+    Real SuspendedVolume() const;
+    Real DepositedVolume() const;
+    Real RetiredVolume() const;
+
   private:
     /// Bin every particle that is not retired and list its neighbours within radius.
     void BuildNeighbours(NeighbourGrid& g, const std::vector<Vec2>& pos, Real radius) const;
@@ -101,12 +118,20 @@ class Simulation {
     void Stabilise(Real dt);
     void GuardWalls();
     void UpdateWallDensity();
+    void AddTurbulentStress(Real dt);
+    void SelectModels();
+    StageContext Context() const { return StageContext{settings, kernel, grid, d0, detM0}; }
 
     SimulationSettings settings;
     WendlandKernel kernel;
     ParticleArrays particles;
     NeighbourGrid grid;
     std::unique_ptr<PressureSolver> solver;
+    std::unique_ptr<SettlingModel> settling;
+    std::unique_ptr<TurbulenceModel> turbulence;
+    SedimentWork sedimentWork;
+    LatticeFactors lattice;
+    bool sedimentActive = false;  ///< any concentration or deposit in the case
     StageTimers timers;
 
     SimulationCounters ctr;
@@ -124,6 +149,8 @@ class Simulation {
     std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)
     std::vector<std::int32_t> bndFluid;
     std::vector<Real> bndWeight, bndConst;
+    std::vector<Vec2> uOld;     ///< velocities at level n (Du/Dt for Model-2)
+    std::vector<Real> nuWall;   ///< m^2/s, wall-function viscosity of wall-adjacent fluid
 };
 
 }  // namespace nigori

@@ -13,12 +13,15 @@ enum class Stage : int {
     PpeSolve,     ///< preconditioned CG
     Correct,      ///< GC pressure gradient, velocity/position correction
     Stabilise,    ///< DS and wall guard
+    Turbulence,   ///< k-epsilon: velocity gradient, production, transport, wall functions
+    Sediment,     ///< settling, diffusion, deposition, pick-up, mixture density
     Count
 };
 
 constexpr const char* StageName(Stage s) {
     constexpr const char* names[] = {"neighbours", "diagnostics", "predict",  "ppe_assembly",
-                                     "ppe_solve",  "correct",     "stabilise"};
+                                     "ppe_solve",  "correct",     "stabilise", "turbulence",
+                                     "sediment"};
     return names[static_cast<int>(s)];
 }
 

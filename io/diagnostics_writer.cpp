@@ -22,7 +22,7 @@ DiagnosticsWriter::~DiagnosticsWriter() {
 std::string DiagnosticsWriter::Header(const Diagnostics& d) {
     std::string out =
         "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,kinetic_energy,"
-        "fluid_volume";
+        "fluid_volume,suspended_volume,deposited_volume,sediment_mass_error";
     for (const auto& [name, value] : d.probes) out += "," + name;
     return out;
 }
@@ -30,8 +30,9 @@ std::string DiagnosticsWriter::Header(const Diagnostics& d) {
 std::string DiagnosticsWriter::Row(const Diagnostics& d) {
     // fmt's default floating-point format is the shortest string that round-trips.
     std::string out =
-        fmt::format("{},{},{},{},{},{},{},{},{}", d.time, d.step, d.dt, d.nFluid, d.ppeIterations,
-                    d.ppeResidual, d.maxDensityError, d.kineticEnergy, d.fluidVolume);
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", d.time, d.step, d.dt, d.nFluid,
+                    d.ppeIterations, d.ppeResidual, d.maxDensityError, d.kineticEnergy,
+                    d.fluidVolume, d.suspendedVolume, d.depositedVolume, d.sedimentMassError);
     for (const auto& [name, value] : d.probes) out += fmt::format(",{}", value);
     return out;
 }

@@ -215,7 +215,7 @@ TEST(CaseLoader, ProbeRules) {
     EXPECT_TRUE(
         Contains(ErrorOf(fluid + "[[probe]]\nkind = \"pressure\"\nname = \"p\"\nposition = [0, 0]\n"
                                  "band = 0.1\n"),
-                 "probe[0].band: applies only to front probes"));
+                 "probe[0].band: applies only to front and current_front probes"));
     EXPECT_TRUE(
         Contains(ErrorOf(fluid + "[[probe]]\nkind = \"front\"\n[[probe]]\nkind = \"front\"\n"),
                  "probe[1].name: probe name \"front_x\" is already used by probe[0]"));
@@ -372,7 +372,9 @@ TEST(CaseResolved, RoundTripIsExact) {
 }
 
 TEST(CaseResolved, EveryKeyIsWritten) {
-    const std::string resolved = ResolvedToml(LoadCaseString(kMinimal, "t.toml"));
+    // A current_front probe, so that its kind-specific keys are written too.
+    const std::string resolved = ResolvedToml(LoadCaseString(
+        std::string(kMinimal) + "\n[[probe]]\nkind = \"current_front\"\n", "t.toml"));
     for (const KeyDoc& key : CaseKeys()) {
         const std::string leaf = key.path.substr(key.path.find_last_of('.') + 1);
         EXPECT_TRUE(Contains(resolved, leaf)) << key.path;

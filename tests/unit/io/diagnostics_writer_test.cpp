@@ -48,6 +48,9 @@ Diagnostics MakeRow(Real time, std::int64_t step) {
     d.maxDensityError = Real(0.1) + Real(0.2);
     d.kineticEnergy = Real(1e-300) * (step + 1);
     d.fluidVolume = Real(2) / 7;
+    d.suspendedVolume = Real(1) / 11;
+    d.depositedVolume = Real(3e-7) + time;
+    d.sedimentMassError = Real(-2.5e-16);
     d.probes = {{"front", Real(0.6) + time}, {"p_gauge_1", Real(-1) / 9}};
     return d;
 }
@@ -77,11 +80,12 @@ TEST(DiagnosticsWriter, HeaderAndRowsRoundTrip) {
     ASSERT_EQ(lines.size(), 4u);
     EXPECT_EQ(lines[0],
               "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,"
-              "kinetic_energy,fluid_volume,front,p_gauge_1");
+              "kinetic_energy,fluid_volume,suspended_volume,deposited_volume,"
+              "sediment_mass_error,front,p_gauge_1");
     for (int r = 0; r < 3; ++r) {
         const Diagnostics& d = rows[r];
         const auto cells = Split(lines[static_cast<std::size_t>(r) + 1]);
-        ASSERT_EQ(cells.size(), 11u);
+        ASSERT_EQ(cells.size(), 14u);
         ExpectSameBits(d.time, cells[0]);
         EXPECT_EQ(cells[1], std::to_string(d.step));
         ExpectSameBits(d.dt, cells[2]);
@@ -91,8 +95,11 @@ TEST(DiagnosticsWriter, HeaderAndRowsRoundTrip) {
         ExpectSameBits(d.maxDensityError, cells[6]);
         ExpectSameBits(d.kineticEnergy, cells[7]);
         ExpectSameBits(d.fluidVolume, cells[8]);
-        ExpectSameBits(d.probes[0].second, cells[9]);
-        ExpectSameBits(d.probes[1].second, cells[10]);
+        ExpectSameBits(d.suspendedVolume, cells[9]);
+        ExpectSameBits(d.depositedVolume, cells[10]);
+        ExpectSameBits(d.sedimentMassError, cells[11]);
+        ExpectSameBits(d.probes[0].second, cells[12]);
+        ExpectSameBits(d.probes[1].second, cells[13]);
     }
     fs::remove(path);
 }
@@ -108,8 +115,9 @@ TEST(DiagnosticsWriter, NoProbes) {
     ASSERT_EQ(lines.size(), 2u);
     EXPECT_EQ(lines[0],
               "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,"
-              "kinetic_energy,fluid_volume");
-    EXPECT_EQ(lines[1], "0,0,0,0,0,0,0,0,0");
+              "kinetic_energy,fluid_volume,suspended_volume,deposited_volume,"
+              "sediment_mass_error");
+    EXPECT_EQ(lines[1], "0,0,0,0,0,0,0,0,0,0,0,0");
     fs::remove(path);
 }
 

@@ -1,0 +1,31 @@
+#pragma once
+/// What the physics stages outside the flow core (turbulence, sediment) read: settings,
+/// kernel, the step's neighbour lists and the lattice constants.
+#include <cstdint>
+
+#include "kernel.h"
+#include "neighbour_grid.h"
+#include "particles.h"
+#include "settings.h"
+
+namespace nigori {
+
+inline bool IsFluidType(std::uint8_t t) {
+    return t == static_cast<std::uint8_t>(ParticleType::Fluid);
+}
+inline bool IsWallType(std::uint8_t t) {
+    return t == static_cast<std::uint8_t>(ParticleType::Wall);
+}
+inline bool IsDummyType(std::uint8_t t) {
+    return t == static_cast<std::uint8_t>(ParticleType::Dummy);
+}
+
+struct StageContext {
+    const SimulationSettings& settings;
+    const WendlandKernel& kernel;
+    const NeighbourGrid& grid;  ///< lists valid at r^n and r^{n+1} (radius r_e + skin)
+    Real d0 = 0;                ///< m, lattice spacing; particle volume V0 = d0^2
+    Real detM0 = 0;             ///< det of the GC moment matrix on the lattice (isph.md §9.5)
+};
+
+}  // namespace nigori

@@ -1,0 +1,36 @@
+#pragma once
+/// Turbulence closures behind one narrow interface, picked by name (turbulence.model):
+/// "none" or the standard k-epsilon model with log-law wall functions (isph.md §12).
+#include <memory>
+#include <vector>
+
+#include "stage_context.h"
+
+namespace nigori {
+
+class TurbulenceModel {
+  public:
+    virtual ~TurbulenceModel() = default;
+    virtual const char* Name() const = 0;
+    /// Set k and epsilon of a fresh particle set (t = 0).
+    virtual void Initialise(const SimulationSettings& s, ParticleArrays& p) const = 0;
+    /// At level n (positions and velocities of p): eddy viscosity nu_t^n into p.nut, the
+    /// effective wall viscosity of wall-adjacent fluid particles into nuWall (0 where the
+    /// wall function does not apply), then advance k and epsilon to level n + 1.
+    virtual void Advance(const StageContext& ctx, ParticleArrays& p, Real dt,
+                         std::vector<Real>& nuWall) = 0;
+};
+
+std::unique_ptr<TurbulenceModel> MakeTurbulenceModel(TurbulenceModelKind kind);
+
+/// nu_t = C_mu k^2 / epsilon (m^2/s), the standard eddy viscosity.
+inline Real EddyViscosity(const TurbulenceSettings& t, Real k, Real eps) {
+    return eps > 0 ? t.cMu * k * k / eps : 0;
+}
+
+/// Friction velocity u_tau (m/s) of the smooth-wall log law u_t / u_tau = ln(E y u_tau / nu) /
+/// kappa at wall distance y, or of the viscous sublayer u_tau^2 = nu u_t / y where
+/// y+ = y u_tau / nu < 11.
+Real FrictionVelocity(Real ut, Real y, Real nu, Real kappa, Real logE);
+
+}  // namespace nigori
