@@ -103,6 +103,8 @@ class Simulation {
     Real SuspendedVolume() const;
     Real DepositedVolume() const;
     Real RetiredVolume() const;
+    /// Whether the state holds sediment (a turbid block, or concentration or deposits set).
+    bool HasSediment() const { return sedimentActive; }
 
   private:
     /// Bin every particle that is not retired and list its neighbours within radius.

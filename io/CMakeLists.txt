@@ -1,4 +1,4 @@
-add_library(nigori_io STATIC field_writer.cpp diagnostics_writer.cpp run.cpp)
+add_library(nigori_io STATIC field_writer.cpp diagnostics_writer.cpp deposit_writer.cpp run.cpp)
 target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})
 # FindHDF5 (CMake >= 3.19) defines hdf5::hdf5; older module versions only set variables.
 if(TARGET hdf5::hdf5)

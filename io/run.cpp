@@ -24,6 +24,7 @@
 #include "case/case_loader.h"
 #include "core/simulation.h"
 #include "diagnostics_writer.h"
+#include "deposit_writer.h"
 #include "field_writer.h"
 
 #ifndef NIGORI_VERSION
@@ -265,12 +266,16 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
 
     FieldWriter fields(paths.fields.string());
     DiagnosticsWriter diagnostics(paths.diagnostics.string());
+    std::unique_ptr<DepositWriter> deposits;
+    if (sim.HasSediment())
+        deposits = std::make_unique<DepositWriter>((paths.out / "deposit.csv").string());
     double outputSeconds = 0;
     std::int64_t lastFieldStep = -1, lastDiagStep = -1;
     int fieldFiles = 0;
     const auto writeFields = [&] {
         const auto t0 = Clock::now();
         fields.Write(sim.Particles(), sim.Time(), sim.StepCount());
+        if (deposits) deposits->Write(sim);
         outputSeconds += Seconds(t0);
         lastFieldStep = sim.StepCount();
         ++fieldFiles;

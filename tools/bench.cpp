@@ -1,4 +1,5 @@
-// nigori_bench: cost per time step of the dam break at several resolutions.
+// nigori_bench: cost per time step of the dam break at several resolutions (--turbid: with
+// sediment and k-epsilon).
 //
 // Loads cases/dambreak_ko1996.toml (or --case), sets particles.spacing so the column holds
 // about 3 k, 13 k and 50 k fluid particles, runs warm-up steps, then times a fixed number of
@@ -24,15 +25,24 @@ int main(int argc, char** argv) {
     std::vector<int> columns = {40, 80, 160};
     int warmup = 100, steps = 50, threads = 0;
     std::vector<std::string> sets;
+    bool turbid = false;
     app.add_option("--case", casePath, "case file (a column of width 0.146 m is assumed)");
     app.add_option("--columns", columns, "particles across the column width L (40 80 160)");
     app.add_option("--warmup", warmup, "steps before timing");
     app.add_option("--steps", steps, "timed steps");
     app.add_option("--threads", threads, "OpenMP threads (0: default)");
     app.add_option("--set", sets, "KEY=VALUE case override");
+    app.add_flag("--turbid", turbid,
+                 "turbid column: concentration 0.1, sediment.model = model_2, k-epsilon, "
+                 "pick-up on (prints the sediment + turbulence share of the step)");
     CLI11_PARSE(app, argc, argv);
     TuneMalloc();
     if (threads > 0) omp_set_num_threads(threads);
+    if (turbid) {
+        for (const char* o : {"fluid.0.concentration=0.1", "sediment.model=model_2",
+                              "turbulence.model=k_epsilon", "sediment.pickup.enabled=true"})
+            sets.insert(sets.begin(), o);
+    }
 
     fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",
                "fluid-steps/s", "ppe-it", "stage seconds (share)");
@@ -62,6 +72,10 @@ int main(int argc, char** argv) {
         }
         fmt::print("{:>7} {:>8} {:>9.2f} {:>12.3g} {:>8.1f} | {}\n", nf, sim.Particles().Size(), ms,
                    nf * steps / wall, double(iterations) / steps, split);
+        const double extra = sim.Timers().seconds[static_cast<std::size_t>(Stage::Turbulence)] +
+                             sim.Timers().seconds[static_cast<std::size_t>(Stage::Sediment)];
+        if (extra > 0)
+            fmt::print("        turbulence + sediment: {:.1f}% of the step\n", 100 * extra / wall);
         if (prevN > 0)
             fmt::print("        cost growth exponent from {} to {} particles: {:.2f}\n", prevN, nf,
                        std::log(ms / prevMs) / std::log(nf / prevN));

@@ -1,0 +1,44 @@
+#include "deposit_writer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+namespace nigori {
+
+DepositWriter::DepositWriter(std::string p) : path(std::move(p)) {
+    file = std::fopen(path.c_str(), "w");
+    if (file == nullptr)
+        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
+    std::fputs("time,x,y,mass_per_area\n", file);
+}
+
+DepositWriter::~DepositWriter() {
+    if (file != nullptr) std::fclose(file);
+}
+
+void DepositWriter::Write(const Simulation& sim) {
+    const ParticleArrays& p = sim.Particles();
+    const SimulationSettings& s = sim.Settings();
+    const Vec2 up = -s.fluid.gravity.normalized();
+    std::vector<std::size_t> bed;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Wall && p.normal[i].dot(up) > 0.5) bed.push_back(i);
+    std::stable_sort(bed.begin(), bed.end(), [&](std::size_t a, std::size_t b) {
+        return p.x[a].x() < p.x[b].x() || (p.x[a].x() == p.x[b].x() && p.x[a].y() < p.x[b].y());
+    });
+    const Real perArea = s.sediment.rhoS / s.particles.spacing;
+    std::string block;
+    for (const std::size_t i : bed)
+        block += fmt::format("{},{},{},{}\n", sim.Time(), p.x[i].x(), p.x[i].y(),
+                             perArea * p.deposit[i]);
+    if (std::fputs(block.c_str(), file) < 0 || std::fflush(file) != 0)
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+}
+
+}  // namespace nigori

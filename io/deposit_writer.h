@@ -1,0 +1,30 @@
+#pragma once
+/// OUT/deposit.csv: the deposit along the bed, one block of rows per output time.
+#include <cstdio>
+#include <string>
+
+#include "core/simulation.h"
+
+namespace nigori {
+
+/// Writes `time,x,y,mass_per_area` rows: for every bed particle (a wall particle whose wall
+/// faces up, normal . (-g) > 0.5 |g|), in order of x, the deposited sediment as mass per bed
+/// area rho_s V_dep / A_b (kg/m^2, A_b = d0 per metre width; no porosity needed). The file is
+/// flushed after every block, so it is complete while the run goes on.
+class DepositWriter {
+  public:
+    /// Creates (truncates) the file; throws std::runtime_error if it cannot.
+    explicit DepositWriter(std::string path);
+    ~DepositWriter();
+    DepositWriter(const DepositWriter&) = delete;
+    DepositWriter& operator=(const DepositWriter&) = delete;
+
+    void Write(const Simulation& sim);
+    const std::string& Path() const { return path; }
+
+  private:
+    std::string path;
+    std::FILE* file = nullptr;
+};
+
+}  // namespace nigori
