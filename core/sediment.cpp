@@ -136,8 +136,8 @@ class Model1 final : public SettlingModel {
         const SimulationSettings& s = ctx.settings;
         const Vec2 g = s.fluid.gravity;
         const Real gn = g.norm();
-        const Real w = SettlingSpeed(s.sediment.d50, s.sediment.rhoS, s.fluid.rho0, s.fluid.nu,
-                                     gn, EffectiveDrag(s.sediment, Kind()));
+        const Real w = SettlingSpeed(s.sediment.d50, s.sediment.rhoS, s.fluid.rho0, s.fluid.nu, gn,
+                                     EffectiveDrag(s.sediment, Kind()));
         const Vec2 us = gn > 0 ? Vec2(w * g / gn) : Vec2(Vec2::Zero());
         us0.resize(p.Size());
         for (std::size_t i = 0; i < p.Size(); ++i) {
@@ -252,46 +252,49 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
 
     // 1. Filtered fluid acceleration Du/Dt of the projection (turbidity.md §3.2): raw
     //    (u^{n+1} - u^n)/dt, Shepard average over fluid neighbours, exponential time
-    //    filter, clip |a| <= accelClip g. Kept for every model so a branch can switch.
-    w.acc.resize(n);
+    //    filter, clip |a| <= accelClip g. Only Model-2 reads it (a branch that switches to
+    //    Model-2 starts from the filter state it finds and relaxes within a few filter times).
+    if (model.Kind() == SettlingModelKind::Model2) {
+        w.acc.resize(n);
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i)
-        w.acc[i] = IsFluidType(type[i]) ? Vec2((p.u[i] - uOld[i]) / dt) : Vec2(Vec2::Zero());
-    {
-        std::vector<Vec2>& smooth = w.us0;  // reused as scratch before Velocities()
-        smooth.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+            w.acc[i] = IsFluidType(type[i]) ? Vec2((p.u[i] - uOld[i]) / dt) : Vec2(Vec2::Zero());
+        {
+            std::vector<Vec2>& smooth = w.us0;  // reused as scratch before Velocities()
+            smooth.resize(n);
 #pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!IsFluidType(type[i])) {
-                smooth[i].setZero();
-                continue;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!IsFluidType(type[i])) {
+                    smooth[i].setZero();
+                    continue;
+                }
+                if (!sed.accelShepard) {
+                    smooth[i] = w.acc[i];
+                    continue;
+                }
+                Real sw = kern.W(0);
+                Vec2 sa = sw * w.acc[i];
+                for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
+                    const std::int32_t j = list[q];
+                    if (!IsFluidType(type[j])) continue;
+                    const Real r = (x[j] - x[i]).norm();
+                    if (r >= re) continue;
+                    const Real wj = kern.W(r);
+                    sw += wj;
+                    sa += wj * w.acc[j];
+                }
+                smooth[i] = sa / sw;
             }
-            if (!sed.accelShepard) {
-                smooth[i] = w.acc[i];
-                continue;
-            }
-            Real sw = kern.W(0);
-            Vec2 sa = sw * w.acc[i];
-            for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
-                const std::int32_t j = list[q];
-                if (!IsFluidType(type[j])) continue;
-                const Real r = (x[j] - x[i]).norm();
-                if (r >= re) continue;
-                const Real wj = kern.W(r);
-                sw += wj;
-                sa += wj * w.acc[j];
-            }
-            smooth[i] = sa / sw;
-        }
-        const Real alpha = sed.accelFilterTime > 0 ? dt / (sed.accelFilterTime + dt) : Real(1);
-        const Real clip = sed.accelClip * g;
+            const Real alpha = sed.accelFilterTime > 0 ? dt / (sed.accelFilterTime + dt) : Real(1);
+            const Real clip = sed.accelClip * g;
 #pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!IsFluidType(type[i])) continue;
-            Vec2 a = p.accel[i] + alpha * (smooth[i] - p.accel[i]);
-            const Real an = a.norm();
-            if (clip >= 0 && an > clip) a *= clip / an;
-            p.accel[i] = a;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!IsFluidType(type[i])) continue;
+                Vec2 a = p.accel[i] + alpha * (smooth[i] - p.accel[i]);
+                const Real an = a.norm();
+                if (clip >= 0 && an > clip) a *= clip / an;
+                p.accel[i] = a;
+            }
         }
     }
 
@@ -330,8 +333,8 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
             const Real uk = u0[k];
             const bool bUp = uk * xab[k] > 0;  // b upstream along component k
             const std::size_t up = bUp ? b : a, dn = bUp ? a : b;
-            const Real h = godunov ? GodunovH(p.c[up], w.hind[up], p.c[dn], w.hind[dn], cpk, hp)
-                                   : w.hind[up];
+            const Real h =
+                godunov ? GodunovH(p.c[up], w.hind[up], p.c[dn], w.hind[dn], cpk, hp) : w.hind[up];
             f[k] = uk * h;
         }
         return f;
@@ -395,7 +398,8 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         const Real have = v0 * std::max(p.c[i], Real(0));
-        if (dt * w.outflow[i] > have) w.scale[i] = w.outflow[i] > 0 ? have / (dt * w.outflow[i]) : 1;
+        if (dt * w.outflow[i] > have)
+            w.scale[i] = w.outflow[i] > 0 ? have / (dt * w.outflow[i]) : 1;
     }
     // 4. Net rates: an outgoing transfer is scaled by its donor's factor.
     w.dVol.assign(n, 0);
@@ -463,8 +467,8 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
                 p.shields[b] = 0;
                 continue;
             }
-            const Real tau = ShieldsNumber(sed, su / sw, std::max(sy / sw, Real(0.05) * ctx.d0),
-                                           sRatio, g, nu);
+            const Real tau =
+                ShieldsNumber(sed, su / sw, std::max(sy / sw, Real(0.05) * ctx.d0), sRatio, g, nu);
             p.shields[b] = tau;
             const Real ps = PickupFlux(tau, sed.pickup.tauC, sed.pickup.cp, sRatio, g, sed.d50, nu);
             w.pick[b] = std::min(p.deposit[b], ctx.d0 * ps * dt);  // A_b = d0 per metre

@@ -28,7 +28,7 @@ void DepositWriter::Write(const Simulation& sim) {
     const Vec2 up = -s.fluid.gravity.normalized();
     std::vector<std::size_t> bed;
     for (std::size_t i = 0; i < p.Size(); ++i)
-        if (p.Type(i) == ParticleType::Wall && p.normal[i].dot(up) > 0.5) bed.push_back(i);
+        if (p.Type(i) == ParticleType::Wall && p.normal[i].dot(up) > -0.5) bed.push_back(i);
     std::stable_sort(bed.begin(), bed.end(), [&](std::size_t a, std::size_t b) {
         return p.x[a].x() < p.x[b].x() || (p.x[a].x() == p.x[b].x() && p.x[a].y() < p.x[b].y());
     });

@@ -7,9 +7,11 @@
 
 namespace nigori {
 
-/// Writes `time,x,y,mass_per_area` rows: for every bed particle (a wall particle whose wall
-/// faces up, normal . (-g) > 0.5 |g|), in order of x, the deposited sediment as mass per bed
-/// area rho_s V_dep / A_b (kg/m^2, A_b = d0 per metre width; no porosity needed). The file is
+/// Writes `time,x,y,mass_per_area` rows: for every wall particle that sediment can reach (its
+/// wall faces up or sideways, normal . (-g) > -0.5 |g|; side walls collect a little next to
+/// the corners), in order of x, the deposited sediment as mass per bed area rho_s V_dep / A_b
+/// (kg/m^2, A_b = d0 per metre width; no porosity needed). So the rows of one time integrate
+/// to deposited_volume. The file is
 /// flushed after every block, so it is complete while the run goes on.
 class DepositWriter {
   public:
