@@ -443,3 +443,47 @@ TEST(CaseKeysDoc, ReadmeExampleLoads) {
 
 }  // namespace
 }  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// Keys under a subtable ([sediment.pickup] / sediment.pickup.KEY) in files and in --set.
+TEST(CaseLoader, NestedSedimentKeys) {
+    const std::string turbid = kMinimal +
+                               "\n[sediment]\nmodel = \"model_2\"\n\n[sediment.pickup]\n"
+                               "enabled = true\ntau_c = 0.067\n";
+    const Case c = LoadCaseString(turbid, "t.toml");
+    EXPECT_EQ(c.sim.sediment.model, SettlingModelKind::Model2);
+    EXPECT_TRUE(c.sim.sediment.pickup.enabled);
+    EXPECT_EQ(c.sim.sediment.pickup.tauC, Real(0.067));
+    // Dotted keys inside [sediment] mean the same.
+    const Case d = LoadCaseString(kMinimal + "\n[sediment]\npickup.enabled = true\n", "t.toml");
+    EXPECT_TRUE(d.sim.sediment.pickup.enabled);
+    // --set reaches them, with the same validation.
+    const Case e = LoadCaseString(kMinimal, "t.toml", {"sediment.pickup.tau_c=0.04"});
+    EXPECT_EQ(e.sim.sediment.pickup.tauC, Real(0.04));
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal, {"sediment.pickup.tau_c=-1"}), "out of range"));
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal + "\n[sediment.pickup]\ntau_cc = 0.05\n"),
+                         "sediment.pickup.tau_cc: unknown key; did you mean "
+                         "`sediment.pickup.tau_c`?"));
+    // The resolved case round-trips.
+    const std::string resolved = ResolvedToml(c);
+    EXPECT_EQ(ResolvedToml(LoadCaseString(resolved, "r.toml")), resolved);
+    // Turbid blocks and the current_front probe.
+    const Case f = LoadCaseString(
+        kMinimal + "\n[[fluid]]\nbox = [0.5, 0.0, 0.6, 0.1]\nconcentration = 0.1351\n"
+                   "\n[[probe]]\nkind = \"current_front\"\nthreshold = 0.02\n",
+        "t.toml");
+    EXPECT_EQ(f.sim.fluidBlocks[1].concentration, Real(0.1351));
+    EXPECT_EQ(f.sim.probes[2].kind, ProbeKind::CurrentFront);
+    EXPECT_EQ(f.sim.probes[2].name, "current_front_x");
+    EXPECT_EQ(f.sim.probes[2].threshold, Real(0.02));
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal + "\n[[fluid]]\nbox = [0.5, 0.0, 0.6, 0.1]\n"
+                                            "concentration = 1.5\n"),
+                         "fluid[1].concentration"));
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal + "\n[sediment]\nmodel = \"model_3\"\n"),
+                         "\"model_1\""));
+}
+
+}  // namespace
+}  // namespace nigori
