@@ -278,3 +278,73 @@ TEST(LockExchange, B8FrontFroudeNumber) {
 
 }  // namespace
 }  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// The settling model is picked by name and can change between steps (a branch does this).
+TEST(SettlingModels, SwitchBetweenSteps) {
+    SimulationSettings s = testing::DamBreakClosed(10);
+    s.fluidBlocks[0].concentration = 0.1;
+    s.sediment.model = SettlingModelKind::Model2;
+    Simulation sim(s);
+    EXPECT_STREQ(sim.SettlingModelName(), "model_2");
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(sim.Step(), StepOk);
+    const Real before = sim.SuspendedVolume() + sim.DepositedVolume();
+    s.sediment.model = SettlingModelKind::Model1;
+    sim.SetSettings(s);
+    EXPECT_STREQ(sim.SettlingModelName(), "model_1");
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(sim.Step(), StepOk);
+    const Real w = SettlingSpeed(s.sediment.d50, s.sediment.rhoS, s.fluid.rho0, s.fluid.nu, 9.81,
+                                 DragLaw::Stokes);
+    const ParticleArrays& p = sim.Particles();
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Fluid) ASSERT_NEAR(p.us[i].y(), -w, 1e-15) << i;
+    EXPECT_NEAR(sim.SuspendedVolume() + sim.DepositedVolume(), before, 1e-12 * before);
+}
+
+}  // namespace
+}  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// B7 on a bed: with a prescribed Shields number and no settling, each bed particle gives
+// A_b p_s dt of its deposit to the fluid (A_b = d0 per metre), and no more than it holds.
+TEST(Pickup, B7PrescribedShieldsOnFlatBed) {
+    SimulationSettings s = testing::Hydrostatic(0.01, 0.1, 0.3);
+    s.sediment.model = SettlingModelKind::None;
+    s.sediment.pickup.enabled = true;
+    s.sediment.pickup.shields = ShieldsMethod::Fixed;
+    s.sediment.pickup.shieldsFixed = 0.15;
+    s.sediment.pickup.tauC = 0.067;
+    Simulation sim(s);
+    ParticleArrays& p = sim.Particles();
+    const Real plenty = 1e-3, scarce = 1e-12;
+    int beds = 0, scarceBeds = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        // Floor particles away from the corners (every one has fluid above it).
+        if (p.Type(i) != ParticleType::Wall || p.normal[i].y() < 0.99) continue;
+        if (p.x[i].x() < 0.03 || p.x[i].x() > 0.27) continue;
+        const bool few = beds % 5 == 0;
+        p.deposit[i] = few ? scarce : plenty;
+        ++beds;
+        scarceBeds += few;
+    }
+    ASSERT_GT(beds, 10);
+    const Real before = sim.DepositedVolume();
+    ASSERT_EQ(sim.Step(), StepOk);
+    const Real dt = sim.LastDt();
+    const Real ps = PickupFlux(0.15, 0.067, 0.00033, s.sediment.rhoS / s.fluid.rho0, 9.81,
+                               s.sediment.d50, s.fluid.nu);
+    const Real expected = (beds - scarceBeds) * 0.01 * ps * dt + scarceBeds * scarce;
+    const Real gained = sim.SuspendedVolume();
+    std::printf("pick-up: p_s = %.4e m/s, picked %.6e m^3/m in one step (expected %.6e)\n", ps,
+                gained, expected);
+    EXPECT_NEAR(gained, expected, 1e-3 * expected);
+    EXPECT_NEAR(sim.DepositedVolume() + gained, before, 1e-12 * before);  // moved, not made
+    for (std::size_t i = 0; i < p.Size(); ++i) EXPECT_GE(p.deposit[i], 0);
+}
+
+}  // namespace
+}  // namespace nigori
