@@ -10,25 +10,12 @@
 #include "case/case_loader.h"
 #include "core/sediment.h"
 #include "core/simulation.h"
+#include "tests/support/fit.h"
 #include "tests/support/test_cases.h"
 
 namespace nigori {
 namespace {
 
-std::string CasePath(const char* name) { return std::string(NIGORI_SOURCE_DIR) + "/cases/" + name; }
-
-/// Least-squares slope of y(t).
-Real Slope(const std::vector<Real>& t, const std::vector<Real>& y) {
-    Real st = 0, sy = 0, stt = 0, sty = 0;
-    const Real n = static_cast<Real>(t.size());
-    for (std::size_t k = 0; k < t.size(); ++k) {
-        st += t[k];
-        sy += y[k];
-        stt += t[k] * t[k];
-        sty += t[k] * y[k];
-    }
-    return (n * sty - st * sy) / (n * stt - st * st);
-}
 
 /// Height of the top interface of the settling column: the level where the row-averaged
 /// concentration of the central half of the column crosses C0 / 2 (the highest crossing).
@@ -62,7 +49,7 @@ struct ColumnResult {
 };
 
 ColumnResult RunColumn(const char* model) {
-    const Case c = LoadCaseFile(CasePath("settling_column.toml"),
+    const Case c = LoadCaseFile(testing::CasePath("settling_column.toml"),
                                 {std::string("sediment.model=") + model});
     Simulation sim(c.sim);
     const SimulationSettings& s = c.sim;
@@ -92,8 +79,8 @@ ColumnResult RunColumn(const char* model) {
         }
         r.finalDepositRatio = d.depositedVolume / total;
     }
-    r.interfaceSpeed = -Slope(ts, hs);
-    r.bedFlux = Slope(ts, deps);
+    r.interfaceSpeed = -testing::Slope(ts, hs);
+    r.bedFlux = testing::Slope(ts, deps);
     std::printf(
         "settling column %s: interface %.4f mm/s (expected %.4f, %+.2f%%), bed flux %.4e m/s "
         "(expected %.4e, %+.2f%%), deposit at %.1f s: %.6f of C0 H0, max |budget error| %.1e\n",
@@ -234,46 +221,6 @@ TEST(KEpsilon, HomogeneousDecayMatchesAnalytic) {
     EXPECT_NEAR(kMax, kExact, 0.01 * kExact);
     EXPECT_NEAR(eMin, eExact, 0.01 * eExact);
     EXPECT_NEAR(eMax, eExact, 0.01 * eExact);
-}
-
-}  // namespace
-}  // namespace nigori
-
-namespace nigori {
-namespace {
-
-// B8: full-depth Boussinesq lock exchange (cases/lock_exchange.toml): front Froude number
-// U / sqrt(g' H) from the current_front probe over the constant-speed phase.
-TEST(LockExchange, B8FrontFroudeNumber) {
-    const Case c = LoadCaseFile(CasePath("lock_exchange.toml"), {});
-    Simulation sim(c.sim);
-    const Real H = 0.2;
-    const Real rhoLock = c.sim.fluid.rho0 + (c.sim.sediment.rhoS - c.sim.fluid.rho0) *
-                                                 c.sim.fluidBlocks[0].concentration;
-    const Real gPrime = c.sim.fluid.gravity.norm() * (rhoLock - c.sim.fluid.rho0) / c.sim.fluid.rho0;
-    std::vector<Real> ts, xs;
-    const Real every = 0.1;
-    Real front = 0;
-    for (Real next = every; next <= c.sim.time.end + 1e-9 && front < 1.3; next += every) {
-        while (sim.Time() < next - 1e-12) {
-            const StepStatus st = sim.Step(next - sim.Time());
-            ASSERT_EQ(st, StepOk) << DescribeStepStatus(st);
-        }
-        front = sim.Diagnose().probes.at(0).second;
-        if (front >= 0.5 && front <= 1.2) {
-            ts.push_back(sim.Time());
-            xs.push_back(front);
-        }
-    }
-    ASSERT_GE(ts.size(), 10u) << "the front did not cross x = 0.5 .. 1.2 m by t = "
-                              << sim.Time() << " s (front at " << front << " m)";
-    const Real U = Slope(ts, xs);
-    const Real fr = U / std::sqrt(gPrime * H);
-    std::printf("lock exchange: g' = %.4f m/s^2, U = %.4f m/s over x = 0.5 .. 1.2 m (t = %.1f .. "
-                "%.1f s), Fr = %.3f\n",
-                gPrime, U, ts.front(), ts.back(), fr);
-    EXPECT_GE(fr, 0.42);
-    EXPECT_LE(fr, 0.52);
 }
 
 }  // namespace
