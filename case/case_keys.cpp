@@ -349,6 +349,16 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("output.diagnostics_every", "s", GreaterThan(0),
                           "interval of diagnostics.csv rows",
                           NIGORI_FIELD(c.output.diagnosticsEvery)));
+    keys.push_back(Number("output.checkpoint_every", "s", AtLeast(0),
+                          "simulated time between checkpoints in OUT/checkpoints (taken after the "
+                          "step that reaches it); 0: only at the end and on SIGINT/SIGTERM",
+                          NIGORI_FIELD(c.output.checkpointEvery)));
+    keys.push_back(Number("output.checkpoint_wall_minutes", "min", AtLeast(0),
+                          "wall time between checkpoints, besides checkpoint_every; 0: off",
+                          NIGORI_FIELD(c.output.checkpointWallMinutes)));
+    keys.push_back(Integer("output.checkpoint_keep", AtLeast(0),
+                           "keep only the newest this many checkpoints of the run; 0: all",
+                           NIGORI_FIELD(c.output.checkpointKeep)));
 }
 
 /// The keys of [[fluid]], [[wall]] and [[probe]].
@@ -561,11 +571,23 @@ std::string KeyDef::Path() const {
     return table + (inBlock ? "[]." : ".") + key;
 }
 
+const std::vector<std::string>& StateTables() {
+    // What BuildParticles and the Simulation constructor read to make the particle set: the
+    // spacing and kernel ratio (lattice, dummy layers), the fluid blocks, the walls and the
+    // domain (retirement bounds, neighbour grid).
+    static const std::vector<std::string> tables = {"particles", "domain", "fluid", "wall"};
+    return tables;
+}
+
 const std::vector<KeyDef>& Keys() {
     static const std::vector<KeyDef> keys = [] {
         std::vector<KeyDef> all;
         AddTableKeys(all);
         AddBlockKeys(all);
+        const auto& state = StateTables();
+        for (KeyDef& d : all) {
+            d.describesState = std::find(state.begin(), state.end(), d.table) != state.end();
+        }
         return all;
     }();
     return keys;

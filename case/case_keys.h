@@ -71,6 +71,10 @@ struct KeyDef {
     bool required = false;             ///< the key must be given
     std::string requiredHint;          ///< appended to the "missing" message of a required key
     std::string unsetNote;             ///< comment written by ResolvedToml when get() gives nothing
+    /// The key shapes the particle set (geometry, spacing, particle count): what the particle
+    /// builder and the Simulation constructor read. A resume or branch from a checkpoint may
+    /// not change it. Set by Keys() for every key of StateTables().
+    bool describesState = false;
     /// Further validation with the case read so far; returns "" if fine, else the message.
     std::function<std::string(const Case&, std::size_t, const KeyValue&)> check;
     /// Stores a valid value into the case (block index for [[...]] keys).
@@ -93,6 +97,8 @@ struct BlockDef {
 
 /// All keys, in the order of the resolved output (top level, tables, then blocks).
 const std::vector<KeyDef>& Keys();
+/// Tables whose keys describe the state ([particles], [domain], [[fluid]], [[wall]]).
+const std::vector<std::string>& StateTables();
 /// All blocks, in output order.
 const std::vector<BlockDef>& Blocks();
 /// Rules across tables, applied after every key and block is read.

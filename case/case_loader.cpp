@@ -690,9 +690,55 @@ std::vector<KeyDoc> CaseKeys() {
             defaultValue = value ? casekeys::FormatValue(*value) : "none";
         }
         docs.push_back(KeyDoc{d.Path(), TypeText(d), d.unit, defaultValue, casekeys::AllowedText(d),
-                              d.description});
+                              d.description, d.describesState});
     }
     return docs;
+}
+
+std::vector<KeyChange> DiffCases(const Case& before, const Case& after) {
+    const auto text = [](const KeyDef& d, const Case& c, std::size_t i) -> std::string {
+        const auto value = d.get(c, i);
+        return value ? casekeys::FormatValue(*value) : "";
+    };
+    std::vector<KeyChange> changes;
+    for (const KeyDef& d : casekeys::Keys()) {
+        if (d.inBlock) {
+            continue;
+        }
+        const std::string a = text(d, before, 0);
+        const std::string b = text(d, after, 0);
+        if (a != b) {
+            changes.push_back(
+                {casekeys::ValuePath(d.table, false, 0, d.key), a, b, d.describesState});
+        }
+    }
+    const auto& stateTables = casekeys::StateTables();
+    for (const BlockDef& blk : casekeys::Blocks()) {
+        const bool state =
+            std::find(stateTables.begin(), stateTables.end(), blk.table) != stateTables.end();
+        const std::size_t na = blk.count(before);
+        const std::size_t nb = blk.count(after);
+        for (std::size_t i = 0; i < std::max(na, nb); ++i) {
+            if (i >= na || i >= nb) {
+                changes.push_back({fmt::format("{}[{}]", blk.table, i),
+                                   i < na ? "[[" + blk.table + "]]" : "",
+                                   i < nb ? "[[" + blk.table + "]]" : "", state});
+                continue;
+            }
+            for (const KeyDef& d : casekeys::Keys()) {
+                if (!d.inBlock || d.table != blk.table) {
+                    continue;
+                }
+                const std::string a = text(d, before, i);
+                const std::string b = text(d, after, i);
+                if (a != b) {
+                    changes.push_back(
+                        {casekeys::ValuePath(d.table, true, i, d.key), a, b, d.describesState});
+                }
+            }
+        }
+    }
+    return changes;
 }
 
 }  // namespace nigori

@@ -32,9 +32,25 @@ struct KeyDoc {
     std::string defaultValue;  ///< default in TOML syntax, or a phrase ("required")
     std::string allowed;       ///< allowed values or range
     std::string description;
+    /// Shapes the particle set (geometry, spacing, particle count): fixed for a resume or a
+    /// branch from a checkpoint.
+    bool describesState = false;
 };
 
 /// Every key of the case format, in the order of ResolvedToml.
 std::vector<KeyDoc> CaseKeys();
+
+/// One value that differs between two cases.
+struct KeyChange {
+    std::string path;    ///< value path, e.g. "time.cfl", "fluid[0].box"; a whole block: "wall[1]"
+    std::string before;  ///< the value in TOML syntax; "" where unset or the block is absent
+    std::string after;
+    bool describesState = false;  ///< see KeyDoc::describesState
+};
+
+/// Every key whose resolved value (as ResolvedToml writes it) differs between before and
+/// after, in ResolvedToml order; a block present in only one case is one change named by the
+/// block ("probe[2]").
+std::vector<KeyChange> DiffCases(const Case& before, const Case& after);
 
 }  // namespace nigori

@@ -3,13 +3,42 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace nigori {
 
-DiagnosticsWriter::DiagnosticsWriter(std::string filePath) : path(std::move(filePath)) {
-    file = std::fopen(path.c_str(), "w");
+namespace {
+
+/// Number of built-in columns before the probe columns.
+constexpr std::size_t BuiltinColumns = 9;
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+    std::vector<std::string> parts;
+    std::stringstream stream(line);
+    for (std::string part; std::getline(stream, part, ',');) parts.push_back(part);
+    return parts;
+}
+
+}  // namespace
+
+DiagnosticsWriter::DiagnosticsWriter(std::string filePath, Mode mode) : path(std::move(filePath)) {
+    if (mode == Mode::Append) {
+        std::ifstream in(path, std::ios::binary);
+        std::string header;
+        if (in && std::getline(in, header) && !header.empty()) {
+            const auto columns = SplitCsv(header);
+            for (std::size_t k = BuiltinColumns; k < columns.size(); ++k) {
+                probeNames.push_back(columns[k]);
+            }
+            headerWritten = true;
+        }
+    }
+    file = std::fopen(path.c_str(), headerWritten ? "a" : "w");
     if (file == nullptr) {
         throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
     }
@@ -17,6 +46,49 @@ DiagnosticsWriter::DiagnosticsWriter(std::string filePath) : path(std::move(file
 
 DiagnosticsWriter::~DiagnosticsWriter() {
     if (file != nullptr) std::fclose(file);
+}
+
+std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double t) {
+    std::ifstream in(filePath, std::ios::binary);
+    if (!in) return 0;
+    std::stringstream all;
+    all << in.rdbuf();
+    const std::string text = all.str();
+    std::string kept;
+    std::size_t rows = 0;
+    std::size_t begin = 0;
+    bool header = true;
+    while (begin < text.size()) {
+        const std::size_t end = text.find('\n', begin);
+        if (end == std::string::npos) break;  // a partial last line (the run was killed)
+        const std::string line = text.substr(begin, end - begin);
+        begin = end + 1;
+        if (header) {
+            kept += line + "\n";
+            header = false;
+            continue;
+        }
+        const char* first = line.c_str();
+        char* after = nullptr;
+        const double time = std::strtod(first, &after);
+        if (after == first || *after != ',' || !(time <= t)) break;
+        kept += line + "\n";
+        ++rows;
+    }
+    const std::string tmp = filePath + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        out << kept;
+        out.flush();
+        if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", tmp));
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, filePath, ec);
+    if (ec) {
+        throw std::runtime_error(
+            fmt::format("cannot rename '{}' to '{}': {}", tmp, filePath, ec.message()));
+    }
+    return rows;
 }
 
 std::string DiagnosticsWriter::Header(const Diagnostics& d) {

@@ -15,8 +15,14 @@ namespace nigori {
 /// values are written in the shortest form that reads back to the same bits.
 class DiagnosticsWriter {
   public:
-    /// Creates (truncates) the file; throws std::runtime_error if it cannot be opened.
-    explicit DiagnosticsWriter(std::string path);
+    enum class Mode {
+        Create,  ///< create or truncate the file
+        Append   ///< continue an existing file (its header gives the probe columns)
+    };
+
+    /// Opens the file; throws std::runtime_error if it cannot be opened. Append to a missing
+    /// or empty file is Create.
+    explicit DiagnosticsWriter(std::string path, Mode mode = Mode::Create);
     ~DiagnosticsWriter();
     DiagnosticsWriter(const DiagnosticsWriter&) = delete;
     DiagnosticsWriter& operator=(const DiagnosticsWriter&) = delete;
@@ -31,6 +37,12 @@ class DiagnosticsWriter {
     static std::string Header(const Diagnostics& d);
     /// Data line (without newline).
     static std::string Row(const Diagnostics& d);
+
+    /// For a resumed run: keeps the header and the rows with time <= t (what the run had
+    /// written up to its checkpoint at t) and drops the rest, including a partial last line.
+    /// Rewrites the file atomically; a missing file is left missing. Returns the rows kept.
+    /// Throws std::runtime_error on an I/O error.
+    static std::size_t KeepRowsUpTo(const std::string& path, double t);
 
   private:
     std::string path;

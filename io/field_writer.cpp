@@ -330,6 +330,19 @@ void FieldWriter::Write(ParticleArrays& p, double time, std::int64_t step) {
     WriteXdmf();
 }
 
+int FieldWriter::DropAfter(std::int64_t step) {
+    int removed = 0;
+    for (const XdmfGrid& g : grids) {
+        if (g.step <= step) continue;
+        std::error_code ec;
+        fs::remove(fs::path(dir) / g.fileName, ec);
+        ++removed;
+    }
+    std::erase_if(grids, [&](const XdmfGrid& g) { return g.step > step; });
+    if (removed > 0 || fs::exists(XdmfPath())) WriteXdmf();
+    return removed;
+}
+
 std::string FieldWriter::XdmfDocument(const std::vector<XdmfGrid>& grids) {
     std::string out;
     out += "<?xml version=\"1.0\" ?>\n";

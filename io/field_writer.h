@@ -52,6 +52,11 @@ class FieldWriter {
     /// on an HDF5 or file-system error.
     void Write(ParticleArrays& p, double time, std::int64_t step);
 
+    /// For a resumed run: removes the listed snapshots after step (their files too) and
+    /// rewrites the XDMF index, so the listing matches the checkpoint the run continues from.
+    /// Returns how many were removed.
+    int DropAfter(std::int64_t step);
+
     /// File name of the snapshot of a step, e.g. "fields_00000042.h5".
     static std::string FileName(std::int64_t step);
 

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -19,12 +20,17 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <regex>
+#include <string_view>
 
 #include "case/case_loader.h"
 #include "core/simulation.h"
-#include "diagnostics_writer.h"
-#include "field_writer.h"
+#include "io/checkpoint_files.h"
+#include "io/diagnostics_writer.h"
+#include "io/field_writer.h"
+#include "io/lineage.h"
+#include "replay/checkpoint.h"
 
 #ifndef NIGORI_VERSION
 #define NIGORI_VERSION "unknown"
@@ -37,32 +43,37 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr int ExitOk = 0;
-constexpr int ExitError = 1;
-constexpr int ExitStopped = 2;
-constexpr int ExitInterrupted = 130;
-
 std::atomic<bool> interruptRequested{false};
+std::atomic<int> interruptSignal{0};
 static_assert(std::atomic<bool>::is_always_lock_free);
+static_assert(std::atomic<int>::is_always_lock_free);
 
-extern "C" void OnSigint(int) {
+extern "C" void OnInterrupt(int sig) {
     interruptRequested = true;
-    std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+    interruptSignal = sig;
+    std::signal(sig, SIG_DFL);  // a second Ctrl-C (or kill) ends the process at once
 }
 
-/// Installs the SIGINT handler for the duration of a run.
-class SigintGuard {
+/// Installs the SIGINT and SIGTERM handlers for the duration of a run: the loop then stops
+/// after the current step and writes a checkpoint.
+class InterruptGuard {
   public:
-    SigintGuard() {
+    InterruptGuard() {
         interruptRequested = false;
-        previous = std::signal(SIGINT, OnSigint);
+        interruptSignal = 0;
+        previousInt = std::signal(SIGINT, OnInterrupt);
+        previousTerm = std::signal(SIGTERM, OnInterrupt);
     }
-    ~SigintGuard() { std::signal(SIGINT, previous); }
-    SigintGuard(const SigintGuard&) = delete;
-    SigintGuard& operator=(const SigintGuard&) = delete;
+    ~InterruptGuard() {
+        std::signal(SIGINT, previousInt);
+        std::signal(SIGTERM, previousTerm);
+    }
+    InterruptGuard(const InterruptGuard&) = delete;
+    InterruptGuard& operator=(const InterruptGuard&) = delete;
 
   private:
-    void (*previous)(int) = SIG_DFL;
+    void (*previousInt)(int) = SIG_DFL;
+    void (*previousTerm)(int) = SIG_DFL;
 };
 
 double Seconds(Clock::time_point since) {
@@ -190,25 +201,54 @@ class ProgressBar {
     Clock::time_point lastDraw{};
 };
 
-/// Output times every * k, k = 1, 2, ...; an output is due once t is within tol of it.
-/// every <= 0 means no intermediate outputs.
+/// The tolerance within which an output time counts as reached (a rounding-sized remainder is
+/// not worth a step; Simulation accepts capped steps below time.min_dt, so any larger one is
+/// taken). It depends on the target time and the settings only, never on where the run
+/// started, so a resumed run takes the same decisions as the uninterrupted one.
+class Tolerance {
+  public:
+    explicit Tolerance(const Case& c) {
+        double scale = static_cast<double>(c.sim.time.end);
+        for (const double every : {static_cast<double>(c.output.fieldEvery),
+                                   static_cast<double>(c.output.diagnosticsEvery)}) {
+            if (every > 0) scale = std::min(scale, every);
+        }
+        absolute = 1e-9 * scale;
+    }
+    double operator()(double target) const {
+        return std::max(absolute, 16 * std::numeric_limits<double>::epsilon() *
+                                      std::max(1.0, std::abs(target)));
+    }
+    /// Whether time t has reached target.
+    bool Reached(double t, double target) const { return t >= target - (*this)(target); }
+
+  private:
+    double absolute = 0;
+};
+
+/// Output times every * k, k = 1, 2, ...; every <= 0 means none.
 class OutputClock {
   public:
-    OutputClock(double every_, double tStart, double tol_) : every(every_), tol(tol_) {
-        Advance(tStart);
+    OutputClock(double every_, double t, const Tolerance& tol_) : every(every_), tol(tol_) {
+        Advance(t);
     }
     double Next() const {
         return every > 0 ? static_cast<double>(k) * every : std::numeric_limits<double>::infinity();
     }
-    bool Due(double t) const { return t >= Next() - tol; }
+    bool Due(double t) const { return tol.Reached(t, Next()); }
+    /// Sets k to the smallest k >= 1 whose time t has not reached: a function of t alone, so
+    /// a run resumed at t continues the schedule of the run it came from.
     void Advance(double t) {
         if (every <= 0) return;
-        k = std::max<std::int64_t>(k, static_cast<std::int64_t>(std::floor((t + tol) / every)) + 1);
-        while (static_cast<double>(k) * every <= t + tol) ++k;
+        auto m = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(t / every)));
+        while (m > 1 && !tol.Reached(t, static_cast<double>(m - 1) * every)) --m;
+        while (tol.Reached(t, static_cast<double>(m) * every)) ++m;
+        k = m;
     }
 
   private:
-    double every, tol;
+    double every;
+    Tolerance tol;
     std::int64_t k = 1;
 };
 
@@ -227,44 +267,136 @@ int RemoveStaleFieldFiles(const fs::path& fieldsDir) {
 }
 
 struct Paths {
-    fs::path out, fields, log, diagnostics, resolved;
+    fs::path out, fields, checkpoints, log, diagnostics, resolved;
 };
 
-int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logger& log,
-          const std::shared_ptr<ConsoleLine>& line, int staleRemoved) {
+Paths MakePaths(const std::string& outDir) {
+    Paths paths;
+    paths.out = outDir;
+    paths.fields = paths.out / "fields";
+    paths.checkpoints = paths.out / "checkpoints";
+    paths.log = paths.out / "run.log";
+    paths.diagnostics = paths.out / "diagnostics.csv";
+    paths.resolved = paths.out / "case.resolved.toml";
+    return paths;
+}
+
+void WriteTextFile(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+enum class StartMode {
+    Fresh,   ///< nigori run: from the case's initial state
+    Resume,  ///< nigori resume: continues a run in its own directory
+    Branch   ///< nigori branch: a new run directory from another run's checkpoint
+};
+
+/// Everything a run starts from.
+struct RunStart {
+    StartMode mode = StartMode::Fresh;
+    Case c;                                  ///< the run's settings
+    std::unique_ptr<Simulation> sim;         ///< restored (Resume, Branch); Fresh: built by Drive
+    std::string from;                        ///< the checkpoint it starts from (Resume, Branch)
+    std::optional<CheckpointParent> parent;  ///< the run's parent, stored in its checkpoints
+    std::string parentRun;                   ///< the parent's run directory ("" if unknown)
+    std::vector<std::string> damaged;        ///< Resume: damaged newer checkpoints, set aside
+    double setupSeconds = 0;                 ///< s spent before Drive (building, restoring)
+};
+
+/// What Execute did to the directory before the log existed.
+struct Prepared {
+    int staleFields = 0;
+    int staleCheckpoints = 0;
+    std::vector<std::string> movedAside;
+    std::string lineageWarning;
+};
+
+const char* SignalName(int sig) {
+    switch (sig) {
+        case SIGINT:
+            return "SIGINT";
+        case SIGTERM:
+            return "SIGTERM";
+        default:
+            return "a signal";
+    }
+}
+
+int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::logger& log,
+          const std::shared_ptr<ConsoleLine>& line, const Prepared& prepared) {
     const auto started = Clock::now();
+    const Case& c = start.c;
+    const bool resume = start.mode == StartMode::Resume;
     log.info("nigori {}: case '{}' from {}", NIGORI_VERSION, c.name, c.sourcePath);
     log.info("output directory {}", paths.out.string());
-    if (staleRemoved > 0) {
-        log.info("removed {} field file(s) of an earlier run from {}", staleRemoved,
+    if (prepared.staleFields > 0) {
+        log.info("removed {} field file(s) of an earlier run from {}", prepared.staleFields,
                  paths.fields.string());
     }
+    if (prepared.staleCheckpoints > 0) {
+        log.info("removed {} checkpoint(s) of an earlier run from {}", prepared.staleCheckpoints,
+                 paths.checkpoints.string());
+    }
+    for (const std::string& moved : prepared.movedAside) {
+        log.warn("damaged checkpoint set aside as {}", moved);
+    }
+    if (!prepared.lineageWarning.empty()) log.warn("{}", prepared.lineageWarning);
     if (opt.threads > 0) omp_set_num_threads(opt.threads);
     log.info("OpenMP threads: {}", omp_get_max_threads());
 
-    Simulation sim(c.sim);
-    const double setupSeconds = Seconds(started);
+    if (!start.sim) start.sim = std::make_unique<Simulation>(c.sim);
+    Simulation& sim = *start.sim;
+    if (resume) {
+        log.info("resuming from {} (t = {} s, step {}, state {})", start.from, sim.Time(),
+                 sim.StepCount(), HashText(sim.StateHash()));
+    } else if (start.mode == StartMode::Branch) {
+        log.info("branching from {} (t = {} s, step {}, state {})", start.from, sim.Time(),
+                 sim.StepCount(), HashText(sim.StateHash()));
+        if (start.parent) {
+            for (const KeyChangeRecord& k : start.parent->changes) {
+                log.info("  changed {}: {} -> {}", k.key, k.from.empty() ? "(unset)" : k.from,
+                         k.to.empty() ? "(unset)" : k.to);
+            }
+            if (start.parent->changes.empty()) log.info("  settings unchanged");
+        }
+    }
+    const double setupSeconds = start.setupSeconds + Seconds(started);
     const double tStart = sim.Time();
     const double tEnd = opt.until >= 0 ? opt.until : static_cast<double>(c.sim.time.end);
     log.info("{} particles ({} fluid), spacing {} m; simulating t = {} .. {} s (setup {:.2f} s)",
              sim.Particles().Size(), sim.NumFluid(), static_cast<double>(c.sim.particles.spacing),
              tStart, tEnd, setupSeconds);
-    if (tEnd < tStart) log.warn("end time {} s is before the start time {} s", tEnd, tStart);
-
-    // Output times closer than this count as reached: a rounding-sized remainder is not worth
-    // a step (Simulation accepts capped steps below time.min_dt, so any larger one is taken).
-    double scale = std::max(tEnd - tStart, 0.0);
-    for (const double every : {static_cast<double>(c.output.fieldEvery),
-                               static_cast<double>(c.output.diagnosticsEvery)}) {
-        if (every > 0) scale = std::min(scale, every);
+    const Tolerance tol(c);
+    if (tol.Reached(tStart, tEnd) && start.mode != StartMode::Fresh) {
+        log.warn(
+            "the run is already at t = {} s, not before the end time {} s; pass --until T to "
+            "go on",
+            tStart, tEnd);
+    } else if (tEnd < tStart) {
+        log.warn("end time {} s is before the start time {} s", tEnd, tStart);
     }
-    const double tol = std::max(
-        1e-9 * scale, 16 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(tEnd)));
+
     OutputClock fieldClock(c.output.fieldEvery, tStart, tol);
     OutputClock diagClock(c.output.diagnosticsEvery, tStart, tol);
+    OutputClock checkpointClock(c.output.checkpointEvery, tStart, tol);
+    const double checkpointWallSeconds = 60 * static_cast<double>(c.output.checkpointWallMinutes);
 
     FieldWriter fields(paths.fields.string());
-    DiagnosticsWriter diagnostics(paths.diagnostics.string());
+    if (resume) {
+        if (const int dropped = fields.DropAfter(sim.StepCount()); dropped > 0) {
+            log.info("removed {} field file(s) after step {} (they are written again)", dropped,
+                     sim.StepCount());
+        }
+        const std::size_t kept =
+            DiagnosticsWriter::KeepRowsUpTo(paths.diagnostics.string(), sim.Time());
+        log.info("diagnostics.csv: kept {} row(s) up to t = {} s, appending", kept, sim.Time());
+    }
+    DiagnosticsWriter diagnostics(
+        paths.diagnostics.string(),
+        resume ? DiagnosticsWriter::Mode::Append : DiagnosticsWriter::Mode::Create);
     double outputSeconds = 0;
     std::int64_t lastFieldStep = -1, lastDiagStep = -1;
     int fieldFiles = 0;
@@ -286,8 +418,37 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
         outputSeconds += Seconds(t0);
         lastDiagStep = sim.StepCount();
     };
-    writeFields();
-    writeDiagnostics();
+
+    const std::string caseText = ResolvedToml(c);
+    // A resumed run starts from its own newest checkpoint; a branch's starting state is its
+    // parent's, so a branch writes its own even when it takes no step.
+    std::int64_t lastCheckpointStep = resume ? sim.StepCount() : -1;
+    std::string newestCheckpoint = start.from;
+    double newestCheckpointTime = tStart;
+    auto lastCheckpointWall = Clock::now();
+    int checkpointFiles = 0;
+    const auto writeCheckpoint = [&](const char* why) {
+        const auto t0 = Clock::now();
+        const Checkpoint ck = CaptureCheckpoint(sim, caseText, start.parent);
+        const fs::path path = paths.checkpoints / CheckpointFileName(sim.StepCount());
+        WriteCheckpointFile(ck, path.string());
+        const int pruned = PruneCheckpoints(paths.checkpoints.string(), c.output.checkpointKeep);
+        outputSeconds += Seconds(t0);
+        lastCheckpointStep = sim.StepCount();
+        lastCheckpointWall = Clock::now();
+        newestCheckpoint = path.string();
+        newestCheckpointTime = sim.Time();
+        ++checkpointFiles;
+        log.debug("checkpoint ({}): step {}, t = {} s, state {} -> {}{}", why, sim.StepCount(),
+                  sim.Time(), HashText(ck.stateHash), path.filename().string(),
+                  pruned > 0 ? fmt::format(" ({} old one(s) removed)", pruned) : "");
+    };
+    if (resume) {
+        lastFieldStep = lastDiagStep = sim.StepCount();  // written by the run it continues
+    } else {
+        writeFields();
+        writeDiagnostics();
+    }
 
     const bool tty = !opt.quiet && isatty(STDOUT_FILENO) == 1;
     const bool plain = !opt.quiet && !tty;
@@ -315,7 +476,7 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
         }
     };
 
-    SigintGuard sigint;
+    InterruptGuard interrupt;
     double stepSeconds = 0;  // wall time inside Simulation::Step
     std::int64_t steps = 0;
     double fluidParticleSteps = 0;
@@ -324,7 +485,7 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
     bool stopped = false;
     while (!interruptRequested) {
         const double t = sim.Time();
-        if (t >= tEnd - tol) break;
+        if (tol.Reached(t, tEnd)) break;
         const double target = std::min({tEnd, fieldClock.Next(), diagClock.Next()});
         const std::int64_t stepsBefore = sim.StepCount();
         const auto stepStart = Clock::now();
@@ -372,6 +533,15 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
             writeFields();
             fieldClock.Advance(tn);
         }
+        // Checkpoints never shorten a step: they are taken after the step that reaches their
+        // time, so their settings do not change the trajectory.
+        if (checkpointClock.Due(tn)) {
+            writeCheckpoint("output.checkpoint_every");
+            checkpointClock.Advance(tn);
+        } else if (checkpointWallSeconds > 0 &&
+                   Seconds(lastCheckpointWall) >= checkpointWallSeconds) {
+            writeCheckpoint("output.checkpoint_wall_minutes");
+        }
         if (bar) bar->Update(sim);
         reportProgress();
     }
@@ -380,11 +550,23 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
     if (!stopped) {
         if (lastDiagStep != sim.StepCount()) writeDiagnostics();
         if (lastFieldStep != sim.StepCount()) writeFields();
+        if (lastCheckpointStep != sim.StepCount())
+            writeCheckpoint(interrupted ? "interrupt" : "end");
         if (bar) bar->Finish(sim);
         if (interrupted) {
-            log.warn("interrupted at step {}, t = {} s; the current state was written",
-                     sim.StepCount(), sim.Time());
+            log.warn(
+                "interrupted by {} at step {}, t = {} s; the current state was written to {}. "
+                "Continue with: nigori resume {}",
+                SignalName(interruptSignal), sim.StepCount(), sim.Time(), newestCheckpoint,
+                ShellQuote(paths.out.string()));
         }
+    } else if (!newestCheckpoint.empty()) {
+        log.warn(
+            "no checkpoint is written of a failed state; the newest is {} (t = {} s). To try "
+            "again from there with a smaller time step: nigori branch {} -o OUT2 --set "
+            "time.cfl={:g}",
+            newestCheckpoint, newestCheckpointTime, ShellQuote(newestCheckpoint),
+            static_cast<double>(c.sim.time.cfl) / 2);
     }
 
     // Summary.
@@ -412,34 +594,52 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
         log.warn("pressure did not converge in {} of {} steps", notConverged, steps);
     log.info(
         "results in {}: fields/fields.xmf ({} snapshots written; open it in ParaView), "
-        "diagnostics.csv, run.log, case.resolved.toml",
-        paths.out.string(), fieldFiles);
+        "diagnostics.csv, checkpoints/ ({} written), run.log, case.resolved.toml, lineage.toml",
+        paths.out.string(), fieldFiles, checkpointFiles);
     if (stopped) return ExitStopped;
     return interrupted ? ExitInterrupted : ExitOk;
 }
 
-}  // namespace
-
-int RunCase(const Case& c, const RunOptions& opt) {
+/// Prepares the directory, opens the log and drives the run.
+int Execute(RunStart& start, const RunOptions& opt) {
     if (opt.outDir.empty()) {
         fmt::print(stderr, "error: no output directory given\n");
         return ExitError;
     }
-    Paths paths;
-    paths.out = opt.outDir;
-    paths.fields = paths.out / "fields";
-    paths.log = paths.out / "run.log";
-    paths.diagnostics = paths.out / "diagnostics.csv";
-    paths.resolved = paths.out / "case.resolved.toml";
-
-    int staleRemoved = 0;
+    const Paths paths = MakePaths(opt.outDir);
+    const bool resume = start.mode == StartMode::Resume;
+    Prepared prepared;
     try {
         fs::create_directories(paths.fields);
-        staleRemoved = RemoveStaleFieldFiles(paths.fields);
-        std::ofstream toml(paths.resolved, std::ios::binary | std::ios::trunc);
-        toml << ResolvedToml(c);
-        toml.flush();
-        if (!toml) throw std::runtime_error("cannot write " + paths.resolved.string());
+        fs::create_directories(paths.checkpoints);
+        if (start.mode == StartMode::Fresh) {
+            prepared.staleFields = RemoveStaleFieldFiles(paths.fields);
+            prepared.staleCheckpoints = RemoveCheckpoints(paths.checkpoints.string());
+        }
+        for (const std::string& damaged : start.damaged) {
+            const std::string aside = damaged + ".damaged";
+            fs::rename(damaged, aside);
+            prepared.movedAside.push_back(aside);
+        }
+        Lineage lineage;
+        lineage.run = opt.outDir;
+        lineage.caseName = start.c.name;
+        lineage.created = UtcNow();
+        lineage.parent = start.parent;
+        lineage.parentRun = start.parentRun;
+        if (resume) {
+            try {
+                if (auto earlier = ReadLineage(paths.out.string())) lineage = std::move(*earlier);
+            } catch (const std::exception& e) {
+                prepared.lineageWarning = fmt::format("{}; writing it anew", e.what());
+            }
+            lineage.resumes.push_back({fs::path(start.from).filename().string(),
+                                       static_cast<double>(start.sim->Time()),
+                                       start.sim->StepCount(), UtcNow()});
+        } else {
+            WriteTextFile(paths.resolved, ResolvedToml(start.c));
+        }
+        WriteLineage(paths.out.string(), lineage);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return ExitError;
@@ -449,7 +649,7 @@ int RunCase(const Case& c, const RunOptions& opt) {
     std::shared_ptr<spdlog::logger> logger;
     try {
         auto fileSink =
-            std::make_shared<spdlog::sinks::basic_file_sink_mt>(paths.log.string(), true);
+            std::make_shared<spdlog::sinks::basic_file_sink_mt>(paths.log.string(), !resume);
         fileSink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
         fileSink->set_level(spdlog::level::debug);
         auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
@@ -466,7 +666,7 @@ int RunCase(const Case& c, const RunOptions& opt) {
     }
     DefaultLoggerGuard defaultLogger(logger);
     try {
-        return Drive(c, opt, paths, *logger, line, staleRemoved);
+        return Drive(start, opt, paths, *logger, line, prepared);
     } catch (const std::exception& e) {
         {
             std::lock_guard lock(line->mutex);
@@ -475,6 +675,197 @@ int RunCase(const Case& c, const RunOptions& opt) {
         logger->error("{}", e.what());
         return ExitError;
     }
+}
+
+/// "a, b and 3 more" for messages.
+std::string ListKeys(const std::vector<KeyChange>& changes) {
+    std::vector<std::string> keys;
+    for (const KeyChange& k : changes) keys.push_back(k.path);
+    if (keys.size() > 6) {
+        const std::size_t more = keys.size() - 5;
+        keys.resize(5);
+        keys.push_back(fmt::format("{} more", more));
+    }
+    return fmt::format("{}", fmt::join(keys, ", "));
+}
+
+std::vector<KeyChange> StateChanges(const std::vector<KeyChange>& changes) {
+    std::vector<KeyChange> state;
+    for (const KeyChange& k : changes) {
+        if (k.describesState) state.push_back(k);
+    }
+    return state;
+}
+
+}  // namespace
+
+std::string ShellQuote(const std::string& s) {
+    const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) != 0 ||
+               std::string_view("_./-+=:,@%").find(ch) != std::string_view::npos;
+    });
+    if (plain) return s;
+    std::string out = "'";
+    for (const char ch : s) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return out + "'";
+}
+
+int RunCase(const Case& c, const RunOptions& opt) {
+    RunStart start;
+    start.mode = StartMode::Fresh;
+    start.c = c;
+    return Execute(start, opt);
+}
+
+int ResumeRun(const std::string& outDir, const RunOptions& options) {
+    RunOptions opt = options;
+    opt.outDir = outDir;
+    const auto started = Clock::now();
+    const Paths paths = MakePaths(outDir);
+    std::error_code ec;
+    if (!fs::is_directory(paths.out, ec)) {
+        fmt::print(stderr, "error: {}: not a directory (expected the OUT of an earlier run)\n",
+                   outDir);
+        return ExitError;
+    }
+    const auto files = ListCheckpoints(paths.checkpoints.string());
+    if (files.empty()) {
+        fmt::print(stderr,
+                   "error: {}: no checkpoints (checkpoint_<step>.ckpt) to resume from; start the "
+                   "run again with nigori run\n",
+                   paths.checkpoints.string());
+        return ExitError;
+    }
+    RunStart start;
+    start.mode = StartMode::Resume;
+    std::optional<Checkpoint> ck;
+    for (auto it = files.rbegin(); it != files.rend(); ++it) {
+        try {
+            ck = ReadCheckpointFile(it->path);
+            start.from = it->path;
+            break;
+        } catch (const CheckpointError& e) {
+            fmt::print(stderr, "warning: {}; {}\n", e.what(),
+                       std::next(it) != files.rend() ? "using the checkpoint before it"
+                                                     : "no older checkpoint is left");
+            start.damaged.push_back(it->path);
+        }
+    }
+    if (!ck) {
+        fmt::print(stderr, "error: {}: no valid checkpoint to resume from ({} damaged)\n",
+                   paths.checkpoints.string(), files.size());
+        return ExitError;
+    }
+    try {
+        start.c = LoadCaseString(ck->caseText, start.from);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}: its settings do not load: {}\n", start.from, e.what());
+        return ExitError;
+    }
+    // The checkpoint must belong to this run directory.
+    if (fs::exists(paths.resolved, ec)) {
+        try {
+            const Case own = LoadCaseFile(paths.resolved.string());
+            const auto changes = DiffCases(own, start.c);
+            const auto state = StateChanges(changes);
+            if (own.name != start.c.name || !state.empty()) {
+                fmt::print(stderr,
+                           "error: {}: the checkpoint is from another case ('{}'): it differs "
+                           "from {} ('{}') in {}; nothing was changed\n",
+                           start.from, start.c.name, paths.resolved.string(), own.name,
+                           state.empty() ? std::string("name") : ListKeys(state));
+                return ExitError;
+            }
+            if (!changes.empty()) {
+                fmt::print(stderr,
+                           "warning: {} differs from the settings of {} in {}; the "
+                           "checkpoint's settings are used\n",
+                           paths.resolved.string(), start.from, ListKeys(changes));
+            }
+        } catch (const std::exception& e) {
+            fmt::print(stderr, "warning: {}; the checkpoint's settings are used\n", e.what());
+        }
+    }
+    if (opt.threads > 0) omp_set_num_threads(opt.threads);
+    try {
+        start.sim = std::make_unique<Simulation>(start.c.sim);
+        RestoreCheckpoint(*ck, *start.sim, start.from);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}; nothing was changed\n", e.what());
+        return ExitError;
+    }
+    start.parent = ck->parent;
+    if (start.parent) start.parentRun = RunDirectoryOf(start.parent->checkpoint);
+    start.setupSeconds = Seconds(started);
+    return Execute(start, opt);
+}
+
+int BranchRun(const std::string& checkpointPath, const std::vector<std::string>& overrides,
+              const RunOptions& opt) {
+    const auto started = Clock::now();
+    if (opt.outDir.empty()) {
+        fmt::print(stderr, "error: no output directory: pass -o OUT2\n");
+        return ExitError;
+    }
+    std::error_code ec;
+    if (fs::exists(opt.outDir, ec) &&
+        (!fs::is_directory(opt.outDir, ec) || !fs::is_empty(opt.outDir, ec))) {
+        fmt::print(stderr,
+                   "error: {}: exists and is not an empty directory; a branch starts a new run "
+                   "directory (nothing was changed)\n",
+                   opt.outDir);
+        return ExitError;
+    }
+    Checkpoint ck;
+    try {
+        ck = ReadCheckpointFile(checkpointPath);
+    } catch (const CheckpointError& e) {
+        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        return ExitError;
+    }
+    RunStart start;
+    start.mode = StartMode::Branch;
+    start.from = checkpointPath;
+    std::vector<KeyChange> changes;
+    try {
+        const Case base = LoadCaseString(ck.caseText, checkpointPath);
+        start.c = LoadCaseString(ck.caseText, checkpointPath, overrides);
+        changes = DiffCases(base, start.c);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        return ExitError;
+    }
+    if (const auto state = StateChanges(changes); !state.empty()) {
+        for (const KeyChange& k : state) {
+            fmt::print(stderr,
+                       "error: --set {}: describes the particle set of the checkpoint "
+                       "(geometry, spacing, particle count), so a branch cannot change it (it "
+                       "is {} in {}); change it in a new run (nigori run CASE --set ...)\n",
+                       k.path, k.before.empty() ? "unset" : k.before, checkpointPath);
+        }
+        fmt::print(stderr, "error: refused: {}; {} was not created\n", ListKeys(state), opt.outDir);
+        return ExitError;
+    }
+    if (opt.threads > 0) omp_set_num_threads(opt.threads);
+    try {
+        start.sim = std::make_unique<Simulation>(start.c.sim);
+        RestoreCheckpoint(ck, *start.sim, checkpointPath);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        return ExitError;
+    }
+    CheckpointParent parent;
+    const fs::path absolute = fs::absolute(checkpointPath).lexically_normal();
+    parent.checkpoint = absolute.string();
+    parent.stateHash = ck.stateHash;
+    parent.fileHash = ck.checksum;
+    parent.time = static_cast<double>(ck.counters.time);
+    parent.step = ck.counters.step;
+    for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
+    start.parent = std::move(parent);
+    start.parentRun = RunDirectoryOf(absolute.string());
+    start.setupSeconds = Seconds(started);
+    return Execute(start, opt);
 }
 
 }  // namespace nigori

@@ -1,12 +1,19 @@
 #pragma once
-/// The run driver behind `nigori run`: output directory, logging, the stepping loop with
-/// field and diagnostics output, progress and the final summary. It only calls the
-/// Simulation API (no physics here).
+/// The run driver behind `nigori run`, `nigori resume` and `nigori branch`: output directory,
+/// logging, the stepping loop with field, diagnostics and checkpoint output, progress and the
+/// final summary. It only calls the Simulation API (no physics here).
 #include <string>
+#include <vector>
 
 #include "case/case.h"
 
 namespace nigori {
+
+/// Process exit codes of the run commands.
+inline constexpr int ExitOk = 0;             ///< done
+inline constexpr int ExitError = 1;          ///< invalid input, refused, or an I/O error
+inline constexpr int ExitStopped = 2;        ///< the simulation stopped (non-finite, dt too small)
+inline constexpr int ExitInterrupted = 130;  ///< SIGINT or SIGTERM (a checkpoint was written)
 
 struct RunOptions {
     std::string outDir;  ///< output directory (required; the CLI resolves -o / output.dir)
@@ -17,15 +24,45 @@ struct RunOptions {
 
 /// Run a case to the end (or opt.until) and write into opt.outDir:
 ///   case.resolved.toml  every setting, defaults included (ResolvedToml)
+///   lineage.toml        where the run came from (lineage.h; no parent for a fresh run)
 ///   run.log             the full log
 ///   diagnostics.csv     one row at t = 0, every output.diagnostics_every and at the end
 ///   fields/fields_<step>.h5 + fields/fields.xmf   snapshots at t = 0, every
 ///                       output.field_every and at the end (open fields.xmf in ParaView)
-/// Earlier fields_*.h5 files in OUT/fields are removed first. Steps are capped so that they
-/// land on the output times.
-/// Returns the process exit code: 0 done; 1 setup or I/O error; 2 the simulation stopped
-/// (non-finite values or a too-small time step; a last field file is written); 130 interrupted
-/// by SIGINT (after writing the current state).
+///   checkpoints/checkpoint_<step>.ckpt   the state after the step that reaches every
+///                       output.checkpoint_every (and every output.checkpoint_wall_minutes
+///                       of wall time), at the end, and on SIGINT/SIGTERM; only the newest
+///                       output.checkpoint_keep are kept (0: all)
+/// Earlier fields_*.h5 and checkpoint files in OUT are removed first. Steps are capped so that
+/// they land on the field and diagnostics times; this schedule is a function of the simulated
+/// time and the settings alone, so a resumed run steps exactly as the uninterrupted one.
+/// Returns the process exit code (ExitOk, ExitError, ExitStopped: non-finite values or a
+/// too-small time step, a last field file is written but no checkpoint; ExitInterrupted:
+/// SIGINT or SIGTERM, after writing fields and a checkpoint, with the resume command in the
+/// message).
 int RunCase(const Case& c, const RunOptions& opt);
+
+/// `nigori resume OUT`: continues the run in outDir from the newest valid checkpoint in
+/// OUT/checkpoints (a damaged one is reported by name and the one before it is used; damaged
+/// files are then renamed to *.damaged), with the checkpoint's settings, to opt.until (or
+/// time.end), exactly as if the run had not stopped. diagnostics.csv keeps its rows up to
+/// the checkpoint's time and is appended to; field files after the checkpoint's step are
+/// removed; run.log is appended to; lineage.toml gets a [[resume]] entry. opt.outDir is
+/// ignored. Refused (ExitError, nothing changed): no valid checkpoint, or the checkpoint's
+/// case is not OUT's (name or state-describing settings differ from OUT/case.resolved.toml).
+int ResumeRun(const std::string& outDir, const RunOptions& opt);
+
+/// `nigori branch CKPT -o OUT2 --set KEY=VALUE...`: a new run in opt.outDir that starts from
+/// the checkpoint's state, with its settings changed by overrides (as --set). Settings that
+/// describe the state (particles.*, domain.*, [[fluid]], [[wall]]) are refused, naming the
+/// key. OUT2 must not exist or be empty. Its lineage.toml records the parent (checkpoint
+/// path, state hash, file checksum, time, step, changed keys); so do its checkpoints.
+/// Refused (ExitError, OUT2 not created): unreadable or damaged checkpoint, invalid or
+/// state-describing overrides, OUT2 not empty, a checkpoint that does not fit its case.
+int BranchRun(const std::string& checkpointPath, const std::vector<std::string>& overrides,
+              const RunOptions& opt);
+
+/// A shell word for a path in a printed command ('quoted' if it needs it).
+std::string ShellQuote(const std::string& s);
 
 }  // namespace nigori

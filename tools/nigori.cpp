@@ -10,7 +10,10 @@
 
 #include "case/case_loader.h"
 #include "core/particles.h"
+#include "io/inspect.h"
+#include "io/lineage.h"
 #include "io/run.h"
+#include "replay/checkpoint.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
@@ -34,18 +37,110 @@ OUT contains:
                        HDF5 snapshot at t = 0, every output.field_every seconds and at the
                        end: one dataset per particle field (listed below), the int32
                        connectivity 0..N-1, and root attributes time (s) and step
-Field files of an earlier run in OUT/fields are removed; other files in OUT are overwritten.
+  checkpoints/checkpoint_<step>.ckpt
+                       the full state (nigori inspect shows one): after the step that reaches
+                       every output.checkpoint_every seconds (default 0.5; also every
+                       output.checkpoint_wall_minutes of wall time if set), at the end, and
+                       on Ctrl-C or SIGTERM; the newest output.checkpoint_keep are kept
+                       (0, the default: all). Continue a stopped run with nigori resume OUT,
+                       start a variant from any of them with nigori branch
+  lineage.toml         where the run came from (nigori lineage OUT shows the tree)
+Field files and checkpoints of an earlier run in OUT are removed; other files in OUT are
+overwritten.
 )";
 
 constexpr const char* RunFooterEnd =
     R"(Exit status: 0 done; 1 invalid case, usage or I/O error; 2 the simulation stopped
-(non-finite values or time step below time.min_dt; the last state is written);
-130 interrupted (Ctrl-C; the current state is written).
+(non-finite values or time step below time.min_dt; a last field file is written, no
+checkpoint); 130 interrupted (Ctrl-C or SIGTERM: fields and a checkpoint of the current
+state are written, and the message gives the nigori resume command).
 
 Examples:
   nigori run dam.toml -o runs/dam
   nigori run dam.toml -o runs/fine --set particles.spacing=0.005 --set time.end=2
   nigori run dam.toml -o runs/quick --until 0.1 --threads 2 --quiet)";
+
+constexpr const char* ResumeFooter =
+    R"HELP(Continues the run in OUT from the newest valid checkpoint in OUT/checkpoints, with the
+settings stored in it, exactly as if the run had never stopped (same steps, same state hash,
+with any thread count). A damaged newest checkpoint is reported by name and the one before it
+is used; damaged files are renamed to *.damaged. A checkpoint whose case is not OUT's
+(another name, or other geometry/spacing than OUT/case.resolved.toml) is refused.
+
+What happens in OUT:
+  diagnostics.csv      rows up to the checkpoint's time are kept, the run appends to them
+  fields/              snapshots after the checkpoint's step are removed and written again
+  checkpoints/         the run goes on writing checkpoints there
+  run.log              appended to
+  lineage.toml         gets a [[resume]] entry
+
+A run stopped by --until T ends with a step landing on T; resuming from that last checkpoint
+reproduces a longer uninterrupted run exactly when T is a field or diagnostics output time.
+
+Exit status: 0 done; 1 no valid checkpoint, a checkpoint of another case, or an I/O error
+(nothing is changed); 2 the simulation stopped; 130 interrupted again (a new checkpoint is
+written).
+
+Examples:
+  nigori resume runs/dam
+  nigori resume runs/dam --until 4 --threads 2)HELP";
+
+constexpr const char* BranchFooter =
+    R"HELP(Starts a new run in OUT2 from the state in CKPT, with the checkpoint's settings changed
+by --set. Physics and output settings can change (time.*, scheme.*, pressure.*, water.*,
+physics.*, output.*, probes, the sediment and turbulence models, ...). Settings that describe
+the state cannot: particles.*, domain.*, every key of [[fluid]] and [[wall]] (geometry,
+spacing, particle count); such a --set is refused with a message naming the key, and OUT2 is
+not created. With no --set the branch continues exactly as the parent run did.
+
+OUT2 must not exist or be empty. It is laid out like the OUT of nigori run (see nigori run
+--help): case.resolved.toml (the changed settings), run.log, diagnostics.csv and fields/ from
+the checkpoint's time on, checkpoints/, and lineage.toml, which records the parent: the
+checkpoint's path, its state hash and file checksum, its time and step, and every changed key
+with its old and new value (nigori lineage OUT OUT2 draws the tree).
+
+Exit status: 0 done; 1 unreadable or damaged checkpoint, invalid or refused --set, OUT2 not
+empty, or an I/O error (OUT2 is not created); 2 the simulation stopped; 130 interrupted
+(continue with nigori resume OUT2).
+
+Examples:
+  nigori branch runs/dam/checkpoints/checkpoint_0000001200.ckpt -o runs/dam_cfl05 \
+      --set time.cfl=0.05
+  nigori branch runs/dam/checkpoints/checkpoint_0000001200.ckpt -o runs/dam_m1 \
+      --set sediment.model=model_1 --until 3)HELP";
+
+constexpr const char* InspectFooter =
+    R"HELP(Prints what a checkpoint holds: format version and the nigori that wrote it, simulated time
+and step, particle counts by type, the state hash, whether the checksum holds, the parent
+checkpoint if the run was branched (with the changed settings), the counters, the stored
+fields and the settings (the resolved case). A damaged file is still inspected: what its
+header says and why it cannot be used.
+
+--json prints one JSON object with the keys format_version, time, step, n_particles,
+state_hash (16 hex digits), checksum_ok, parent (null, or checkpoint, state_hash, file_hash,
+time, step, changed[] of key/from/to), and also file, valid, problem, writer, real_bytes,
+endianness, file_bytes, checksum, case, particles, counters, fields, settings. Values a
+damaged file does not give are null.
+
+Exit status: 0 a valid checkpoint; 1 damaged, unreadable or not for this build (the report
+says why).
+
+Examples:
+  nigori inspect runs/dam/checkpoints/checkpoint_0000001200.ckpt
+  nigori inspect runs/dam/checkpoints/checkpoint_0000001200.ckpt --json | jq .state_hash)HELP";
+
+constexpr const char* LineageFooter =
+    R"HELP(Draws the family tree of the given run directories from their lineage.toml files: one line
+per run (case, checkpoints and their times, how often it was resumed), its branches below it
+with the branch point (time, step, checkpoint, state hash) and the changed settings. Parent
+runs found on disk through the lineage files are shown even if not listed; a parent that is
+gone is shown as "(not found)". Runs cannot know their children: list every run to see.
+
+Exit status: 0 done; 1 a directory without lineage.toml, or an unreadable one.
+
+Examples:
+  nigori lineage runs/dam runs/dam_m1 runs/dam_m2
+  nigori lineage runs/*)HELP";
 
 /// The datasets of a field file, from the particle field registry (so the help cannot go stale).
 std::string FieldListHelp() {
@@ -92,6 +187,42 @@ int Run(const RunArgs& args) {
     return nigori::RunCase(c, opt);
 }
 
+struct ResumeArgs {
+    std::string outDir;
+    double until = -1;
+    int threads = 0;
+    bool quiet = false;
+};
+
+struct BranchArgs {
+    std::string checkpoint;
+    std::string outDir;
+    std::vector<std::string> overrides;
+    double until = -1;
+    int threads = 0;
+    bool quiet = false;
+};
+
+int Inspect(const std::string& path, bool json) {
+    const nigori::CheckpointSummary s = nigori::InspectCheckpointFile(path);
+    fmt::print("{}", nigori::InspectReport(path, s, json));
+    if (!s.problem.empty()) {
+        fmt::print(stderr, "error: {}: {}\n", path, s.problem);
+        return 1;
+    }
+    return 0;
+}
+
+int Lineage(const std::vector<std::string>& dirs) {
+    try {
+        fmt::print("{}", nigori::LineageTree(dirs));
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 1;
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,6 +262,70 @@ int main(int argc, char** argv) {
     run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
 
+    ResumeArgs resumeArgs;
+    CLI::App* resume =
+        app.add_subcommand("resume", "Continue a stopped run from its newest valid checkpoint");
+    resume->add_option("OUT", resumeArgs.outDir, "Output directory of the run (nigori run -o)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    resume
+        ->add_option("--until", resumeArgs.until,
+                     "Stop at this simulated time instead of time.end of the run's case")
+        ->type_name("T")
+        ->check(CLI::NonNegativeNumber);
+    resume
+        ->add_option("--threads", resumeArgs.threads,
+                     "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
+        ->type_name("N")
+        ->check(CLI::NonNegativeNumber);
+    resume->add_flag("-q,--quiet", resumeArgs.quiet,
+                     "Print only warnings and errors (no progress)");
+    resume->footer(ResumeFooter);
+
+    BranchArgs branchArgs;
+    CLI::App* branch = app.add_subcommand(
+        "branch", "Start a new run from a checkpoint, with changed physics or output settings");
+    branch
+        ->add_option("CKPT", branchArgs.checkpoint,
+                     "Checkpoint file, e.g. OUT/checkpoints/checkpoint_<step>.ckpt")
+        ->required();
+    branch->add_option("-o,--out", branchArgs.outDir, "Output directory of the new run (created)")
+        ->type_name("OUT2")
+        ->required();
+    branch
+        ->add_option("--set", branchArgs.overrides,
+                     "Change a setting of the checkpoint's case, e.g. --set time.cfl=0.05 "
+                     "(repeatable); state-describing keys are refused")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false)
+        ->take_all();
+    branch
+        ->add_option("--until", branchArgs.until,
+                     "Stop at this simulated time instead of time.end of the case")
+        ->type_name("T")
+        ->check(CLI::NonNegativeNumber);
+    branch
+        ->add_option("--threads", branchArgs.threads,
+                     "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
+        ->type_name("N")
+        ->check(CLI::NonNegativeNumber);
+    branch->add_flag("-q,--quiet", branchArgs.quiet,
+                     "Print only warnings and errors (no progress)");
+    branch->footer(BranchFooter);
+
+    std::string inspectPath;
+    bool inspectJson = false;
+    CLI::App* inspect = app.add_subcommand("inspect", "Show what a checkpoint holds");
+    inspect->add_option("CKPT", inspectPath, "Checkpoint file")->required();
+    inspect->add_flag("--json", inspectJson, "Print one JSON object");
+    inspect->footer(InspectFooter);
+
+    std::vector<std::string> lineageDirs;
+    CLI::App* lineage =
+        app.add_subcommand("lineage", "Show the family tree of runs and their branch points");
+    lineage->add_option("OUT", lineageDirs, "Run directories")->required();
+    lineage->footer(LineageFooter);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -138,5 +333,22 @@ int main(int argc, char** argv) {
         return code == 0 ? 0 : 1;
     }
     if (run->parsed()) return Run(args);
+    if (resume->parsed()) {
+        nigori::RunOptions opt;
+        opt.until = resumeArgs.until;
+        opt.threads = resumeArgs.threads;
+        opt.quiet = resumeArgs.quiet;
+        return nigori::ResumeRun(resumeArgs.outDir, opt);
+    }
+    if (branch->parsed()) {
+        nigori::RunOptions opt;
+        opt.outDir = branchArgs.outDir;
+        opt.until = branchArgs.until;
+        opt.threads = branchArgs.threads;
+        opt.quiet = branchArgs.quiet;
+        return nigori::BranchRun(branchArgs.checkpoint, branchArgs.overrides, opt);
+    }
+    if (inspect->parsed()) return Inspect(inspectPath, inspectJson);
+    if (lineage->parsed()) return Lineage(lineageDirs);
     return 1;
 }

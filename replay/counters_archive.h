@@ -1,0 +1,64 @@
+#pragma once
+/// cereal serialisation of SimulationCounters (checkpoint payload, format version 1).
+///
+/// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
+/// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
+/// with old versions still decoded; checkpoint_format.h): the static_assert below counts the
+/// members so that this cannot be forgotten.
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <utility>
+
+#include "core/simulation.h"
+
+namespace nigori {
+
+namespace detail {
+
+/// Converts to anything: counts the members of an aggregate by brace initialisation.
+struct AnyMember {
+    template <class T>
+    operator T() const;  // never defined; unevaluated use only
+};
+
+template <class T, std::size_t... I>
+constexpr bool BraceConstructible(std::index_sequence<I...>) {
+    return requires { T{(static_cast<void>(I), AnyMember{})...}; };
+}
+
+/// Number of members of the aggregate T (the largest N with T{a1, ..., aN} valid).
+template <class T, std::size_t N = 0>
+constexpr std::size_t MemberCount() {
+    if constexpr (BraceConstructible<T>(std::make_index_sequence<N + 1>{})) {
+        return MemberCount<T, N + 1>();
+    } else {
+        return N;
+    }
+}
+
+}  // namespace detail
+
+static_assert(detail::MemberCount<SimulationCounters>() == 8,
+              "SimulationCounters gained or lost a member: store it in save()/load() of "
+              "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
+              "old version (replay/checkpoint_format.h), then update this count");
+
+template <class Archive>
+void save(Archive& ar, const SimulationCounters& c) {
+    ar(c.time, c.step, c.lastDt, static_cast<std::int32_t>(c.lastIterations), c.lastResidual,
+       static_cast<std::uint8_t>(c.lastConverged ? 1 : 0), c.sedimentInitial, c.sedimentRetired);
+}
+
+template <class Archive>
+void load(Archive& ar, SimulationCounters& c) {
+    std::int32_t iterations = 0;
+    std::uint8_t converged = 0;
+    ar(c.time, c.step, c.lastDt, iterations, c.lastResidual, converged, c.sedimentInitial,
+       c.sedimentRetired);
+    if (converged > 1) throw std::runtime_error("counters: lastConverged is not 0 or 1");
+    c.lastIterations = iterations;
+    c.lastConverged = converged == 1;
+}
+
+}  // namespace nigori
