@@ -4,27 +4,45 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <regex>
+#include <optional>
 
 namespace nigori {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+/// The step of "checkpoint_<10 to 18 digits>.ckpt" (with suffix appended), else nullopt.
+std::optional<std::int64_t> StepOf(const std::string& name, const std::string& suffix) {
+    const std::string prefix = "checkpoint_";
+    const std::string ending = ".ckpt" + suffix;
+    if (name.size() < prefix.size() + ending.size() || name.rfind(prefix, 0) != 0 ||
+        name.compare(name.size() - ending.size(), ending.size(), ending) != 0) {
+        return std::nullopt;
+    }
+    const std::string digits =
+        name.substr(prefix.size(), name.size() - prefix.size() - ending.size());
+    if (digits.size() < 10 || digits.size() > 18 ||
+        !std::all_of(digits.begin(), digits.end(),
+                     [](char ch) { return ch >= '0' && ch <= '9'; })) {
+        return std::nullopt;
+    }
+    return std::stoll(digits);
+}
+
+}  // namespace
 
 std::string CheckpointFileName(std::int64_t step) {
     return fmt::format("checkpoint_{:010d}.ckpt", step);
 }
 
 std::vector<CheckpointFile> ListCheckpoints(const std::string& dir) {
-    static const std::regex pattern(R"(checkpoint_(\d{10,18})\.ckpt)");
     std::vector<CheckpointFile> files;
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) return files;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        const std::string name = entry.path().filename().string();
-        std::smatch m;
-        if (entry.is_regular_file(ec) && std::regex_match(name, m, pattern)) {
-            files.push_back({std::stoll(m[1].str()), entry.path().string()});
-        }
+        const auto step = StepOf(entry.path().filename().string(), "");
+        if (step && entry.is_regular_file(ec)) files.push_back({*step, entry.path().string()});
     }
     std::sort(files.begin(), files.end(), [](const CheckpointFile& a, const CheckpointFile& b) {
         return a.step < b.step || (a.step == b.step && a.path < b.path);
@@ -33,13 +51,12 @@ std::vector<CheckpointFile> ListCheckpoints(const std::string& dir) {
 }
 
 int RemoveCheckpoints(const std::string& dir) {
-    static const std::regex pattern(R"(checkpoint_\d{10,18}\.ckpt(\.tmp)?)");
     int removed = 0;
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) return 0;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        if (entry.is_regular_file(ec) &&
-            std::regex_match(entry.path().filename().string(), pattern)) {
+        const std::string name = entry.path().filename().string();
+        if (entry.is_regular_file(ec) && (StepOf(name, "") || StepOf(name, ".tmp"))) {
             fs::remove(entry.path());
             ++removed;
         }

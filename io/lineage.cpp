@@ -104,9 +104,8 @@ void Print(const std::vector<Node>& nodes, std::size_t i, const std::string& pre
     const std::string branch = root ? "" : (last ? "└── " : "├── ");
     out += prefix + branch + n.shown + "  " + RunSummary(n) + "\n";
     const std::string inner = root ? "" : prefix + (last ? "    " : "│   ");
-    if (!root && n.lineage.parent) {
-        out += inner + (n.children.empty() ? "    " : "│   ") + "  " +
-               BranchSummary(*n.lineage.parent) + "\n";
+    if (n.lineage.parent) {
+        out += inner + (n.children.empty() ? "  " : "│ ") + BranchSummary(*n.lineage.parent) + "\n";
     }
     for (std::size_t k = 0; k < n.children.size(); ++k) {
         Print(nodes, n.children[k], inner, k + 1 == n.children.size(), false, out);

@@ -235,7 +235,7 @@ class OutputClock {
     double Next() const {
         return every > 0 ? static_cast<double>(k) * every : std::numeric_limits<double>::infinity();
     }
-    bool Due(double t) const { return tol.Reached(t, Next()); }
+    bool Due(double t) const { return every > 0 && tol.Reached(t, Next()); }
     /// Sets k to the smallest k >= 1 whose time t has not reached: a function of t alone, so
     /// a run resumed at t continues the schedule of the run it came from.
     void Advance(double t) {

@@ -12,6 +12,7 @@
 #include <cereal/archives/binary.hpp>
 #include <cereal/types/string.hpp>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -456,9 +457,14 @@ Checkpoint DecodeCheckpoint(const std::string& bytes, const std::string& file) {
     } catch (const std::exception& e) {  // cereal::Exception or a length check
         Fail(file, fmt::format("damaged payload: {}", e.what()));
     }
+    // Compared as bits: no floating-point operation on what may be a signalling NaN.
+    if (!std::isfinite(c.counters.time) || !std::isfinite(c.counters.lastDt)) {
+        Fail(file, "damaged: the stored time or time step is not finite");
+    }
     const auto step = static_cast<std::int64_t>(GetLE(bytes, fmtck::OffsetStep, 8));
-    const double time = std::bit_cast<double>(GetLE(bytes, fmtck::OffsetTime, 8));
-    if (step != c.counters.step || !(time == static_cast<double>(c.counters.time)) ||
+    const std::uint64_t timeBits = GetLE(bytes, fmtck::OffsetTime, 8);
+    if (step != c.counters.step ||
+        timeBits != std::bit_cast<std::uint64_t>(static_cast<double>(c.counters.time)) ||
         GetLE(bytes, fmtck::OffsetParticles, 8) != c.particleCount ||
         GetLE(bytes, fmtck::OffsetStateHash, 8) != c.stateHash) {
         Fail(file, "damaged: header and payload disagree on step, time, particles or state hash");
@@ -547,6 +553,20 @@ void RestoreCheckpoint(const Checkpoint& c, Simulation& sim, const std::string& 
     }
     CheckParticleSet(file, particles.type, stored.at("type")->bytes, particles.id,
                      stored.at("id")->bytes);
+    // A valid run never checkpoints a non-finite value (it stops first).
+    for (const StoredField& s : c.fields) {
+        if (s.element != FieldElement::Scalar && s.element != FieldElement::Vector) continue;
+        const std::size_t values = s.bytes.size() / sizeof(Real);
+        for (std::size_t k = 0; k < values; ++k) {
+            Real v;
+            std::memcpy(&v, s.bytes.data() + k * sizeof(Real), sizeof(Real));
+            if (!std::isfinite(v)) {
+                Fail(file, fmt::format("field '{}' holds a non-finite value (particle {}): the "
+                                       "checkpoint is damaged",
+                                       s.name, k / (s.element == FieldElement::Vector ? 2 : 1)));
+            }
+        }
+    }
 
     for (const FieldInfo& f : fields) {
         if (f.kind != FieldKind::State) continue;

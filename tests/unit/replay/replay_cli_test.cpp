@@ -1,0 +1,392 @@
+// Run, resume, branch, inspect and lineage through the run driver (in process) and through the
+// nigori executable: exact continuation, fallback past a damaged checkpoint, refusals that
+// change nothing, SIGTERM.
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "case/case_loader.h"
+#include "io/checkpoint_files.h"
+#include "io/lineage.h"
+#include "io/run.h"
+#include "replay/checkpoint.h"
+#include "replay/checkpoint_format.h"
+#include "replay_test_support.h"
+
+extern char** environ;
+
+namespace nigori {
+namespace {
+
+using replaytest::Contains;
+using replaytest::ReadFile;
+using replaytest::TempDir;
+using replaytest::WriteFile;
+namespace fs = std::filesystem;
+
+const std::string Nigori = std::string(NIGORI_BINARY_DIR) + "/bin/nigori";
+
+RunOptions Options(const fs::path& out, double until, int threads = 1) {
+    RunOptions opt;
+    opt.outDir = out.string();
+    opt.until = until;
+    opt.threads = threads;
+    opt.quiet = true;
+    return opt;
+}
+
+/// Runs the case text to `until` in out; returns the exit code.
+int RunText(const fs::path& dir, const std::string& text, const fs::path& out, double until,
+            int threads = 1) {
+    const fs::path casePath = dir / (out.filename().string() + ".toml");
+    WriteFile(casePath, text);
+    return RunCase(LoadCaseFile(casePath.string()), Options(out, until, threads));
+}
+
+std::vector<CheckpointFile> Checkpoints(const fs::path& out) {
+    return ListCheckpoints((out / "checkpoints").string());
+}
+
+/// State hash of the newest checkpoint of a run.
+std::uint64_t FinalHash(const fs::path& out) {
+    const auto files = Checkpoints(out);
+    if (files.empty()) {
+        ADD_FAILURE() << "no checkpoints in " << out;
+        return 0;
+    }
+    return ReadCheckpointFile(files.back().path).stateHash;
+}
+
+void Flip(const std::string& path, std::size_t at) {
+    std::string bytes = ReadFile(path);
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x20);
+    WriteFile(path, bytes);
+}
+
+struct Command {
+    int exitCode = -1;
+    std::string output;  ///< stdout and stderr
+};
+
+/// Runs the nigori executable with args (no shell), output into a file.
+Command RunNigori(const std::vector<std::string>& args, const fs::path& log) {
+    std::vector<std::string> all = {Nigori};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, Nigori.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    Command c;
+    if (rc != 0) {
+        ADD_FAILURE() << "cannot start " << Nigori;
+        return c;
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    c.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    c.output = ReadFile(log);
+    return c;
+}
+
+/// A finished parent run: the small dam break to 0.1 s with checkpoints every 0.025 s.
+class ReplayCli : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        parent = dir / "parent";
+        ASSERT_EQ(RunText(dir.path, replaytest::SmallDamBreakToml(), parent, 0.1), ExitOk);
+        files = Checkpoints(parent);
+        ASSERT_GE(files.size(), 4u);
+        parentHash = FinalHash(parent);
+    }
+    TempDir dir;
+    fs::path parent;
+    std::vector<CheckpointFile> files;
+    std::uint64_t parentHash = 0;
+};
+
+TEST_F(ReplayCli, RunWritesCheckpointsInTimeOrderAndAFinalOne) {
+    double previous = -1;
+    for (const CheckpointFile& f : files) {
+        const Checkpoint c = ReadCheckpointFile(f.path);
+        EXPECT_GT(c.counters.time, previous);
+        previous = c.counters.time;
+        EXPECT_EQ(c.counters.step, f.step);
+        EXPECT_FALSE(c.parent.has_value());
+        EXPECT_EQ(c.caseText, ReadFile(parent / "case.resolved.toml"));
+    }
+    EXPECT_NEAR(previous, 0.1, 1e-12);  // the final checkpoint, at the end
+    const auto lineage = ReadLineage(parent.string());
+    ASSERT_TRUE(lineage.has_value());
+    EXPECT_EQ(lineage->caseName, "small_dam");
+    EXPECT_FALSE(lineage->parent.has_value());
+}
+
+TEST_F(ReplayCli, ResumeAfterDamagedNewestCheckpointContinuesExactly) {
+    const fs::path copy = dir / "copy";
+    fs::copy(parent, copy, fs::copy_options::recursive);
+    // As if the run had been killed after writing a damaged checkpoint: the final one is
+    // gone, the one before it is damaged.
+    fs::remove(Checkpoints(copy).back().path);
+    const std::string damaged = Checkpoints(copy).back().path;
+    Flip(damaged, 500);
+    ASSERT_EQ(ResumeRun(copy.string(), Options(copy, 0.1, 2)), ExitOk);
+
+    EXPECT_EQ(FinalHash(copy), parentHash);
+    EXPECT_TRUE(fs::exists(damaged + ".damaged"));
+    EXPECT_EQ(Checkpoints(copy).size(), files.size());
+    // The outputs are those of the uninterrupted run.
+    EXPECT_EQ(ReadFile(copy / "diagnostics.csv"), ReadFile(parent / "diagnostics.csv"));
+    EXPECT_EQ(ReadFile(copy / "fields/fields.xmf"), ReadFile(parent / "fields/fields.xmf"));
+    const auto lineage = ReadLineage(copy.string());
+    ASSERT_TRUE(lineage.has_value());
+    ASSERT_EQ(lineage->resumes.size(), 1u);
+    EXPECT_EQ(lineage->resumes[0].checkpoint,
+              fs::path(files[files.size() - 3].path).filename().string());
+}
+
+TEST_F(ReplayCli, ResumeWithoutAValidCheckpointChangesNothing) {
+    for (const CheckpointFile& f : files) Flip(f.path, 300);
+    const std::string diagnostics = ReadFile(parent / "diagnostics.csv");
+    const std::string lineage = ReadFile(parent / "lineage.toml");
+    EXPECT_EQ(ResumeRun(parent.string(), Options(parent, 0.2)), ExitError);
+    EXPECT_EQ(ReadFile(parent / "diagnostics.csv"), diagnostics);
+    EXPECT_EQ(ReadFile(parent / "lineage.toml"), lineage);
+    EXPECT_EQ(Checkpoints(parent).size(), files.size());  // none set aside
+}
+
+TEST_F(ReplayCli, ResumeRefusesACheckpointOfAnotherCase) {
+    const fs::path other = dir / "other";
+    ASSERT_EQ(RunText(dir.path, replaytest::SmallHydrostaticToml(), other, 0.01), ExitOk);
+    // Its checkpoint, copied in as the newest of the dam break.
+    const std::string foreign = (parent / "checkpoints" / CheckpointFileName(999999)).string();
+    fs::copy_file(Checkpoints(other).back().path, foreign);
+    const std::string diagnostics = ReadFile(parent / "diagnostics.csv");
+    const Command c = RunNigori({"resume", parent.string(), "--until", "0.2"}, dir / "log");
+    EXPECT_EQ(c.exitCode, 1) << c.output;
+    EXPECT_TRUE(Contains(c.output, foreign)) << c.output;
+    EXPECT_TRUE(Contains(c.output, "another case")) << c.output;
+    EXPECT_EQ(ReadFile(parent / "diagnostics.csv"), diagnostics);
+    EXPECT_TRUE(fs::exists(foreign));
+}
+
+TEST_F(ReplayCli, BranchWithUnchangedSettingsReproducesTheParent) {
+    const CheckpointFile& from = files[1];
+    const fs::path branch = dir / "branch";
+    ASSERT_EQ(BranchRun(from.path, {}, Options(branch, 0.1, 2)), ExitOk);
+    EXPECT_EQ(FinalHash(branch), parentHash);
+
+    // The branch's diagnostics are the parent's from the branch point on.
+    const Checkpoint point = ReadCheckpointFile(from.path);
+    const std::string mine = ReadFile(branch / "diagnostics.csv");
+    const std::string theirs = ReadFile(parent / "diagnostics.csv");
+    const std::string header = theirs.substr(0, theirs.find('\n') + 1);
+    const std::string firstRow =
+        mine.substr(header.size(), mine.find('\n', header.size()) - header.size() + 1);
+    ASSERT_TRUE(Contains(theirs, firstRow)) << firstRow;
+    EXPECT_EQ(mine, header + theirs.substr(theirs.find(firstRow)));
+
+    const auto lineage = ReadLineage(branch.string());
+    ASSERT_TRUE(lineage && lineage->parent);
+    EXPECT_EQ(lineage->parent->checkpoint, fs::absolute(from.path).lexically_normal().string());
+    EXPECT_EQ(lineage->parent->stateHash, point.stateHash);
+    EXPECT_EQ(lineage->parent->fileHash, point.checksum);
+    EXPECT_EQ(lineage->parent->step, from.step);
+    EXPECT_TRUE(lineage->parent->changes.empty());
+    EXPECT_EQ(fs::path(lineage->parentRun), fs::absolute(parent).lexically_normal());
+    // Its checkpoints name the parent too.
+    const Checkpoint last = ReadCheckpointFile(Checkpoints(branch).back().path);
+    ASSERT_TRUE(last.parent.has_value());
+    EXPECT_EQ(last.parent->stateHash, point.stateHash);
+}
+
+TEST_F(ReplayCli, BranchWithChangedPhysicsRecordsTheChangeAndTheTree) {
+    const fs::path branch = dir / "cfl";
+    ASSERT_EQ(BranchRun(files[1].path, {"time.cfl=0.05"}, Options(branch, 0.075)), ExitOk);
+    const auto lineage = ReadLineage(branch.string());
+    ASSERT_TRUE(lineage && lineage->parent);
+    ASSERT_EQ(lineage->parent->changes.size(), 1u);
+    EXPECT_EQ(lineage->parent->changes[0].key, "time.cfl");
+    EXPECT_EQ(lineage->parent->changes[0].from, "0.1");
+    EXPECT_EQ(lineage->parent->changes[0].to, "0.05");
+    EXPECT_TRUE(Contains(ReadFile(branch / "case.resolved.toml"), "cfl = 0.05"));
+
+    const fs::path same = dir / "same";
+    ASSERT_EQ(BranchRun(files[2].path, {}, Options(same, 0.1)), ExitOk);
+    const std::string tree = LineageTree({same.string(), branch.string(), parent.string()});
+    EXPECT_TRUE(Contains(tree, parent.string() + "  case 'small_dam'")) << tree;
+    EXPECT_TRUE(Contains(tree, "├── " + branch.string())) << tree;
+    EXPECT_TRUE(Contains(tree, "└── " + same.string())) << tree;
+    EXPECT_TRUE(Contains(tree, "changed time.cfl 0.1 -> 0.05")) << tree;
+    EXPECT_TRUE(Contains(tree, "settings unchanged")) << tree;
+    // The parent is found on disk from a branch alone.
+    EXPECT_TRUE(Contains(LineageTree({branch.string()}), "case 'small_dam', ")) << tree;
+}
+
+TEST_F(ReplayCli, BranchRefusesStateDescribingKeysAndCreatesNothing) {
+    const fs::path out = dir / "refused";
+    EXPECT_EQ(BranchRun(files[1].path, {"particles.spacing=0.01"}, Options(out, 0.1)), ExitError);
+    EXPECT_FALSE(fs::exists(out));
+    const Command c =
+        RunNigori({"branch", files[1].path, "-o", out.string(), "--set", "particles.spacing=0.01"},
+                  dir / "log");
+    EXPECT_NE(c.exitCode, 0);
+    EXPECT_TRUE(Contains(c.output, "particles.spacing")) << c.output;
+    EXPECT_FALSE(fs::exists(out));
+    const std::vector<std::vector<std::string>> refused = {
+        {"fluid.0.box=[0.0, 0.0, 0.1, 0.2]"},
+        {"domain.lower=[-1, -1]", "domain.upper=[2, 2]"},
+        {"wall.0.solid_side=left"},
+        {"particles.smoothing_ratio=1.5"}};
+    for (const auto& sets : refused) {
+        EXPECT_EQ(BranchRun(files[1].path, sets, Options(out, 0.1)), ExitError) << sets[0];
+        EXPECT_FALSE(fs::exists(out)) << sets[0];
+    }
+    // An existing, non-empty OUT2 is refused too.
+    EXPECT_EQ(BranchRun(files[1].path, {}, Options(parent, 0.1)), ExitError);
+}
+
+/// Each kind of damage, through `nigori branch` and `nigori inspect`: a non-zero exit, the
+/// file and the problem named, OUT2 not created.
+TEST_F(ReplayCli, DamagedCheckpointsAreRejectedByTheCommands) {
+    namespace ck = checkpointformat;
+    const std::string good = ReadFile(files[1].path);
+    const auto reseal = [](std::string b) {
+        const std::size_t body = b.size() - ck::ChecksumBytes;
+        const std::uint64_t sum = Checksum(b.data(), body);
+        for (std::size_t k = 0; k < 8; ++k)
+            b[body + k] = static_cast<char>((sum >> (8 * k)) & 0xff);
+        return b;
+    };
+    struct Damage {
+        const char* name;
+        std::string bytes;
+        const char* problem;
+    };
+    std::string flipped = good;
+    flipped[good.size() / 2] ^= 0x01;
+    std::string magic = good;
+    magic[1] = 'X';
+    std::string newer = good;
+    newer[ck::OffsetVersion] = 7;
+    std::string real = good;
+    real[ck::OffsetRealBytes] = sizeof(Real) == 8 ? 4 : 8;
+    const std::vector<Damage> damages = {
+        {"truncated", good.substr(0, good.size() - 100), "truncated"},
+        {"flipped", flipped, "checksum mismatch"},
+        {"magic", magic, "wrong magic"},
+        {"newer", reseal(newer), "format version 7 is newer"},
+        {"real", reseal(real), "-byte Real"},
+    };
+    for (const Damage& d : damages) {
+        const std::string path = (dir / (std::string(d.name) + ".ckpt")).string();
+        WriteFile(path, d.bytes);
+        const fs::path out = dir / (std::string(d.name) + "_out");
+        const Command branch = RunNigori({"branch", path, "-o", out.string()}, dir / "log");
+        EXPECT_EQ(branch.exitCode, 1) << d.name << ": " << branch.output;
+        EXPECT_TRUE(Contains(branch.output, path)) << branch.output;
+        EXPECT_TRUE(Contains(branch.output, d.problem)) << branch.output;
+        EXPECT_FALSE(fs::exists(out)) << d.name;
+        const Command inspect = RunNigori({"inspect", path, "--json"}, dir / "log");
+        EXPECT_EQ(inspect.exitCode, 1) << d.name;
+        EXPECT_TRUE(Contains(inspect.output, d.problem)) << inspect.output;
+        EXPECT_EQ(ReadFile(path), d.bytes);  // nothing overwritten
+    }
+}
+
+TEST_F(ReplayCli, InspectJsonHasTheContractKeys) {
+    const Checkpoint c = ReadCheckpointFile(files.back().path);
+    const Command r = RunNigori({"inspect", files.back().path, "--json"}, dir / "log");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const std::string& j = r.output;
+    EXPECT_EQ(j.front(), '{');
+    EXPECT_EQ(std::count(j.begin(), j.end(), '\n'), 1);  // one object on one line
+    EXPECT_TRUE(Contains(j, "\"format_version\": 1")) << j;
+    EXPECT_TRUE(Contains(j, fmt::format("\"time\": {}", c.counters.time))) << j;
+    EXPECT_TRUE(Contains(j, fmt::format("\"step\": {}", c.counters.step))) << j;
+    EXPECT_TRUE(Contains(j, fmt::format("\"n_particles\": {}", c.particleCount))) << j;
+    EXPECT_TRUE(Contains(j, fmt::format("\"state_hash\": \"{}\"", HashText(c.stateHash)))) << j;
+    EXPECT_TRUE(Contains(j, "\"checksum_ok\": true")) << j;
+    EXPECT_TRUE(Contains(j, "\"parent\": null")) << j;
+    EXPECT_TRUE(Contains(j, "\"case\": \"small_dam\"")) << j;
+
+    const fs::path branch = dir / "b";
+    ASSERT_EQ(BranchRun(files[1].path, {"time.cfl=0.08"}, Options(branch, 0.075)), ExitOk);
+    const Command b = RunNigori({"inspect", Checkpoints(branch).back().path, "--json"}, dir / "l");
+    EXPECT_TRUE(Contains(b.output, "\"parent\": {\"checkpoint\": ")) << b.output;
+    EXPECT_TRUE(Contains(b.output, "{\"key\": \"time.cfl\", \"from\": \"0.1\", \"to\": \"0.08\"}"))
+        << b.output;
+    const Command text = RunNigori({"inspect", files.back().path}, dir / "log");
+    EXPECT_EQ(text.exitCode, 0);
+    EXPECT_TRUE(Contains(text.output, "checksum       ok")) << text.output;
+}
+
+TEST_F(ReplayCli, CheckpointSettingsDoNotChangeTheTrajectory) {
+    // Only wall-time checkpoints (every 30 ms), the newest 2 kept.
+    const std::string text = replaytest::SmallDamBreakToml(0.0);
+    const fs::path out = dir / "wall";
+    const fs::path casePath = dir / "wall.toml";
+    WriteFile(casePath, text);
+    const Case c = LoadCaseFile(
+        casePath.string(), {"output.checkpoint_wall_minutes=0.0005", "output.checkpoint_keep=2"});
+    ASSERT_EQ(RunCase(c, Options(out, 0.1)), ExitOk);
+    EXPECT_EQ(FinalHash(out), parentHash);
+    EXPECT_EQ(Checkpoints(out).size(), 2u);
+}
+
+TEST_F(ReplayCli, SigtermWritesACheckpointAndResumeContinuesExactly) {
+    const fs::path out = dir / "killed";
+    const fs::path casePath = dir / "killed.toml";
+    WriteFile(casePath, replaytest::SmallDamBreakToml(0.01));
+    std::vector<std::string> args = {Nigori,    "run", casePath.string(), "-o", out.string(),
+                                     "--until", "100", "--threads",       "1",  "-q"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const fs::path log = dir / "killed.log";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, Nigori.c_str(), &actions, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+    // Wait for the second periodic checkpoint (the run is well under way), then kill it.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (Checkpoints(out).size() < 2 && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_EQ(kill(pid, SIGTERM), 0);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << ReadFile(log);
+    EXPECT_EQ(WEXITSTATUS(status), ExitInterrupted) << ReadFile(log);
+    const std::string message = ReadFile(log);
+    EXPECT_TRUE(Contains(message, "SIGTERM")) << message;
+    EXPECT_TRUE(Contains(message, "nigori resume " + out.string())) << message;
+
+    const Checkpoint last = ReadCheckpointFile(Checkpoints(out).back().path);
+    const double until = static_cast<double>(last.counters.time) + 0.03;
+    ASSERT_LT(until, 100.0);
+    ASSERT_EQ(ResumeRun(out.string(), Options(out, until, 2)), ExitOk);
+    const fs::path straight = dir / "straight";
+    ASSERT_EQ(RunText(dir.path, replaytest::SmallDamBreakToml(0.01), straight, until), ExitOk);
+    EXPECT_EQ(FinalHash(out), FinalHash(straight));
+}
+
+}  // namespace
+}  // namespace nigori

@@ -1,0 +1,130 @@
+// Exact restart: a run restored from its checkpoint at step k and run to step N has the state
+// hash of the uninterrupted run to N, with 1 and with 2 threads; and 1 and 2 threads agree.
+//
+// The cases are a list (RestartCases below): add a case there to give it these guarantees.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "replay/checkpoint.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+/// A case for the restart guarantees.
+struct RestartCase {
+    std::string name;  ///< test name suffix (letters, digits, _)
+    SimulationSettings settings;
+    int restartStep = 12;  ///< k: where the checkpoint is taken
+    int endStep = 36;      ///< N
+};
+
+void PrintTo(const RestartCase& c, std::ostream* os) { *os << c.name; }
+
+std::vector<RestartCase> RestartCases() {
+    return {
+        {"DamBreak", testing::DamBreak(8), 12, 36},
+        {"DamBreakPpeRows",
+         [] {
+             SimulationSettings s = testing::DamBreak(8);
+             s.pressure.wall = WallPressure::PpeRows;
+             return s;
+         }(),
+         12, 36},
+        // Turbid cases (sediment.model = model_1 and model_2, with k-epsilon) belong here once
+        // the sediment physics is in core: e.g. {"TurbidModel1", TurbidSettings("model_1")}.
+    };
+}
+
+/// Steps are capped to land on multiples of this (s), as the run driver lands on output
+/// times; the cap is a function of the time alone, as there.
+constexpr Real CapEvery = 0.004;
+
+StepStatus StepTo(Simulation& sim) {
+    const Real t = sim.Time();
+    const Real next = (std::floor(t / CapEvery + Real(1e-6)) + 1) * CapEvery;
+    return sim.Step(next - t);
+}
+
+/// Sets the OpenMP thread count for a scope.
+class Threads {
+  public:
+    explicit Threads(int n) : previous(omp_get_max_threads()) { omp_set_num_threads(n); }
+    ~Threads() { omp_set_num_threads(previous); }
+    Threads(const Threads&) = delete;
+    Threads& operator=(const Threads&) = delete;
+
+  private:
+    int previous;
+};
+
+struct RestartResult {
+    std::uint64_t uninterrupted = 0;  ///< hash at N, run straight through
+    std::uint64_t restarted = 0;      ///< hash at N, restored from the checkpoint at k
+    std::uint64_t atCheckpoint = 0;   ///< hash at k
+};
+
+/// Runs c to N straight through (taking the checkpoint bytes at k on the way), then builds a
+/// fresh Simulation, restores the decoded checkpoint and runs it to N, with `threads` threads.
+RestartResult RunRestart(const RestartCase& c, int threads) {
+    const Threads scope(threads);
+    RestartResult r;
+    std::string bytes;
+    {
+        Simulation sim(c.settings);
+        for (int i = 0; i < c.endStep; ++i) {
+            if (i == c.restartStep) {
+                bytes = EncodeCheckpoint(CaptureCheckpoint(sim, "case text"));
+                r.atCheckpoint = sim.StateHash();
+            }
+            EXPECT_EQ(StepStatus(StepTo(sim) & (NonFinite | TimeStepTooSmall)), StepOk);
+        }
+        r.uninterrupted = sim.StateHash();
+    }
+    Simulation sim(c.settings);
+    RestoreCheckpoint(DecodeCheckpoint(bytes, c.name), sim, c.name);
+    EXPECT_EQ(sim.StateHash(), r.atCheckpoint);
+    EXPECT_EQ(sim.StepCount(), c.restartStep);
+    while (sim.StepCount() < c.endStep) StepTo(sim);
+    r.restarted = sim.StateHash();
+    return r;
+}
+
+class ReplayRestart : public ::testing::TestWithParam<RestartCase> {};
+
+TEST_P(ReplayRestart, RestartFromCheckpointMatchesUninterruptedRunWithOneThread) {
+    const RestartResult r = RunRestart(GetParam(), 1);
+    EXPECT_NE(r.uninterrupted, r.atCheckpoint);
+    EXPECT_EQ(r.restarted, r.uninterrupted);
+}
+
+TEST_P(ReplayRestart, RestartFromCheckpointMatchesUninterruptedRunWithTwoThreads) {
+    const RestartResult r = RunRestart(GetParam(), 2);
+    EXPECT_EQ(r.restarted, r.uninterrupted);
+}
+
+TEST_P(ReplayRestart, OneAndTwoThreadsGiveTheSameStateHash) {
+    const RestartCase& c = GetParam();
+    std::uint64_t hash[2] = {0, 0};
+    for (const int threads : {1, 2}) {
+        const Threads scope(threads);
+        Simulation sim(c.settings);
+        for (int i = 0; i < c.endStep; ++i) StepTo(sim);
+        hash[threads - 1] = sim.StateHash();
+    }
+    EXPECT_EQ(hash[0], hash[1]);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, ReplayRestart, ::testing::ValuesIn(RestartCases()),
+                         [](const ::testing::TestParamInfo<RestartCase>& param) {
+                             return param.param.name;
+                         });
+
+}  // namespace
+}  // namespace nigori
