@@ -13,7 +13,8 @@ function(nigori_test_binary name label)
   target_link_libraries(${name} PRIVATE nigori_test_main ${NIGORI_TEST_LIBS} nigori_warnings nigori_options)
   target_compile_definitions(${name} PRIVATE NIGORI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              NIGORI_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ${NIGORI_TEST_PROPERTIES}
+                                  DISCOVERY_TIMEOUT 60)
 endfunction()
 
 set(NIGORI_TEST_LIBS nigori_core)
@@ -23,7 +24,11 @@ nigori_test_binary(nigori_case_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/case/
 set(NIGORI_TEST_LIBS nigori_io nigori_case)
 nigori_test_binary(nigori_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/*.cpp)
 set(NIGORI_TEST_LIBS nigori_replay nigori_io nigori_case)
+# Its 1-vs-2-thread runs: OpenMP threads that spin at barriers make them 30x slower on a busy
+# machine; sleeping ones change no result.
+set(NIGORI_TEST_PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 nigori_test_binary(nigori_replay_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/replay/*.cpp)
+unset(NIGORI_TEST_PROPERTIES)
 if(TARGET nigori_replay_tests)
   add_dependencies(nigori_replay_tests nigori)  # the CLI tests run bin/nigori
 endif()

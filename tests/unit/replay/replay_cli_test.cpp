@@ -187,7 +187,7 @@ TEST_F(ReplayCli, ResumeRefusesACheckpointOfAnotherCase) {
 TEST_F(ReplayCli, BranchWithUnchangedSettingsReproducesTheParent) {
     const CheckpointFile& from = files[1];
     const fs::path branch = dir / "branch";
-    ASSERT_EQ(BranchRun(from.path, {}, Options(branch, 0.1, 2)), ExitOk);
+    ASSERT_EQ(BranchRun(from.path, {}, Options(branch, 0.1)), ExitOk);
     EXPECT_EQ(FinalHash(branch), parentHash);
 
     // The branch's diagnostics are the parent's from the branch point on.
@@ -348,8 +348,10 @@ TEST_F(ReplayCli, CheckpointSettingsDoNotChangeTheTrajectory) {
     EXPECT_EQ(Checkpoints(out).size(), 2u);
 }
 
-TEST_F(ReplayCli, SigtermWritesACheckpointAndResumeContinuesExactly) {
-    const fs::path out = dir / "killed";
+/// Starts `nigori run` for a long time, sends sig once it has written two checkpoints, checks
+/// the exit and the message, then resumes it and compares with an uninterrupted run.
+void InterruptAndResume(const fs::path& dir, int sig, const char* name) {
+    const fs::path out = dir / (std::string("killed_") + name);
     const fs::path casePath = dir / "killed.toml";
     WriteFile(casePath, replaytest::SmallDamBreakToml(0.01));
     std::vector<std::string> args = {Nigori,    "run", casePath.string(), "-o", out.string(),
@@ -357,7 +359,7 @@ TEST_F(ReplayCli, SigtermWritesACheckpointAndResumeContinuesExactly) {
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    const fs::path log = dir / "killed.log";
+    const fs::path log = dir / (std::string(name) + ".log");
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -365,27 +367,35 @@ TEST_F(ReplayCli, SigtermWritesACheckpointAndResumeContinuesExactly) {
     pid_t pid = 0;
     ASSERT_EQ(posix_spawn(&pid, Nigori.c_str(), &actions, nullptr, argv.data(), environ), 0);
     posix_spawn_file_actions_destroy(&actions);
-    // Wait for the second periodic checkpoint (the run is well under way), then kill it.
+    // Wait for the second periodic checkpoint (the run is well under way), then signal it.
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     while (Checkpoints(out).size() < 2 && std::chrono::steady_clock::now() < deadline) {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    ASSERT_EQ(kill(pid, SIGTERM), 0);
+    ASSERT_EQ(kill(pid, sig), 0);
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFEXITED(status)) << ReadFile(log);
-    EXPECT_EQ(WEXITSTATUS(status), ExitInterrupted) << ReadFile(log);
     const std::string message = ReadFile(log);
-    EXPECT_TRUE(Contains(message, "SIGTERM")) << message;
+    ASSERT_TRUE(WIFEXITED(status)) << message;
+    EXPECT_EQ(WEXITSTATUS(status), ExitInterrupted) << message;
+    EXPECT_TRUE(Contains(message, name)) << message;
     EXPECT_TRUE(Contains(message, "nigori resume " + out.string())) << message;
 
     const Checkpoint last = ReadCheckpointFile(Checkpoints(out).back().path);
     const double until = static_cast<double>(last.counters.time) + 0.03;
     ASSERT_LT(until, 100.0);
-    ASSERT_EQ(ResumeRun(out.string(), Options(out, until, 2)), ExitOk);
-    const fs::path straight = dir / "straight";
-    ASSERT_EQ(RunText(dir.path, replaytest::SmallDamBreakToml(0.01), straight, until), ExitOk);
+    ASSERT_EQ(ResumeRun(out.string(), Options(out, until)), ExitOk);
+    const fs::path straight = dir / (std::string("straight_") + name);
+    ASSERT_EQ(RunText(dir, replaytest::SmallDamBreakToml(0.01), straight, until), ExitOk);
     EXPECT_EQ(FinalHash(out), FinalHash(straight));
+}
+
+TEST_F(ReplayCli, SigtermWritesACheckpointAndResumeContinuesExactly) {
+    InterruptAndResume(dir.path, SIGTERM, "SIGTERM");
+}
+
+TEST_F(ReplayCli, SigintWritesACheckpointAndResumeContinuesExactly) {
+    InterruptAndResume(dir.path, SIGINT, "SIGINT");
 }
 
 }  // namespace
