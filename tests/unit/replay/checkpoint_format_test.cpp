@@ -327,6 +327,30 @@ TEST_F(ReplayCheckpointFormat, DamagedFileIsRejectedByNameWhenRead) {
     EXPECT_TRUE(Contains(missing, "cannot open")) << missing;
 }
 
+/// Old checkpoints must stay readable: a file written by nigori 0.1.0 in format version 1.
+TEST(ReplayCheckpointFormatFixture, Version1FixtureStaysReadable) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    const std::string path =
+        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v1.ckpt";
+    const Checkpoint c = ReadCheckpointFile(path);
+    EXPECT_EQ(c.formatVersion, 1u);
+    EXPECT_EQ(c.writer, "nigori 0.1.0");
+    EXPECT_EQ(c.counters.step, 3);
+    EXPECT_EQ(c.counters.time, Real(0.003));
+    EXPECT_EQ(c.particleCount, 76u);
+    EXPECT_EQ(HashText(c.stateHash), "5ec60a5d2fd685e3");
+    EXPECT_FALSE(c.parent.has_value());
+    EXPECT_TRUE(Contains(c.caseText, "name = \"format_v1_fixture\""));
+    std::vector<std::string> names;
+    for (const StoredField& f : c.fields) {
+        names.push_back(f.name);
+        EXPECT_EQ(f.count, 76u) << f.name;
+    }
+    EXPECT_EQ(names, (std::vector<std::string>{"position", "velocity", "pressure", "density",
+                                               "type", "id", "group", "concentration", "k",
+                                               "epsilon", "deposit", "acceleration_filtered"}));
+}
+
 /// Random single and multiple byte flips and truncations (and both): every one is rejected
 /// with a CheckpointError, none crashes (this test also runs under ASan/UBSan).
 TEST_F(ReplayCheckpointFormat, RandomFlipsAndTruncationsAreAllRejected) {

@@ -159,6 +159,20 @@ TEST_F(ReplayCli, ResumeAfterDamagedNewestCheckpointContinuesExactly) {
               fs::path(files[files.size() - 3].path).filename().string());
 }
 
+TEST_F(ReplayCli, ResumeFromTheEndOfAShorterRunContinuesExactly) {
+    // The parent stopped at 0.1 s, an output time: going on equals running further at once.
+    ASSERT_EQ(ResumeRun(parent.string(), Options(parent, 0.15)), ExitOk);
+    const fs::path straight = dir / "straight";
+    ASSERT_EQ(RunText(dir.path, replaytest::SmallDamBreakToml(), straight, 0.15), ExitOk);
+    EXPECT_EQ(FinalHash(parent), FinalHash(straight));
+    EXPECT_EQ(ReadFile(parent / "diagnostics.csv"), ReadFile(straight / "diagnostics.csv"));
+    // At the end already: nothing to do, nothing written.
+    const auto before = Checkpoints(parent).size();
+    EXPECT_EQ(ResumeRun(parent.string(), Options(parent, 0.15)), ExitOk);
+    EXPECT_EQ(Checkpoints(parent).size(), before);
+    EXPECT_EQ(ReadFile(parent / "diagnostics.csv"), ReadFile(straight / "diagnostics.csv"));
+}
+
 TEST_F(ReplayCli, ResumeWithoutAValidCheckpointChangesNothing) {
     for (const CheckpointFile& f : files) Flip(f.path, 300);
     const std::string diagnostics = ReadFile(parent / "diagnostics.csv");
