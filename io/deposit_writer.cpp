@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cerrno>
 #include <cstring>
 #include <numeric>
@@ -11,11 +12,28 @@
 
 namespace nigori {
 
-DepositWriter::DepositWriter(std::string p) : path(std::move(p)) {
+DepositWriter::DepositWriter(std::string p, bool append, double keepUpTo) : path(std::move(p)) {
+    std::string kept = "time,x,y,mass_per_area\n";
+    if (append) {
+        if (std::FILE* in = std::fopen(path.c_str(), "r")) {
+            char line[512];
+            bool header = true;
+            while (std::fgets(line, sizeof line, in) != nullptr) {
+                if (header) {
+                    header = false;
+                    continue;
+                }
+                // The time is the first cell; "1e-3" style text reads back exactly.
+                if (std::strtod(line, nullptr) <= keepUpTo) kept += line;
+            }
+            std::fclose(in);
+        }
+    }
     file = std::fopen(path.c_str(), "w");
     if (file == nullptr)
         throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
-    std::fputs("time,x,y,mass_per_area\n", file);
+    if (std::fputs(kept.c_str(), file) < 0 || std::fflush(file) != 0)
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
 }
 
 DepositWriter::~DepositWriter() {

@@ -15,8 +15,10 @@ namespace nigori {
 /// flushed after every block, so it is complete while the run goes on.
 class DepositWriter {
   public:
-    /// Creates (truncates) the file; throws std::runtime_error if it cannot.
-    explicit DepositWriter(std::string path);
+    /// Creates (truncates) the file, or with append keeps the rows with time <= keepUpTo (s)
+    /// of an existing file and appends after them (a resumed run); throws
+    /// std::runtime_error if it cannot.
+    explicit DepositWriter(std::string path, bool append = false, double keepUpTo = 0);
     ~DepositWriter();
     DepositWriter(const DepositWriter&) = delete;
     DepositWriter& operator=(const DepositWriter&) = delete;
