@@ -25,3 +25,5 @@ nigori_test_binary(nigori_io_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/io/*.cp
 set(NIGORI_TEST_LIBS nigori_core nigori_case nigori_io)
 nigori_test_binary(nigori_verification_tests verification ${CMAKE_CURRENT_SOURCE_DIR}/verification/*.cpp)
 nigori_test_binary(nigori_slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
+set(NIGORI_TEST_LIBS nigori_render)
+nigori_test_binary(nigori_render_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/render/*.cpp)

@@ -1,0 +1,401 @@
+#include "render/frame_renderer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "render/colormap.h"
+#include "render/fp_guard.h"
+#include "render/gl_canvas.h"
+#include "render/text.h"
+
+namespace nigori::render {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr Rgba8 InkColour{26, 26, 26, 255};
+constexpr Rgba8 OutlineColour{60, 60, 60, 255};
+constexpr int MaxSize = 16384;
+
+/// Where everything of a figure goes (px, top-left origin).
+struct Layout {
+    int width = 0, height = 0;
+    int font = 12;       ///< labels and time
+    int tickFont = 10;   ///< colour-bar tick labels
+    int tickLength = 4;  ///< px
+    int gap = 6;         ///< px, between an element and its labels
+    bool verticalBar = true;
+    std::vector<PlotArea> plots;
+    int barX = 0, barY = 0, barW = 0, barH = 0;
+    int bottomRow = 0;  ///< y of the middle of the scale-bar row
+    int labelX = 0, labelY = 0;
+};
+
+/// A round length (1, 2 or 5 x 10^k m) of at most a quarter of the view width.
+double ScaleLength(double viewWidth) {
+    const double target = 0.25 * viewWidth;
+    const double decade = std::pow(10.0, std::floor(std::log10(target)));
+    double best = decade;
+    for (const double m : {2.0, 5.0})
+        if (m * decade <= target) best = m * decade;
+    return best;
+}
+
+std::string LengthLabel(double metres) { return fmt::format("{:g} m", metres); }
+
+std::string BarLabel(const ScalarField& f) {
+    return f.label + (f.unit.empty() ? " [–]" : " [" + f.unit + "]");
+}
+
+Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, TextRenderer& text,
+                     const std::vector<std::string>& tickLabels) {
+    Layout L;
+    L.width = width;
+    const double vw = view.x1 - view.x0, vh = view.y1 - view.y0;
+    const double byHeight = height > 0 ? 0.045 * height : std::numeric_limits<double>::infinity();
+    L.font = std::max(10, static_cast<int>(std::lround(std::min(0.02 * width, byHeight))));
+    const int F = L.font;
+    L.tickFont = std::max(9, static_cast<int>(std::lround(0.85 * F)));
+    L.tickLength = std::max(3, F / 3);
+    L.gap = std::max(3, static_cast<int>(std::lround(0.6 * F)));
+    const int margin = F;
+    const int rowTime = static_cast<int>(std::lround(1.5 * F));
+    const int panelGap = static_cast<int>(std::lround(0.5 * F));
+    const int rowBottom = static_cast<int>(std::lround(1.8 * F));
+    const int labelRow = static_cast<int>(std::lround(1.3 * F));
+    int tickWidth = 0;
+    for (const std::string& t : tickLabels)
+        tickWidth = std::max(tickWidth, text.Measure(t, L.tickFont).width);
+
+    const int fixedY = 2 * margin + panels * rowTime + (panels - 1) * panelGap + rowBottom;
+    const int fxA =
+        2 * margin + L.gap + F + L.tickLength + L.gap / 2 + tickWidth + L.gap + labelRow;
+    const int fyA = fixedY;
+    const int barThick = static_cast<int>(std::lround(0.9 * F));
+    const int fxB = 2 * margin;
+    const int fyB = fixedY + L.gap + barThick + L.tickLength +
+                    static_cast<int>(std::lround(1.3 * L.tickFont)) + labelRow;
+    const auto scaleFor = [&](int fx, int fy) {
+        double s = (width - fx) / vw;
+        if (height > 0) s = std::min(s, (height - fy) / (panels * vh));
+        return std::max(s, 1e-9);
+    };
+    const double sA = scaleFor(fxA, fyA), sB = scaleFor(fxB, fyB);
+    L.verticalBar = panels * vh * sA >= 6 * F && sA >= 0.85 * sB;
+    const double s = L.verticalBar ? sA : sB;
+    const int fx = L.verticalBar ? fxA : fxB, fy = L.verticalBar ? fyA : fyB;
+    const int pw = std::max(1, static_cast<int>(std::floor(vw * s)));
+    const int ph = std::max(1, static_cast<int>(std::floor(vh * s)));
+    L.height = height > 0 ? height : fy + panels * ph;
+    const int x0 = std::max(0, (width - (fx + pw)) / 2) + margin;
+    const int y0 = std::max(0, (L.height - (fy + panels * ph)) / 2) + margin;
+    for (int k = 0; k < panels; ++k) {
+        PlotArea a;
+        a.x = x0;
+        a.y = y0 + k * (rowTime + ph + panelGap) + rowTime;
+        a.width = pw;
+        a.height = ph;
+        a.worldWidth = vw;
+        a.worldHeight = vh;
+        L.plots.push_back(a);
+    }
+    const PlotArea& last = L.plots.back();
+    const int plotsBottom = last.y + last.height;
+    L.bottomRow = plotsBottom + rowBottom / 2;
+    if (L.verticalBar) {
+        L.barX = x0 + pw + L.gap;
+        L.barY = L.plots.front().y;
+        L.barW = F;
+        L.barH = plotsBottom - L.barY;
+        L.labelX = L.barX + L.barW + L.tickLength + L.gap / 2 + tickWidth + L.gap + labelRow / 2;
+        L.labelY = L.barY + L.barH / 2;
+    } else {
+        L.barW = std::min(pw, std::max(static_cast<int>(0.6 * pw), 12 * F));
+        L.barX = x0 + (pw - L.barW) / 2;
+        L.barY = plotsBottom + rowBottom + L.gap;
+        L.barH = barThick;
+        L.labelX = L.barX + L.barW / 2;
+        L.labelY = L.barY + L.barH + L.tickLength +
+                   static_cast<int>(std::lround(1.3 * L.tickFont)) + labelRow / 2;
+    }
+    return L;
+}
+
+/// Positions relative to the view's lower-left corner, and values, of one kind of particle.
+struct Points {
+    std::vector<float> xy, value;
+    void Add(const Vec2& x, const ViewBox& v, float val) {
+        xy.push_back(static_cast<float>(x.x() - v.x0));
+        xy.push_back(static_cast<float>(x.y() - v.y0));
+        value.push_back(val);
+    }
+    std::size_t Size() const { return value.size(); }
+};
+
+/// Whether x lies in the view widened by pad.
+bool Near(const Vec2& x, const ViewBox& v, double pad) {
+    return x.x() >= v.x0 - pad && x.x() <= v.x1 + pad && x.y() >= v.y0 - pad && x.y() <= v.y1 + pad;
+}
+
+}  // namespace
+
+FrameStyle ParseFrameStyle(const std::string& name) {
+    if (name == "auto") return FrameStyle::Auto;
+    if (name == "discs") return FrameStyle::Discs;
+    if (name == "interpolated") return FrameStyle::Interpolated;
+    throw std::invalid_argument("unknown style '" + name +
+                                "'; expected auto, discs or interpolated");
+}
+
+struct FrameRenderer::Impl {
+    GlCanvas canvas;
+    TextRenderer text;
+};
+
+FrameRenderer::FrameRenderer() : impl(std::make_unique<Impl>()) {}
+FrameRenderer::~FrameRenderer() = default;
+
+ViewBox FrameRenderer::DefaultView(const ParticleArrays& p, double d0) {
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) == ParticleType::Retired || !p.x[i].allFinite()) continue;
+        x0 = std::min(x0, static_cast<double>(p.x[i].x()));
+        x1 = std::max(x1, static_cast<double>(p.x[i].x()));
+        y0 = std::min(y0, static_cast<double>(p.x[i].y()));
+        y1 = std::max(y1, static_cast<double>(p.x[i].y()));
+    }
+    if (x0 > x1) return {};
+    const double pad = d0 > 0 ? d0 : 0.02 * std::max(x1 - x0, y1 - y0);
+    return {x0 - pad, x1 + pad, y0 - pad, y1 + pad};
+}
+
+Image FrameRenderer::Render(const ParticleArrays& p, double time, const FrameOptions& opt) {
+    return RenderPanels({Snapshot{&p, time}}, opt);
+}
+
+Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const FrameOptions& opt) {
+    const auto t0 = Clock::now();
+    timings = {};
+    if (panels.empty()) throw std::invalid_argument("no snapshot to render");
+    for (const Snapshot& s : panels)
+        if (s.particles == nullptr) throw std::invalid_argument("snapshot without particles");
+    if (opt.width < 16 || opt.width > MaxSize || (opt.height != 0 && opt.height < 16) ||
+        opt.height > MaxSize) {
+        throw std::invalid_argument(fmt::format("frame size {}x{} px is out of range (16..{})",
+                                                opt.width, opt.height, MaxSize));
+    }
+    const Colormap& map = Colormap::Get(opt.colormap);
+    const ParticleArrays& first = *panels.front().particles;
+    const double d0 = opt.spacing > 0 ? opt.spacing : EstimateSpacing(first);
+    if (!(d0 > 0))
+        throw std::invalid_argument("cannot tell the particle spacing (too few particles)");
+    const double h = opt.smoothingRatio * d0;
+    const ViewBox view = opt.view ? *opt.view : DefaultView(first, d0);
+    if (!(view.x1 > view.x0) || !(view.y1 > view.y0)) {
+        throw std::invalid_argument(
+            fmt::format("empty view [{}, {}] x [{}, {}]", view.x0, view.x1, view.y0, view.y1));
+    }
+
+    // Field values and the colour-bar range shared by every panel.
+    std::vector<ScalarField> fields;
+    ValueRange raw{std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity()};
+    for (const Snapshot& s : panels) {
+        fields.push_back(ExtractField(*s.particles, opt.field));
+        const ValueRange e = FieldExtremes(*s.particles, fields.back());
+        if (e.hi >= e.lo) {
+            raw.lo = std::min(raw.lo, e.lo);
+            raw.hi = std::max(raw.hi, e.hi);
+        }
+    }
+    if (raw.lo > raw.hi) raw = {0, 0};
+    const ValueRange range = opt.range ? *opt.range : NiceRange(opt.field, raw);
+    if (!(range.hi > range.lo)) {
+        throw std::invalid_argument(
+            fmt::format("empty colour range [{}, {}]: LO must be below HI", range.lo, range.hi));
+    }
+    const bool interpolate = opt.style == FrameStyle::Interpolated ||
+                             (opt.style == FrameStyle::Auto && opt.field == "concentration");
+    const bool onWalls = fields.front().onWalls;
+
+    double depositScale = opt.depositScale;
+    if (!(depositScale > 0)) {
+        double thickest = 0;
+        for (const Snapshot& s : panels)
+            thickest = std::max(thickest, MaxDepositThickness(*s.particles, d0, opt.porosity));
+        depositScale = AutoDepositScale(thickest, d0);
+    }
+
+    const std::vector<double> ticks = Ticks(range.lo, range.hi, 5);
+    const double tickStep = ticks.size() >= 2 ? ticks[1] - ticks[0] : range.hi - range.lo;
+    std::vector<std::string> tickLabels;
+    for (const double t : ticks) tickLabels.push_back(TickLabel(t, tickStep));
+    TextRenderer& text = impl->text;
+    const Layout L = ComputeLayout(opt.width, opt.height, static_cast<int>(panels.size()), view,
+                                   text, tickLabels);
+    geometry = {L.plots, L.verticalBar, L.barX, L.barY, L.barW,
+                L.barH,  view,          range,  d0,     depositScale};
+    timings.prepare += Since(t0);
+
+    // The particles.
+    GlCanvas& canvas = impl->canvas;
+    canvas.Begin(L.width, L.height, BackgroundColour);
+    canvas.SetColormap(map);
+    const double pad = 2 * h + d0;
+    const auto lo = static_cast<float>(range.lo), hi = static_cast<float>(range.hi);
+    bool anyDeposit = false;
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+        auto tp = Clock::now();
+        const ParticleArrays& p = *panels[k].particles;
+        const std::vector<float>& values = fields[k].values;
+        Points fluid, coloured;
+        std::vector<float> solid, band;  // triangles: walls and dummies, deposit layer
+        const auto quad = [&](std::vector<float>& out, const Vec2& a, const Vec2& b, const Vec2& c,
+                              const Vec2& d) {
+            for (const Vec2* v : {&a, &b, &c, &a, &c, &d}) {
+                out.push_back(static_cast<float>(v->x() - view.x0));
+                out.push_back(static_cast<float>(v->y() - view.y0));
+            }
+        };
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            const ParticleType type = p.Type(i);
+            if (type == ParticleType::Retired || !p.x[i].allFinite() || !Near(p.x[i], view, pad))
+                continue;
+            if (type == ParticleType::Fluid) {
+                fluid.Add(p.x[i], view, values[i]);
+                continue;
+            }
+            // The lattice cell of the particle, turned to its wall, so walls look solid.
+            Vec2 n = p.normal[i];
+            n = n.norm() > 0 ? Vec2(n / n.norm()) : Vec2(0, 1);
+            const Vec2 t(n.y(), -n.x());
+            if (onWalls && type == ParticleType::Wall) {
+                coloured.Add(p.x[i], view, values[i]);
+            } else {
+                const Vec2 u = Real(0.51 * d0) * t, w = Real(0.51 * d0) * n;
+                quad(solid, p.x[i] - u - w, p.x[i] + u - w, p.x[i] + u + w, p.x[i] - u + w);
+            }
+            if (type == ParticleType::Wall && p.deposit[i] > 0) {
+                // A band on the bed surface, half a spacing in front of the wall particle.
+                const double thick =
+                    depositScale * DepositThickness(p.deposit[i], d0, opt.porosity);
+                const Vec2 base = p.x[i] + Real(0.5 * d0) * n;
+                const Vec2 a = base - Real(0.525 * d0) * t, b = base + Real(0.525 * d0) * t;
+                quad(band, a, b, b + Real(thick) * n, a + Real(thick) * n);
+                anyDeposit = true;
+            }
+        }
+        timings.prepare += Since(tp);
+
+        canvas.SetArea(L.plots[k]);
+        tp = Clock::now();
+        if (onWalls) {
+            canvas.SolidDiscs(fluid.xy.data(), fluid.Size(), static_cast<float>(d0),
+                              NeutralFluidColour);
+        } else if (interpolate) {
+            canvas.Interpolated(fluid.xy.data(), fluid.value.data(), fluid.Size(),
+                                static_cast<float>(h), static_cast<float>(d0), lo, hi);
+            canvas.Finish();
+            timings.interpolate += Since(tp);
+            tp = Clock::now();
+        } else {
+            canvas.Discs(fluid.xy.data(), fluid.value.data(), fluid.Size(), static_cast<float>(d0),
+                         lo, hi);
+        }
+        canvas.Triangles(solid.data(), solid.size() / 2, WallColour);
+        // A wall field: discs over a diagonal of the lattice cell, so they overlap.
+        canvas.Discs(coloured.xy.data(), coloured.value.data(), coloured.Size(),
+                     static_cast<float>(std::sqrt(2.0) * d0), lo, hi);
+        canvas.Triangles(band.data(), band.size() / 2, DepositColour);
+        canvas.Finish();
+        timings.render += Since(tp);
+    }
+
+    auto tr = Clock::now();
+    Image img = canvas.Finish();
+    timings.readback = Since(tr);
+
+    // Decorations.
+    const auto td = Clock::now();
+    {
+        FpTrapsOff fp;  // FreeType's rasteriser
+        const int F = L.font;
+        for (std::size_t k = 0; k < panels.size(); ++k) {
+            const PlotArea& a = L.plots[k];
+            text.Draw(img, a.x, a.y - F / 3,
+                      fmt::format("t = {:.{}f} s", panels[k].time, std::max(0, opt.timeDecimals)),
+                      F, InkColour, HAlign::Left, VAlign::Bottom);
+        }
+        // Colour bar with an outline and outward ticks.
+        for (int y = 0; y < L.barH; ++y) {
+            for (int x = 0; x < L.barW; ++x) {
+                const double t = L.verticalBar ? 1 - (y + 0.5) / L.barH : (x + 0.5) / L.barW;
+                img.Set(L.barX + x, L.barY + y, map.At(t));
+            }
+        }
+        img.FillRect(L.barX - 1, L.barY - 1, L.barX + L.barW + 1, L.barY, OutlineColour);
+        img.FillRect(L.barX - 1, L.barY + L.barH, L.barX + L.barW + 1, L.barY + L.barH + 1,
+                     OutlineColour);
+        img.FillRect(L.barX - 1, L.barY, L.barX, L.barY + L.barH, OutlineColour);
+        img.FillRect(L.barX + L.barW, L.barY, L.barX + L.barW + 1, L.barY + L.barH, OutlineColour);
+        const int lineWidth = std::max(1, F / 16);
+        for (std::size_t i = 0; i < ticks.size(); ++i) {
+            const double t = (ticks[i] - range.lo) / (range.hi - range.lo);
+            if (L.verticalBar) {
+                const int y = L.barY + static_cast<int>(std::lround((1 - t) * (L.barH - 1)));
+                img.FillRect(L.barX + L.barW, y - lineWidth / 2, L.barX + L.barW + L.tickLength,
+                             y - lineWidth / 2 + lineWidth, OutlineColour);
+                text.Draw(img, L.barX + L.barW + L.tickLength + L.gap / 2, y, tickLabels[i],
+                          L.tickFont, InkColour, HAlign::Left, VAlign::Middle);
+            } else {
+                const int x = L.barX + static_cast<int>(std::lround(t * (L.barW - 1)));
+                img.FillRect(x - lineWidth / 2, L.barY + L.barH, x - lineWidth / 2 + lineWidth,
+                             L.barY + L.barH + L.tickLength, OutlineColour);
+                text.Draw(img, x, L.barY + L.barH + L.tickLength + L.gap / 3, tickLabels[i],
+                          L.tickFont, InkColour, HAlign::Centre, VAlign::Top);
+            }
+        }
+        text.Draw(img, L.labelX, L.labelY, BarLabel(fields.front()), F, InkColour, HAlign::Centre,
+                  VAlign::Middle, L.verticalBar);
+
+        // Length scale under the last panel, deposit legend at its right.
+        const PlotArea& a = L.plots.back();
+        const double metres = ScaleLength(view.x1 - view.x0);
+        const int length =
+            std::max(1, static_cast<int>(std::lround(metres * a.width / (view.x1 - view.x0))));
+        const int thick = std::max(2, F / 5), cap = F / 2;
+        img.FillRect(a.x, L.bottomRow - thick / 2, a.x + length, L.bottomRow - thick / 2 + thick,
+                     InkColour);
+        img.FillRect(a.x, L.bottomRow - cap / 2, a.x + lineWidth + 1, L.bottomRow + cap / 2,
+                     InkColour);
+        img.FillRect(a.x + length - lineWidth - 1, L.bottomRow - cap / 2, a.x + length,
+                     L.bottomRow + cap / 2, InkColour);
+        text.Draw(img, a.x + length + L.gap, L.bottomRow, LengthLabel(metres), F, InkColour,
+                  HAlign::Left, VAlign::Middle);
+        if (anyDeposit) {
+            const std::string legend = depositScale > 1
+                                           ? fmt::format("deposit (thickness ×{:g})", depositScale)
+                                           : std::string("deposit");
+            const int right = a.x + a.width;
+            const int textWidth = text.Measure(legend, F).width;
+            const int swatch = static_cast<int>(std::lround(1.4 * F));
+            const int sx = right - textWidth - L.gap - swatch;
+            img.FillRect(sx, L.bottomRow - F / 3, sx + swatch, L.bottomRow + F / 3, DepositColour);
+            text.Draw(img, right, L.bottomRow, legend, F, InkColour, HAlign::Right, VAlign::Middle);
+        }
+    }
+    timings.decorate = Since(td);
+    return img;
+}
+
+}  // namespace nigori::render

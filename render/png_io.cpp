@@ -1,0 +1,92 @@
+#include "render/png_io.h"
+
+#include <png.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+namespace nigori::render {
+
+namespace {
+
+struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+};
+
+[[noreturn]] void PngError(png_structp png, png_const_charp message) {
+    // libpng requires this not to return; the message is kept for the exception.
+    auto* text = static_cast<std::string*>(png_get_error_ptr(png));
+    *text = message;
+    png_longjmp(png, 1);
+}
+
+void PngWarning(png_structp, png_const_charp) {}
+
+}  // namespace
+
+void WritePng(const Image& img, const std::string& path, int zlibLevel) {
+    std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
+    if (!file) {
+        throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    }
+    std::string message;
+    png_structp png =
+        png_create_write_struct(PNG_LIBPNG_VER_STRING, &message, PngError, PngWarning);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    if (png == nullptr || info == nullptr) {
+        png_destroy_write_struct(&png, nullptr);
+        throw std::runtime_error("cannot write " + path + ": out of memory");
+    }
+    // One RGB row buffer; filled per row so the RGBA image is never copied whole.
+    std::vector<png_byte> row(3 * static_cast<std::size_t>(img.width));
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        throw std::runtime_error("cannot write " + path + ": " + message);
+    }
+    png_init_io(png, file.get());
+    png_set_compression_level(png, zlibLevel);
+    // Frames are mostly flat colour, where the "up" filter alone compresses about as well as
+    // libpng's adaptive choice at a fraction of its cost.
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(img.width),
+                 static_cast<png_uint_32>(img.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+    png_write_info(png, info);
+    for (int y = 0; y < img.height; ++y) {
+        const std::uint8_t* src = &img.rgba[4 * static_cast<std::size_t>(y) * img.width];
+        for (int x = 0; x < img.width; ++x) {
+            row[3 * x] = src[4 * x];
+            row[3 * x + 1] = src[4 * x + 1];
+            row[3 * x + 2] = src[4 * x + 2];
+        }
+        png_write_row(png, row.data());
+    }
+    png_write_end(png, nullptr);
+    png_destroy_write_struct(&png, &info);
+    if (std::fflush(file.get()) != 0 || std::ferror(file.get())) {
+        throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    }
+}
+
+Image ReadPng(const std::string& path) {
+    png_image image;
+    std::memset(&image, 0, sizeof image);
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&image, path.c_str())) {
+        throw std::runtime_error("cannot read " + path + ": " + image.message);
+    }
+    image.format = PNG_FORMAT_RGBA;
+    Image out(static_cast<int>(image.width), static_cast<int>(image.height));
+    if (!png_image_finish_read(&image, nullptr, out.rgba.data(), 0, nullptr)) {
+        const std::string message = image.message;
+        png_image_free(&image);
+        throw std::runtime_error("cannot read " + path + ": " + message);
+    }
+    return out;
+}
+
+}  // namespace nigori::render
