@@ -10,7 +10,20 @@ struct OutputSettings {
     std::string dir;               ///< output directory; empty means "from -o"
     Real fieldEvery = 0.05;        ///< s, HDF5 field output interval (0 = only first and last)
     Real diagnosticsEvery = 0.01;  ///< s, diagnostics.csv row interval
+    Real frameEvery = 0;           ///< s, PNG frame interval (OUT/frames); 0 = no frames
+    std::string frameField = "concentration";  ///< registry field the frames show
+    int frameWidth = 1600;                     ///< px, frame size (key output.frame_size "WxH")
+    int frameHeight = 600;                     ///< px
+    bool frameRangeAutomatic = true;  ///< colour range chosen by the renderer (see cases/README)
+    Vec2 frameRange{0, 1};            ///< colour-bar range [lo, hi] unless automatic
 };
+
+/// Frame sizes "WxH" accept 16..16384 px on each side.
+constexpr int MinFrameSize = 16, MaxFrameSize = 16384;
+
+/// Parses a frame size "WxH" (e.g. "1600x600"); false unless both are integers in
+/// [MinFrameSize, MaxFrameSize].
+bool ParseFrameSize(const std::string& text, int& width, int& height);
 
 struct Case {
     std::string name;        ///< case name (default: file stem)

@@ -6,7 +6,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
+#include <string_view>
 #include <utility>
+
+#include "core/particles.h"
 
 namespace nigori::casekeys {
 
@@ -193,6 +197,68 @@ KeyDef Choice(const std::string& path, std::string description,
     return d;
 }
 
+/// The keys of in-run PNG frames (io/frame_writer.h).
+void AddFrameKeys(std::vector<KeyDef>& keys) {
+    keys.push_back(Number("output.frame_every", "s", AtLeast(0),
+                          "interval of PNG frames OUT/frames/frame_NNNNN.png (NNNNN = t / "
+                          "frame_every); 0: no frames",
+                          NIGORI_FIELD(c.output.frameEvery)));
+
+    KeyDef field =
+        Text("output.frame_field", "particle field the frames show (vectors by magnitude)",
+             NIGORI_FIELD(c.output.frameField));
+    std::vector<std::string> fields;
+    for (const FieldInfo& f : ParticleArrays().Fields())
+        if (f.name != "position") fields.push_back(f.name);
+    field.allowedText = "a field of the registry but position (nigori run --help lists them)";
+    field.check = [fields](const Case&, std::size_t, const KeyValue& v) -> std::string {
+        const auto& name = std::get<std::string>(v);
+        if (std::find(fields.begin(), fields.end(), name) != fields.end()) return "";
+        return fmt::format("unknown field \"{}\"; fields that can be drawn: {}", name,
+                           fmt::join(fields, ", "));
+    };
+    keys.push_back(field);
+
+    KeyDef size = Base("output.frame_size", KeyType::String, "px", "width x height of the frames");
+    size.allowedText = fmt::format("\"WxH\", each {}..{}", MinFrameSize, MaxFrameSize);
+    size.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
+        int w = 0, h = 0;
+        if (ParseFrameSize(std::get<std::string>(v), w, h)) return "";
+        return fmt::format("expected \"WxH\" in pixels, each {}..{}, e.g. \"1600x600\"; got \"{}\"",
+                           MinFrameSize, MaxFrameSize, std::get<std::string>(v));
+    };
+    size.set = [](Case& c, std::size_t, const KeyValue& v) {
+        ParseFrameSize(std::get<std::string>(v), c.output.frameWidth, c.output.frameHeight);
+    };
+    size.get = [](const Case& c, std::size_t) -> std::optional<KeyValue> {
+        return Some<std::string>(fmt::format("{}x{}", c.output.frameWidth, c.output.frameHeight));
+    };
+    keys.push_back(size);
+
+    KeyDef range = Point("output.frame_range", "",
+                         "colour-bar range [lo, hi] of the frames, in "
+                         "the field's unit",
+                         NIGORI_FIELD(c.output.frameRange));
+    range.defaultText =
+        "automatic: concentration [0, its largest value in the first frame], fixed for the run; "
+        "any other field, each frame's own range";
+    range.allowedText = "lo < hi";
+    range.unsetNote = "not given, so the frames choose their colour range";
+    range.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
+        const Vec2& r = std::get<Vec2>(v);
+        return r.x() < r.y() ? "" : "needs lo < hi in [lo, hi]";
+    };
+    range.set = [](Case& c, std::size_t, const KeyValue& v) {
+        c.output.frameRangeAutomatic = false;
+        c.output.frameRange = std::get<Vec2>(v);
+    };
+    range.get = [](const Case& c, std::size_t) -> std::optional<KeyValue> {
+        if (c.output.frameRangeAutomatic) return std::nullopt;
+        return Some<Vec2>(c.output.frameRange);
+    };
+    keys.push_back(range);
+}
+
 /// The keys of the top level and of the plain tables.
 void AddTableKeys(std::vector<KeyDef>& keys) {
     KeyDef schema =
@@ -349,6 +415,7 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("output.diagnostics_every", "s", GreaterThan(0),
                           "interval of diagnostics.csv rows",
                           NIGORI_FIELD(c.output.diagnosticsEvery)));
+    AddFrameKeys(keys);
 }
 
 /// The keys of [[fluid]], [[wall]] and [[probe]].
@@ -699,3 +766,25 @@ std::string AllowedText(const KeyDef& d) {
 }
 
 }  // namespace nigori::casekeys
+
+namespace nigori {
+
+bool ParseFrameSize(const std::string& text, int& width, int& height) {
+    const auto parse = [](std::string_view s, int& out) {
+        if (s.empty() || s.front() < '0' || s.front() > '9') return false;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+        return r.ec == std::errc() && r.ptr == s.data() + s.size() && out >= MinFrameSize &&
+               out <= MaxFrameSize;
+    };
+    const auto x = text.find('x');
+    if (x == std::string::npos) return false;
+    int w = 0, h = 0;
+    if (!parse(std::string_view(text).substr(0, x), w) ||
+        !parse(std::string_view(text).substr(x + 1), h))
+        return false;
+    width = w;
+    height = h;
+    return true;
+}
+
+}  // namespace nigori

@@ -1,4 +1,5 @@
-add_library(nigori_io STATIC field_writer.cpp diagnostics_writer.cpp run.cpp)
+add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp run.cpp
+                             frame_writer.cpp render_source.cpp render_command.cpp)
 target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})
 # FindHDF5 (CMake >= 3.19) defines hdf5::hdf5; older module versions only set variables.
 if(TARGET hdf5::hdf5)
@@ -10,7 +11,7 @@ else()
   target_link_libraries(nigori_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
   set(NIGORI_HDF5_TARGET nigori_hdf5)
 endif()
-target_link_libraries(nigori_io PUBLIC nigori_core nigori_case ${NIGORI_HDF5_TARGET} fmt::fmt
+target_link_libraries(nigori_io PUBLIC nigori_core nigori_case nigori_render ${NIGORI_HDF5_TARGET} fmt::fmt
                                        spdlog::spdlog
                                 PRIVATE nigori_warnings)
 target_compile_definitions(nigori_io PRIVATE NIGORI_VERSION="${PROJECT_VERSION}")

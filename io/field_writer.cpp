@@ -12,74 +12,22 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "hdf5_util.h"
+
 namespace nigori {
 
 namespace fs = std::filesystem;
+
+using hdf5::Check;
+using hdf5::Handle;
+using hdf5::NativeReal;
+using hdf5::QuietHdf5;
 
 namespace {
 
 static_assert(sizeof(Vec2) == 2 * sizeof(Real), "Vec2 arrays must be contiguous Real pairs");
 
 constexpr const char* XdmfName = "fields.xmf";
-
-/// Turns off HDF5's automatic error-stack printing while alive (errors become exceptions).
-class QuietHdf5 {
-  public:
-    QuietHdf5() {
-        H5Eget_auto2(H5E_DEFAULT, &func, &data);
-        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    }
-    ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func, data); }
-    QuietHdf5(const QuietHdf5&) = delete;
-    QuietHdf5& operator=(const QuietHdf5&) = delete;
-
-  private:
-    H5E_auto2_t func = nullptr;
-    void* data = nullptr;
-};
-
-/// The most specific message on HDF5's error stack (then clears it).
-std::string Hdf5ErrorMessage() {
-    std::string msg;
-    H5Ewalk2(
-        H5E_DEFAULT, H5E_WALK_UPWARD,
-        [](unsigned n, const H5E_error2_t* err, void* out) -> herr_t {
-            if (n == 0 && err->desc != nullptr) *static_cast<std::string*>(out) = err->desc;
-            return 0;
-        },
-        &msg);
-    H5Eclear2(H5E_DEFAULT);
-    return msg.empty() ? "unknown HDF5 error" : msg;
-}
-
-[[noreturn]] void ThrowHdf5(const std::string& what) {
-    throw std::runtime_error(fmt::format("{}: {}", what, Hdf5ErrorMessage()));
-}
-
-/// Owns an HDF5 identifier and closes it with the matching H5?close.
-class Handle {
-  public:
-    using Closer = herr_t (*)(hid_t);
-    Handle(hid_t id, Closer c, const std::string& what) : h(id), close(c) {
-        if (h < 0) ThrowHdf5(what);
-    }
-    ~Handle() {
-        if (h >= 0) close(h);
-    }
-    Handle(const Handle&) = delete;
-    Handle& operator=(const Handle&) = delete;
-    hid_t Get() const { return h; }
-
-  private:
-    hid_t h;
-    Closer close;
-};
-
-void Check(herr_t status, const std::string& what) {
-    if (status < 0) ThrowHdf5(what);
-}
-
-hid_t NativeReal() { return std::is_same_v<Real, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT; }
 
 void WriteStringAttribute(hid_t obj, const char* name, const std::string& value,
                           const std::string& where) {
@@ -139,7 +87,7 @@ XdmfGrid ReadGrid(const fs::path& path, std::int64_t step) {
     for (hsize_t i = 0; i < info.nlinks; ++i) {
         const ssize_t len =
             H5Lget_name_by_idx(file.Get(), ".", index, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-        if (len < 0) ThrowHdf5("cannot read a dataset name");
+        if (len < 0) hdf5::Throw("cannot read a dataset name");
         std::string name(static_cast<std::size_t>(len) + 1, '\0');
         H5Lget_name_by_idx(file.Get(), ".", index, H5_ITER_INC, i, name.data(), name.size(),
                            H5P_DEFAULT);
@@ -233,15 +181,22 @@ std::string FieldWriter::FileName(std::int64_t step) {
 
 std::string FieldWriter::XdmfPath() const { return (fs::path(dir) / XdmfName).string(); }
 
-void FieldWriter::Scan() {
+bool FieldWriter::StepOfFileName(const std::string& name, std::int64_t& step) {
     static const std::regex pattern(R"(fields_(\d{8,})\.h5)");
+    std::smatch m;
+    if (!std::regex_match(name, m, pattern)) return false;
+    step = std::stoll(m[1].str());
+    return true;
+}
+
+void FieldWriter::Scan() {
     QuietHdf5 quiet;
     for (const auto& entry : fs::directory_iterator(dir)) {
-        const std::string name = entry.path().filename().string();
-        std::smatch m;
-        if (!entry.is_regular_file() || !std::regex_match(name, m, pattern)) continue;
+        std::int64_t step = 0;
+        if (!entry.is_regular_file() || !StepOfFileName(entry.path().filename().string(), step))
+            continue;
         try {
-            grids.push_back(ReadGrid(entry.path(), std::stoll(m[1].str())));
+            grids.push_back(ReadGrid(entry.path(), step));
         } catch (const std::exception& e) {
             H5Eclear2(H5E_DEFAULT);
             spdlog::warn("field file '{}' is not listed in {}: {}", entry.path().string(), XdmfName,

@@ -54,6 +54,8 @@ class FieldWriter {
 
     /// File name of the snapshot of a step, e.g. "fields_00000042.h5".
     static std::string FileName(std::int64_t step);
+    /// Whether name is such a file name; if so, its step.
+    static bool StepOfFileName(const std::string& name, std::int64_t& step);
 
     const std::string& Directory() const { return dir; }
     std::string XdmfPath() const;                                 ///< fieldsDir/fields.xmf

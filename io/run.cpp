@@ -25,6 +25,7 @@
 #include "core/simulation.h"
 #include "diagnostics_writer.h"
 #include "field_writer.h"
+#include "frame_writer.h"
 
 #ifndef NIGORI_VERSION
 #define NIGORI_VERSION "unknown"
@@ -254,14 +255,16 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
     // Output times closer than this count as reached: a rounding-sized remainder is not worth
     // a step (Simulation accepts capped steps below time.min_dt, so any larger one is taken).
     double scale = std::max(tEnd - tStart, 0.0);
-    for (const double every : {static_cast<double>(c.output.fieldEvery),
-                               static_cast<double>(c.output.diagnosticsEvery)}) {
+    for (const double every :
+         {static_cast<double>(c.output.fieldEvery), static_cast<double>(c.output.diagnosticsEvery),
+          static_cast<double>(c.output.frameEvery)}) {
         if (every > 0) scale = std::min(scale, every);
     }
     const double tol = std::max(
         1e-9 * scale, 16 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(tEnd)));
     OutputClock fieldClock(c.output.fieldEvery, tStart, tol);
     OutputClock diagClock(c.output.diagnosticsEvery, tStart, tol);
+    OutputClock frameClock(c.output.frameEvery, tStart, tol);
 
     FieldWriter fields(paths.fields.string());
     DiagnosticsWriter diagnostics(paths.diagnostics.string());
@@ -286,8 +289,21 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
         outputSeconds += Seconds(t0);
         lastDiagStep = sim.StepCount();
     };
+    std::unique_ptr<FrameWriter> frames;
+    if (c.output.frameEvery > 0) {
+        frames = std::make_unique<FrameWriter>(c, (paths.out / "frames").string(), tStart);
+    }
+    const auto writeFrame = [&] {
+        const double before = frames->Seconds();
+        frames->Write(sim.Particles(), sim.Time());
+        outputSeconds += frames->Seconds() - before;
+    };
     writeFields();
     writeDiagnostics();
+    if (frames &&
+        std::abs(tStart - std::round(tStart / c.output.frameEvery) * c.output.frameEvery) <= tol) {
+        writeFrame();
+    }
 
     const bool tty = !opt.quiet && isatty(STDOUT_FILENO) == 1;
     const bool plain = !opt.quiet && !tty;
@@ -325,7 +341,8 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
     while (!interruptRequested) {
         const double t = sim.Time();
         if (t >= tEnd - tol) break;
-        const double target = std::min({tEnd, fieldClock.Next(), diagClock.Next()});
+        const double target =
+            std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
         const std::int64_t stepsBefore = sim.StepCount();
         const auto stepStart = Clock::now();
         const StepStatus status = sim.Step(static_cast<Real>(target - t));
@@ -372,6 +389,10 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
             writeFields();
             fieldClock.Advance(tn);
         }
+        if (frameClock.Due(tn)) {
+            writeFrame();
+            frameClock.Advance(tn);
+        }
         if (bar) bar->Update(sim);
         reportProgress();
     }
@@ -408,6 +429,10 @@ int Drive(const Case& c, const RunOptions& opt, const Paths& paths, spdlog::logg
                               stageTotal > 0 ? 100 * sec / stageTotal : 0.0);
     }
     log.info("stages: {}", stages);
+    if (frames) {
+        log.info("{} frame(s) in {} ({:.2f} s, {:.1f}% of the run)", frames->Written(),
+                 frames->Directory(), frames->Seconds(), 100 * frames->Seconds() / totalSeconds);
+    }
     if (notConverged > 0)
         log.warn("pressure did not converge in {} of {} steps", notConverged, steps);
     log.info(

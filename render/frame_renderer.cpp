@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/neighbour_grid.h"
 #include "render/colormap.h"
 #include "render/fp_guard.h"
 #include "render/gl_canvas.h"
@@ -142,6 +143,42 @@ struct Points {
     std::size_t Size() const { return value.size(); }
 };
 
+/// Per particle, the unit axis of its lattice cell for walls and dummies: the direction to the
+/// nearest other wall or dummy particle (walls are laid out on lattices, so that is a lattice
+/// axis, also at corners, where the wall normal is the diagonal pseudo-normal); (1, 0) for
+/// other particles or a lone one.
+std::vector<Vec2> WallAxes(const ParticleArrays& p, double d0) {
+    std::vector<Vec2> axis(p.Size(), Vec2(1, 0));
+    std::vector<std::uint8_t> solid(p.Size(), 0);
+    Vec2 lo = Vec2::Constant(std::numeric_limits<Real>::max()), hi = -lo;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        const ParticleType t = p.Type(i);
+        if ((t != ParticleType::Wall && t != ParticleType::Dummy) || !p.x[i].allFinite()) continue;
+        solid[i] = 1;
+        lo = lo.cwiseMin(p.x[i]);
+        hi = hi.cwiseMax(p.x[i]);
+    }
+    if (lo.x() > hi.x()) return axis;
+    const auto radius = static_cast<Real>(1.2 * d0);
+    NeighbourGrid grid;
+    grid.Bin(p.x, solid, lo, hi, radius);
+    std::vector<std::int32_t> near;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (!solid[i]) continue;
+        grid.Query(p.x, p.x[i], radius, near);
+        Real best = std::numeric_limits<Real>::max();
+        for (const std::int32_t j : near) {
+            const Vec2 d = p.x[static_cast<std::size_t>(j)] - p.x[i];
+            const Real r = d.norm();
+            if (r > 0 && r < best) {
+                best = r;
+                axis[i] = d / r;
+            }
+        }
+    }
+    return axis;
+}
+
 /// Whether x lies in the view widened by pad.
 bool Near(const Vec2& x, const ViewBox& v, double pad) {
     return x.x() >= v.x0 - pad && x.x() <= v.x1 + pad && x.y() >= v.y0 - pad && x.y() <= v.y1 + pad;
@@ -258,6 +295,7 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
         auto tp = Clock::now();
         const ParticleArrays& p = *panels[k].particles;
         const std::vector<float>& values = fields[k].values;
+        const std::vector<Vec2> axes = WallAxes(p, d0);
         Points fluid, coloured;
         std::vector<float> solid, band;  // triangles: walls and dummies, deposit layer
         const auto quad = [&](std::vector<float>& out, const Vec2& a, const Vec2& b, const Vec2& c,
@@ -275,17 +313,17 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
                 fluid.Add(p.x[i], view, values[i]);
                 continue;
             }
-            // The lattice cell of the particle, turned to its wall, so walls look solid.
-            Vec2 n = p.normal[i];
-            n = n.norm() > 0 ? Vec2(n / n.norm()) : Vec2(0, 1);
-            const Vec2 t(n.y(), -n.x());
             if (onWalls && type == ParticleType::Wall) {
                 coloured.Add(p.x[i], view, values[i]);
             } else {
-                const Vec2 u = Real(0.51 * d0) * t, w = Real(0.51 * d0) * n;
+                // The particle's lattice cell, so that walls look solid.
+                const Vec2 u = Real(0.51 * d0) * axes[i], w(-u.y(), u.x());
                 quad(solid, p.x[i] - u - w, p.x[i] + u - w, p.x[i] + u + w, p.x[i] - u + w);
             }
             if (type == ParticleType::Wall && p.deposit[i] > 0) {
+                Vec2 n = p.normal[i];
+                n = n.norm() > 0 ? Vec2(n / n.norm()) : Vec2(0, 1);
+                const Vec2 t(n.y(), -n.x());
                 // A band on the bed surface, half a spacing in front of the wall particle.
                 const double thick =
                     depositScale * DepositThickness(p.deposit[i], d0, opt.porosity);

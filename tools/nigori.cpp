@@ -11,6 +11,7 @@
 #include "case/case_loader.h"
 #include "core/particles.h"
 #include "io/run.h"
+#include "render_cli.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
@@ -34,6 +35,9 @@ OUT contains:
                        HDF5 snapshot at t = 0, every output.field_every seconds and at the
                        end: one dataset per particle field (listed below), the int32
                        connectivity 0..N-1, and root attributes time (s) and step
+  frames/frame_NNNNN.png
+                       PNG frames of output.frame_field when output.frame_every > 0, at
+                       t = NNNNN * frame_every (redraw them with nigori render)
 Field files of an earlier run in OUT/fields are removed; other files in OUT are overwritten.
 )";
 
@@ -131,6 +135,9 @@ int main(int argc, char** argv) {
     run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
 
+    nigori::cli::RenderArgs renderArgs;
+    CLI::App* render = nigori::cli::AddRenderCommand(app, renderArgs);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -138,5 +145,6 @@ int main(int argc, char** argv) {
         return code == 0 ? 0 : 1;
     }
     if (run->parsed()) return Run(args);
+    if (render->parsed()) return nigori::cli::RunRenderCommand(renderArgs);
     return 1;
 }

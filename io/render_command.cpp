@@ -1,0 +1,317 @@
+#include "render_command.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "case/case.h"
+#include "frame_writer.h"
+#include "render/movie_writer.h"
+#include "render/png_io.h"
+#include "render_source.h"
+
+namespace nigori {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+bool EndsWithPng(const std::string& path) {
+    const std::string ext = fs::path(path).extension().string();
+    return ext == ".png" || ext == ".PNG";
+}
+
+/// Index of the snapshot nearest to time t; warns (unless quiet) if it is not close.
+std::size_t Nearest(const std::vector<SnapshotRef>& s, double t, double close, bool quiet) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < s.size(); ++k)
+        if (std::abs(s[k].time - t) < std::abs(s[best].time - t)) best = k;
+    if (!quiet && std::abs(s[best].time - t) > close) {
+        fmt::print(stderr, "warning: no snapshot at t = {:g} s; using the nearest, t = {:g} s\n", t,
+                   s[best].time);
+    }
+    return best;
+}
+
+/// Half the typical interval between snapshots: a time closer than this to one is "at" it.
+double Closeness(const std::vector<SnapshotRef>& s) {
+    std::vector<double> gaps;
+    for (std::size_t k = 1; k < s.size(); ++k) gaps.push_back(s[k].time - s[k - 1].time);
+    if (gaps.empty()) return 1e-9;
+    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+    return 0.5 * gaps[gaps.size() / 2] + 1e-12;
+}
+
+/// Decimals that tell the selected times apart (at least 1, default 2 for one time).
+int TimeDecimals(const std::vector<double>& times) {
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < times.size(); ++k)
+        if (times[k] != times[k - 1]) gap = std::min(gap, std::abs(times[k] - times[k - 1]));
+    if (!std::isfinite(gap)) return 2;
+    return std::clamp(static_cast<int>(std::ceil(-std::log10(gap) - 1e-9)), 1, 6);
+}
+
+int Fail(const std::string& message) {
+    fmt::print(stderr, "error: {}\n", message);
+    return 1;
+}
+
+}  // namespace
+
+std::vector<double> ParseNumberList(const std::string& text, const std::string& option,
+                                    std::size_t count, const std::string& expected) {
+    std::vector<double> values;
+    std::size_t start = 0;
+    bool ok = !text.empty();
+    while (ok && start <= text.size()) {
+        const std::size_t end = std::min(text.find(',', start), text.size());
+        std::string item = text.substr(start, end - start);
+        item.erase(0, item.find_first_not_of(' '));
+        item.erase(item.find_last_not_of(' ') + 1);
+        double v = 0;
+        const auto r = std::from_chars(item.data(), item.data() + item.size(), v);
+        ok = !item.empty() && r.ec == std::errc() && r.ptr == item.data() + item.size() &&
+             std::isfinite(v);
+        values.push_back(v);
+        start = end + 1;
+    }
+    if (!ok || (count > 0 && values.size() != count)) {
+        throw std::invalid_argument(fmt::format(
+            "{} expects {}, got '{}'", option,
+            expected.empty() ? std::string("comma-separated numbers") : expected, text));
+    }
+    return values;
+}
+
+render::ViewBox ParseView(const std::string& text) {
+    const std::string expected =
+        "X0,X1,Y0,Y1 in metres with X0 < X1 and Y0 < Y1 (e.g. --view 0,0.3,0,0.15)";
+    const std::vector<double> v = ParseNumberList(text, "--view", 4, expected);
+    if (!(v[0] < v[1]) || !(v[2] < v[3])) {
+        throw std::invalid_argument(fmt::format("--view expects {}, got '{}'", expected, text));
+    }
+    return {v[0], v[1], v[2], v[3]};
+}
+
+render::ValueRange ParseRange(const std::string& text) {
+    const std::string expected = "LO,HI with LO < HI, in the field's unit (e.g. --range 0,0.2)";
+    const std::vector<double> v = ParseNumberList(text, "--range", 2, expected);
+    if (!(v[0] < v[1])) {
+        throw std::invalid_argument(fmt::format("--range expects {}, got '{}'", expected, text));
+    }
+    return {v[0], v[1]};
+}
+
+void ParseSize(const std::string& text, int& width, int& height) {
+    if (!ParseFrameSize(text, width, height)) {
+        throw std::invalid_argument(fmt::format(
+            "--size expects WxH in pixels, each {}..{} (e.g. --size 1600x600), got '{}'",
+            MinFrameSize, MaxFrameSize, text));
+    }
+}
+
+int RenderCommand(const RenderCommandOptions& opt) {
+    const auto started = Clock::now();
+    if (opt.out.empty() && opt.movie.empty()) {
+        return Fail("nothing to write: give -o DEST (frames or a figure) and/or --movie FILE.mp4");
+    }
+    if (!opt.panels.empty() && (!opt.movie.empty() || !opt.times.empty() || opt.every > 0)) {
+        return Fail(
+            "--panels makes one figure; it cannot be combined with --movie, --times or --every");
+    }
+    if (!opt.panels.empty() && opt.out.empty()) return Fail("--panels needs -o DEST");
+    if (!opt.times.empty() && opt.every > 0) return Fail("give --times or --every, not both");
+    try {
+        render::CheckDrawableField(opt.frame.field);
+        render::Colormap::Get(opt.frame.colormap);
+    } catch (const std::invalid_argument& e) {
+        return Fail(e.what());
+    }
+    if (!opt.movie.empty() && render::FindFfmpeg().empty()) {
+        return Fail(
+            "--movie needs ffmpeg, which is not on PATH: install the Debian package ffmpeg "
+            "(apt-get install ffmpeg, or tools/install-deps)");
+    }
+
+    try {
+        const RenderSource src = OpenRenderSource(opt.source);
+        const std::vector<SnapshotRef>& all = src.snapshots;
+        const double close = Closeness(all);
+
+        // The snapshots to draw, in order.
+        std::vector<std::size_t> pick;
+        const std::vector<double>& wanted = opt.panels.empty() ? opt.times : opt.panels;
+        if (!wanted.empty()) {
+            for (const double t : wanted) pick.push_back(Nearest(all, t, close, opt.quiet));
+        } else if (opt.every > 0) {
+            const double eps = 1e-6 * opt.every;
+            for (double k = std::ceil(all.front().time / opt.every - 1e-6);
+                 k * opt.every <= all.back().time + eps; k += 1) {
+                const std::size_t i = Nearest(all, k * opt.every, close, opt.quiet);
+                if (pick.empty() || pick.back() != i) pick.push_back(i);
+            }
+        } else {
+            for (std::size_t i = 0; i < all.size(); ++i) pick.push_back(i);
+        }
+        if (pick.empty()) return Fail("no snapshot selected");
+        std::vector<double> times;
+        for (const std::size_t i : pick) times.push_back(all[i].time);
+
+        render::FrameOptions frame = opt.frame;
+        if (!(frame.spacing > 0)) frame.spacing = src.spacing;
+        if (src.smoothingRatio > 0) frame.smoothingRatio = src.smoothingRatio;
+        frame.timeDecimals = TimeDecimals(times);
+        if (!opt.panels.empty() && !opt.sizeGiven) frame.height = 0;  // from the view's aspect
+        const bool single = pick.size() == 1 || !opt.panels.empty();
+        const bool movie = !opt.movie.empty();
+        if (!opt.out.empty() && EndsWithPng(opt.out) && !single) {
+            return Fail(
+                fmt::format("-o {} is one PNG file, but {} frames are selected; give a "
+                            "directory, or one time with --times",
+                            opt.out, pick.size()));
+        }
+        if (movie) {
+            const int w = render::EvenSize(frame.width), h = render::EvenSize(frame.height);
+            if ((w != frame.width || h != frame.height) && !opt.quiet) {
+                fmt::print("note: movie frames need even sizes: rendering {}x{} as {}x{}\n",
+                           frame.width, frame.height, w, h);
+            }
+            frame.width = w;
+            frame.height = h;
+        }
+        if (!opt.quiet) {
+            fmt::print("{}: {} snapshot(s), t = {:g} .. {:g} s; drawing {} of them ({})\n",
+                       src.description, all.size(), all.front().time, all.back().time, pick.size(),
+                       frame.field);
+        }
+
+        // A shared spacing, view, colour range and deposit exaggeration for every frame.
+        const std::vector<std::string> needed = {frame.field, "deposit", "wall_normal"};
+        ParticleArrays first = LoadSnapshot(all[pick.front()], needed);
+        if (!(frame.spacing > 0)) frame.spacing = render::EstimateSpacing(first);
+        if (!frame.view) frame.view = render::FrameRenderer::DefaultView(first, frame.spacing);
+        if (pick.size() > 1 && (!frame.range || !(frame.depositScale > 0))) {
+            render::ValueRange raw{std::numeric_limits<double>::infinity(),
+                                   -std::numeric_limits<double>::infinity()};
+            double thickest = 0;
+            for (const std::size_t i : pick) {
+                const ParticleArrays p = LoadSnapshot(all[i], {frame.field, "deposit"});
+                const render::ValueRange e =
+                    render::FieldExtremes(p, render::ExtractField(p, frame.field));
+                if (e.hi >= e.lo) {
+                    raw.lo = std::min(raw.lo, e.lo);
+                    raw.hi = std::max(raw.hi, e.hi);
+                }
+                thickest = std::max(thickest,
+                                    render::MaxDepositThickness(p, frame.spacing, frame.porosity));
+            }
+            if (raw.lo > raw.hi) raw = {0, 0};
+            if (!frame.range) frame.range = render::NiceRange(frame.field, raw);
+            if (!(frame.depositScale > 0))
+                frame.depositScale = render::AutoDepositScale(thickest, frame.spacing);
+        }
+
+        render::FrameRenderer renderer;
+        render::FrameTimings sum;
+        double pngSeconds = 0;
+        int rendered = 0;
+        const auto add = [&sum](const render::FrameTimings& t) {
+            sum.prepare += t.prepare;
+            sum.render += t.render;
+            sum.interpolate += t.interpolate;
+            sum.readback += t.readback;
+            sum.decorate += t.decorate;
+        };
+        const auto writePng = [&](const render::Image& img, const fs::path& path) {
+            const auto t0 = Clock::now();
+            if (path.has_parent_path()) fs::create_directories(path.parent_path());
+            render::WritePng(img, path.string());
+            pngSeconds += Since(t0);
+        };
+
+        std::string wroteWhat;
+        if (!opt.panels.empty()) {
+            std::vector<ParticleArrays> loaded;
+            for (const std::size_t i : pick) loaded.push_back(LoadSnapshot(all[i], needed));
+            std::vector<render::Snapshot> panels;
+            for (std::size_t k = 0; k < pick.size(); ++k)
+                panels.push_back({&loaded[k], all[pick[k]].time});
+            const render::Image img = renderer.RenderPanels(panels, frame);
+            add(renderer.Timings());
+            rendered = 1;
+            const fs::path path =
+                EndsWithPng(opt.out) ? fs::path(opt.out) : fs::path(opt.out) / "panels.png";
+            writePng(img, path);
+            wroteWhat = fmt::format("{} ({}x{}, {} panels)", path.string(), img.width, img.height,
+                                    pick.size());
+        } else {
+            std::unique_ptr<render::MovieWriter> writer;
+            if (movie) {
+                const fs::path mp4(opt.movie);
+                if (mp4.has_parent_path()) fs::create_directories(mp4.parent_path());
+                writer = std::make_unique<render::MovieWriter>(opt.movie, frame.width, frame.height,
+                                                               opt.fps);
+            }
+            const bool pngs = !opt.out.empty();
+            const bool onePng = pngs && EndsWithPng(opt.out);
+            for (std::size_t k = 0; k < pick.size(); ++k) {
+                const SnapshotRef& s = all[pick[k]];
+                const ParticleArrays p = k == 0 ? std::move(first) : LoadSnapshot(s, needed);
+                const render::Image img = renderer.Render(p, s.time, frame);
+                add(renderer.Timings());
+                ++rendered;
+                std::string target;
+                if (pngs) {
+                    const fs::path path =
+                        onePng ? fs::path(opt.out)
+                               : fs::path(opt.out) /
+                                     FrameWriter::FileName(static_cast<std::int64_t>(k));
+                    writePng(img, path);
+                    target = path.string();
+                }
+                if (writer) writer->Add(img);
+                if (!opt.quiet) {
+                    fmt::print("[{}/{}] t = {:.{}f} s{}{}\n", k + 1, pick.size(), s.time,
+                               frame.timeDecimals, target.empty() ? "" : " -> ", target);
+                }
+            }
+            if (writer) writer->Close();
+            if (pngs) {
+                wroteWhat =
+                    onePng ? opt.out : fmt::format("{} frame(s) in {}", pick.size(), opt.out);
+            }
+            if (movie) {
+                wroteWhat += fmt::format("{}{} ({} frames, {}x{}, {:g} fps)",
+                                         wroteWhat.empty() ? "" : " and movie ", opt.movie,
+                                         pick.size(), frame.width, frame.height, opt.fps);
+            }
+        }
+        if (!opt.quiet) {
+            const double n = std::max(rendered, 1);
+            fmt::print(
+                "wrote {} in {:.2f} s; per frame: prepare {:.0f} ms, render {:.0f} ms, "
+                "interpolate {:.0f} ms, readback {:.0f} ms, decorate {:.0f} ms, PNG {:.0f} ms\n",
+                wroteWhat, Since(started), 1e3 * sum.prepare / n, 1e3 * sum.render / n,
+                1e3 * sum.interpolate / n, 1e3 * sum.readback / n, 1e3 * sum.decorate / n,
+                1e3 * pngSeconds / n);
+        }
+    } catch (const std::exception& e) {
+        return Fail(e.what());
+    }
+    return 0;
+}
+
+}  // namespace nigori

@@ -1,0 +1,116 @@
+#include "render_source.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+#include "case/case_loader.h"
+#include "field_reader.h"
+
+namespace nigori {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool IsCheckpointFile(const fs::path& p) {
+    return p.extension() == ".ckpt" || p.extension() == ".nigori";
+}
+
+bool HasCheckpoints(const fs::path& dir) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.is_regular_file() && IsCheckpointFile(e.path())) return true;
+    return false;
+}
+
+/// The one place checkpoints plug in: read a checkpoint's particles (and time) once the replay
+/// module can. Until then every checkpoint SRC ends here.
+[[noreturn]] void CheckpointsNotSupported(const fs::path& path) {
+    throw std::runtime_error(fmt::format(
+        "{} is a checkpoint: rendering checkpoints is not supported yet (it comes with the "
+        "replay module); render the run's field files instead, e.g. nigori render RUN_DIR -o "
+        "frames",
+        path.string()));
+}
+
+/// Spacing and h / d0 from the case.resolved.toml of a run directory, if there is one.
+void ReadCase(const fs::path& runDir, RenderSource& s) {
+    const fs::path resolved = runDir / "case.resolved.toml";
+    if (!fs::is_regular_file(resolved)) return;
+    try {
+        const Case c = LoadCaseFile(resolved.string());
+        s.spacing = static_cast<double>(c.sim.particles.spacing);
+        s.smoothingRatio = static_cast<double>(c.sim.particles.smoothingRatio);
+    } catch (const std::exception& e) {
+        spdlog::warn("cannot read {} ({}); the particle spacing is estimated from the particles",
+                     resolved.string(), e.what());
+    }
+}
+
+void AddFieldFiles(const fs::path& dir, RenderSource& s) {
+    for (const FieldFileInfo& f : ListFieldFiles(dir.string()))
+        s.snapshots.push_back({SnapshotKind::FieldFile, f.path, f.time, f.step});
+}
+
+}  // namespace
+
+RenderSource OpenRenderSource(const std::string& src) {
+    const fs::path path(src);
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw std::runtime_error(src + ": no such file or directory");
+    RenderSource s;
+    if (fs::is_directory(path)) {
+        const bool isRun = fs::is_directory(path / "fields");
+        const fs::path fields = isRun ? path / "fields" : path;
+        s.description = fmt::format("{} {}", isRun ? "run directory" : "directory", src);
+        if (isRun) ReadCase(path, s);
+        if (!isRun && fs::is_regular_file(path.parent_path() / "case.resolved.toml"))
+            ReadCase(path.parent_path(), s);
+        AddFieldFiles(fields, s);
+        if (s.snapshots.empty()) {
+            if (path.filename() == "checkpoints" || HasCheckpoints(path) ||
+                (isRun && HasCheckpoints(path / "checkpoints")))
+                CheckpointsNotSupported(path);
+            throw std::runtime_error(fmt::format(
+                "{}: no field files (fields_<step>.h5){}", src,
+                isRun ? " in fields/" : "; SRC is a run directory, a field file or a checkpoint"));
+        }
+    } else if (IsCheckpointFile(path)) {
+        CheckpointsNotSupported(path);
+    } else if (path.extension() == ".xmf") {
+        s.description = "field series " + src;
+        if (fs::is_regular_file(path.parent_path().parent_path() / "case.resolved.toml"))
+            ReadCase(path.parent_path().parent_path(), s);
+        AddFieldFiles(path.parent_path().empty() ? fs::path(".") : path.parent_path(), s);
+        if (s.snapshots.empty()) throw std::runtime_error(src + ": no field files beside it");
+    } else if (path.extension() == ".h5") {
+        s.description = "field file " + src;
+        const FieldFileInfo f = ReadFieldFileInfo(src);
+        std::int64_t step = f.step;
+        s.snapshots.push_back({SnapshotKind::FieldFile, src, f.time, step});
+        const fs::path runDir = fs::absolute(path).parent_path().parent_path();
+        ReadCase(runDir, s);
+    } else {
+        throw std::runtime_error(
+            fmt::format("{}: not a run directory, field file (.h5) or checkpoint (.ckpt)", src));
+    }
+    std::stable_sort(s.snapshots.begin(), s.snapshots.end(),
+                     [](const SnapshotRef& a, const SnapshotRef& b) { return a.time < b.time; });
+    return s;
+}
+
+ParticleArrays LoadSnapshot(const SnapshotRef& s, const std::vector<std::string>& only) {
+    switch (s.kind) {
+        case SnapshotKind::FieldFile:
+            return ReadFieldFile(s.path, only);
+        case SnapshotKind::Checkpoint:
+            break;
+    }
+    CheckpointsNotSupported(s.path);
+}
+
+}  // namespace nigori

@@ -1,0 +1,43 @@
+#pragma once
+/// What `nigori render SRC` renders: SRC resolved into a time-ordered list of snapshots and
+/// the case's particle spacing. All kinds of SRC are told apart here, so a checkpoint loader
+/// plugs in at one place (LoadCheckpoint in render_source.cpp).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/particles.h"
+
+namespace nigori {
+
+enum class SnapshotKind {
+    FieldFile,  ///< fields_<step>.h5 (field_writer.h)
+    Checkpoint  ///< a checkpoint of the replay module (not supported yet)
+};
+
+struct SnapshotRef {
+    SnapshotKind kind = SnapshotKind::FieldFile;
+    std::string path;
+    double time = 0;  ///< s
+    std::int64_t step = 0;
+};
+
+struct RenderSource {
+    std::string description;             ///< for messages, e.g. "run directory runs/dam"
+    std::vector<SnapshotRef> snapshots;  ///< in time order, at least one
+    double spacing = 0;                  ///< m, particles.spacing of the run's case; 0: unknown
+    double smoothingRatio = 0;           ///< h / d0 of the run's case; 0: unknown
+};
+
+/// Resolve SRC: a run directory (OUT of `nigori run`: its fields/fields_*.h5, and the spacing
+/// from case.resolved.toml), a fields directory or its fields.xmf, one field file (.h5; the
+/// case is looked for in its parent run directory), or a checkpoint (.ckpt, .nigori, or a
+/// checkpoints directory). Throws std::runtime_error saying what SRC is and what is missing;
+/// for a checkpoint, that checkpoints are not supported yet.
+RenderSource OpenRenderSource(const std::string& src);
+
+/// The particles of a snapshot; only: the registry fields needed (position and type are
+/// always read), empty for all. Throws std::runtime_error.
+ParticleArrays LoadSnapshot(const SnapshotRef& s, const std::vector<std::string>& only = {});
+
+}  // namespace nigori

@@ -1,0 +1,21 @@
+#pragma once
+/// The `nigori render` subcommand: its options, help text and the call into io/render_command.h.
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace nigori::cli {
+
+struct RenderArgs {
+    std::string source, out, field = "concentration", size, times, view, range;
+    std::string colormap = "viridis", style = "auto", movie, panels;
+    double every = 0, fps = 25, depositScale = 0, spacing = 0;
+    bool quiet = false;
+};
+
+/// Adds `render` with its options and help to app.
+CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& args);
+
+/// Checks the option values and runs the command; returns the exit status.
+int RunRenderCommand(const RenderArgs& args);
+
+}  // namespace nigori::cli
