@@ -343,7 +343,7 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
         } else if (interpolate) {
             canvas.Interpolated(fluid.xy.data(), fluid.value.data(), fluid.Size(),
                                 static_cast<float>(h), static_cast<float>(d0), lo, hi);
-            canvas.Finish();
+            canvas.Wait();
             timings.interpolate += Since(tp);
             tp = Clock::now();
         } else {
@@ -355,7 +355,7 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
         canvas.Discs(coloured.xy.data(), coloured.value.data(), coloured.Size(),
                      static_cast<float>(std::sqrt(2.0) * d0), lo, hi);
         canvas.Triangles(band.data(), band.size() / 2, DepositColour);
-        canvas.Finish();
+        canvas.Wait();
         timings.render += Since(tp);
     }
 

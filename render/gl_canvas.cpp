@@ -89,20 +89,18 @@ void main() {
 }
 )";
 
-// Shepard splat: (W v, W, disc coverage) with W / alpha of Wendland C2 at q = r / h.
+// Shepard splat: (W v, W) with W / alpha of Wendland C2 at q = r / h.
 constexpr const char* SplatFragment = R"(
 in float vValue;
 flat in vec2 vCentre;
 uniform float hPx;
-uniform float discPx;
-out vec4 sums;
+out vec2 sums;
 void main() {
-    float r = distance(gl_FragCoord.xy, vCentre);
-    float q = r / hPx;
+    float q = distance(gl_FragCoord.xy, vCentre) / hPx;
     if (q >= 2.0) discard;
     float s = 1.0 - 0.5 * q;
     float w = s * s * s * s * (2.0 * q + 1.0);
-    sums = vec4(w * vValue, w, clamp(discPx + 0.5 - r, 0.0, 1.0), 0.0);
+    sums = vec2(w * vValue, w);
 }
 )";
 
@@ -122,14 +120,37 @@ uniform float norm;
 uniform float edge;
 out vec4 colour;
 void main() {
-    vec4 a = texelFetch(sums, ivec2(gl_FragCoord.xy), 0);
+    vec2 a = texelFetch(sums, ivec2(gl_FragCoord.xy), 0).rg;
     if (a.g <= 0.0) discard;
-    float cover = max(smoothstep(0.45 - edge, 0.45 + edge, a.g * norm), clamp(a.b, 0.0, 1.0));
+    float cover = smoothstep(THRESHOLD - edge, THRESHOLD + edge, a.g * norm);
     if (cover <= 0.0) discard;
     float t = clamp((a.r / a.g - range.x) / (range.y - range.x), 0.0, 1.0);
     colour = vec4(texture(cmap, (t * 255.0 + 0.5) / 256.0).rgb, cover);
 }
 )";
+
+// Lone drops: a disc of diameter d0 for each particle whose own pixel is not fluid in the
+// resolved field (its Shepard sum there is below the threshold).
+constexpr const char* DropFragment = R"(
+in float vValue;
+flat in vec2 vCentre;
+uniform float radiusPx;
+uniform vec2 range;
+uniform sampler1D cmap;
+uniform sampler2D sums;
+uniform float norm;
+out vec4 colour;
+void main() {
+    if (texelFetch(sums, ivec2(vCentre), 0).g * norm >= THRESHOLD) discard;
+    float a = clamp(radiusPx + 0.5 - distance(gl_FragCoord.xy, vCentre), 0.0, 1.0);
+    if (a <= 0.0) discard;
+    float t = clamp((vValue - range.x) / (range.y - range.x), 0.0, 1.0);
+    colour = vec4(texture(cmap, (t * 255.0 + 0.5) / 256.0).rgb, a);
+}
+)";
+
+/// sum d0^2 W at which a pixel counts as fluid (see the header).
+constexpr const char* ThresholdDefine = "#define THRESHOLD 0.45\n";
 
 constexpr const char* TriangleVertex = R"(
 layout(location = 0) in vec2 position;
@@ -192,7 +213,7 @@ struct GlCanvas::Impl {
     OSMesaContext context = nullptr;
     Image frame;  ///< the OSMesa colour buffer
     GLuint vao = 0, positionBuffer = 0, valueBuffer = 0;
-    SpriteProgram disc, splat;
+    SpriteProgram disc, splat, drop;
     GLuint resolve = 0, triangles = 0;
     GLuint colormap = 0;
     GLuint sumsTexture = 0, sumsFramebuffer = 0;
@@ -254,13 +275,13 @@ struct GlCanvas::Impl {
     void EnsureSums(int width, int height) {
         if (sumsWidth == width && sumsHeight == height) return;
         glBindTexture(GL_TEXTURE_2D, sumsTexture);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, width, height, 0, GL_RGBA, GL_FLOAT, nullptr);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, width, height, 0, GL_RG, GL_FLOAT, nullptr);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         glBindFramebuffer(GL_FRAMEBUFFER, sumsFramebuffer);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, sumsTexture, 0);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-            throw std::runtime_error("OSMesa has no float (RGBA32F) framebuffer");
+            throw std::runtime_error("OSMesa has no float (RG32F) framebuffer");
         }
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         sumsWidth = width;
@@ -297,7 +318,10 @@ GlCanvas::GlCanvas() : impl(std::make_unique<Impl>()) {
                       Link(PointVertex, QuadGeometry, DiscFragment, "#define WITH_GS\n")};
         impl->splat = {Link(PointVertex, nullptr, SplatFragment),
                        Link(PointVertex, QuadGeometry, SplatFragment, "#define WITH_GS\n")};
-        impl->resolve = Link(FullScreenVertex, nullptr, ResolveFragment);
+        impl->drop = {Link(PointVertex, nullptr, DropFragment, ThresholdDefine),
+                      Link(PointVertex, QuadGeometry, DropFragment,
+                           std::string("#define WITH_GS\n") + ThresholdDefine)};
+        impl->resolve = Link(FullScreenVertex, nullptr, ResolveFragment, ThresholdDefine);
         impl->triangles = Link(TriangleVertex, nullptr, SolidFragment);
     } catch (...) {
         OSMesaDestroyContext(impl->context);
@@ -331,7 +355,8 @@ GlCanvas::~GlCanvas() {
     glDeleteBuffers(1, &impl->positionBuffer);
     glDeleteVertexArrays(1, &impl->vao);
     for (const GLuint p : {impl->disc.points, impl->disc.quads, impl->splat.points,
-                           impl->splat.quads, impl->resolve, impl->triangles})
+                           impl->splat.quads, impl->drop.points, impl->drop.quads, impl->resolve,
+                           impl->triangles})
         glDeleteProgram(p);
     OSMesaDestroyContext(impl->context);
 }
@@ -418,10 +443,8 @@ void GlCanvas::Interpolated(const float* xy, const float* value, std::size_t n, 
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
     glBlendFunc(GL_ONE, GL_ONE);
-    m.Sprites(m.splat, n, 4 * hPx + 2, [&](GLuint p) {
-        glUniform1f(Uniform(p, "hPx"), hPx);
-        glUniform1f(Uniform(p, "discPx"), 0.5f * d0 * pxPerM);
-    });
+    // A sprite of side 4h holds every pixel centre within the support 2h.
+    m.Sprites(m.splat, n, 4 * hPx + 1, [&](GLuint p) { glUniform1f(Uniform(p, "hPx"), hPx); });
 
     // Resolve into the frame.
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -432,16 +455,27 @@ void GlCanvas::Interpolated(const float* xy, const float* value, std::size_t n, 
     glBindTexture(GL_TEXTURE_2D, m.sumsTexture);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_1D, m.colormap);
+    const float range[2] = {lo, hi > lo ? hi : lo + 1};
+    // sum d0^2 W = norm * sum (W / alpha), alpha = 7 / (4 pi h^2).
+    const float norm = 7 * d0 * d0 / (4 * 3.14159265f * h * h);
     glUniform1i(Uniform(m.resolve, "sums"), 0);
     glUniform1i(Uniform(m.resolve, "cmap"), 1);
-    glUniform2f(Uniform(m.resolve, "range"), lo, hi > lo ? hi : lo + 1);
-    // sum d0^2 W = norm * sum (W / alpha), alpha = 7 / (4 pi h^2).
-    glUniform1f(Uniform(m.resolve, "norm"), 7 * d0 * d0 / (4 * 3.14159265f * h * h));
+    glUniform2f(Uniform(m.resolve, "range"), range[0], range[1]);
+    glUniform1f(Uniform(m.resolve, "norm"), norm);
     // The Shepard sum falls by ~2/3 per spacing at a free surface: a rim about a pixel wide.
     const float pxPerD0 = d0 * pxPerM;
     glUniform1f(Uniform(m.resolve, "edge"),
                 std::clamp(0.33f / std::max(pxPerD0, 1e-3f), 0.02f, 0.2f));
     glDrawArrays(GL_TRIANGLES, 0, 3);
+
+    // Drops too small for the field's threshold: their own discs.
+    m.Sprites(m.drop, n, pxPerD0 + 1, [&](GLuint p) {
+        glUniform1f(Uniform(p, "radiusPx"), 0.5f * pxPerD0);
+        glUniform2f(Uniform(p, "range"), range[0], range[1]);
+        glUniform1f(Uniform(p, "norm"), norm);
+        glUniform1i(Uniform(p, "sums"), 0);
+        glUniform1i(Uniform(p, "cmap"), 1);
+    });
     glActiveTexture(GL_TEXTURE0);
 }
 
@@ -455,6 +489,14 @@ void GlCanvas::Triangles(const float* xy, std::size_t vertices, Rgba8 colour) {
     glUniform4f(Uniform(m.triangles, "solid"), colour.r / 255.0f, colour.g / 255.0f,
                 colour.b / 255.0f, 1.0f);
     glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices - vertices % 3));
+}
+
+void GlCanvas::Wait() {
+    FpTrapsOff fp;
+    // A fence, not glFinish: on OSMesa glFinish also copies the whole frame out.
+    GLsync fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    glClientWaitSync(fence, GL_SYNC_FLUSH_COMMANDS_BIT, 60'000'000'000);
+    glDeleteSync(fence);
 }
 
 const Image& GlCanvas::Finish() {

@@ -8,11 +8,11 @@
 /// outside the view still paint their visible part (GL drops a point whose centre is clipped).
 ///
 /// Interpolated mode (Shepard): every fluid particle splats W(r) v and W(r) (Wendland C2, support
-/// 2h) into a float framebuffer with additive blending; a resolve pass divides, so the pixel
-/// value is sum W v / sum W. A pixel is fluid where sum d0^2 W >= 0.45 (a lattice's sum is 1/2
-/// at its nominal free surface, half a spacing beyond the last row; 0.45 puts the edge a
-/// little outside the last row's discs, so a flat surface stays flat) or within d0/2 of a
-/// particle (lone drops).
+/// 2h) into a two-channel float framebuffer with additive blending; a resolve pass divides, so
+/// the pixel value is sum W v / sum W. A pixel is fluid where sum d0^2 W >= 0.45 (a lattice's
+/// sum is 1/2 at its nominal free surface, half a spacing beyond the last row; 0.45 puts the
+/// edge just outside the last row's discs, so a flat surface stays flat). A particle whose own
+/// pixel falls below that (a lone drop) is drawn as its disc of diameter d0.
 #include <cstddef>
 #include <memory>
 
@@ -55,6 +55,8 @@ class GlCanvas {
     /// Filled triangles of one colour, 3 vertices (xy pairs) each.
     void Triangles(const float* xy, std::size_t vertices, Rgba8 colour);
 
+    /// Wait until the draws so far are done (for timing stages).
+    void Wait();
     /// Wait for the draws and return the frame (rows top to bottom). Valid until Begin().
     const Image& Finish();
 

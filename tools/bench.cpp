@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "bench_render.h"
 #include "case/case_loader.h"
 #include "core/simulation.h"
 #include "tune_malloc.h"
@@ -30,9 +31,26 @@ int main(int argc, char** argv) {
     app.add_option("--steps", steps, "timed steps");
     app.add_option("--threads", threads, "OpenMP threads (0: default)");
     app.add_option("--set", sets, "KEY=VALUE case override");
+    bool render = false;
+    int renderParticles = 100000, repeat = 10;
+    app.add_flag("--render", render,
+                 "Time headless frames instead (1280x720, ~100 k particles): ms per stage "
+                 "(render, interpolate, readback, PNG encode) and one in-run frame against one "
+                 "time step at ~13 k particles");
+    app.add_option("--render-particles", renderParticles,
+                   "--render: fluid particles of the synthetic frame");
+    app.add_option("--repeat", repeat, "--render: timed frames per mode");
     CLI11_PARSE(app, argc, argv);
     TuneMalloc();
     if (threads > 0) omp_set_num_threads(threads);
+    if (render) {
+        RenderBenchOptions r;
+        r.casePath = casePath;
+        r.sets = sets;
+        r.particles = renderParticles;
+        r.repeat = repeat;
+        return RenderBench(r);
+    }
 
     fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",
                "fluid-steps/s", "ppe-it", "stage seconds (share)");

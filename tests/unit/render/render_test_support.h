@@ -24,11 +24,13 @@ class NoDisplay : public ::testing::Environment {
 /// A fresh directory under the system temp dir, removed at the end of the test.
 class TempDir {
   public:
-    TempDir() {
+    /// Named after the running test (or, outside a test, after name).
+    explicit TempDir(const std::string& name = "") {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        const std::string stem =
+            info != nullptr ? std::string(info->test_suite_name()) + "_" + info->name() : name;
         path = std::filesystem::temp_directory_path() /
-               (std::string("nigori_render_") + info->test_suite_name() + "_" + info->name() + "_" +
-                std::to_string(getpid()));
+               ("nigori_render_" + stem + "_" + std::to_string(getpid()));
         std::filesystem::remove_all(path);
         std::filesystem::create_directories(path);
     }
@@ -40,7 +42,7 @@ class TempDir {
 };
 
 /// A W x H block of fluid on the lattice of spacing d0 (centres at (i + 1/2) d0), on a floor
-/// of nWall wall layers plus dummies below y = 0, with concentration c = f(x, y).
+/// of `layers` layers of wall and dummy particles below y = 0, with concentration c = f(x, y).
 template <class F>
 ParticleArrays Tank(double W, double H, double d0, F f, int layers = 3) {
     ParticleArrays p;

@@ -1,0 +1,247 @@
+// Frames from runs: the field reader, `nigori render` on a short run (PNG frames, a 10-frame
+// movie checked with ffprobe, panels, errors) and in-run frames (output.frame_every). DISPLAY
+// is unset for the whole binary.
+#include "io/render_command.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "case/case_loader.h"
+#include "io/field_reader.h"
+#include "io/field_writer.h"
+#include "io/render_source.h"
+#include "io/run.h"
+#include "render/png_io.h"
+#include "tests/unit/render/render_test_support.h"
+
+namespace nigori {
+namespace {
+
+namespace fs = std::filesystem;
+using render::testing::TempDir;
+
+const ::testing::Environment* const noDisplay =
+    ::testing::AddGlobalTestEnvironment(new render::testing::NoDisplay);
+
+/// A coarse dam break (about 200 fluid particles) that runs in a second or two.
+const std::string TinyDamBreak = R"(schema_version = 1
+name = "tiny_dam"
+[particles]
+spacing = 0.0146
+[time]
+end = 0.09
+[output]
+field_every = 0.01
+diagnostics_every = 0.01
+[[fluid]]
+box = [0.0, 0.0, 0.146, 0.292]
+[[wall]]
+points = [[0.0, 0.584], [0.0, 0.0], [0.584, 0.0], [0.584, 0.584]]
+)";
+
+/// Runs the tiny dam break into dir with extra overrides; returns the exit status.
+int RunTiny(const fs::path& dir, const std::vector<std::string>& overrides = {}) {
+    const Case c = LoadCaseString(TinyDamBreak, "tiny_dam.toml", overrides);
+    RunOptions opt;
+    opt.outDir = dir.string();
+    opt.quiet = true;
+    opt.threads = 1;
+    return RunCase(c, opt);
+}
+
+/// ffprobe's "codec,width,height,frames" of the first video stream.
+std::string Probe(const fs::path& path) {
+    const std::string cmd =
+        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+        "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" +
+        path.string() + "' 2>&1";
+    std::FILE* pipe = popen(cmd.c_str(), "r");
+    std::string out;
+    char buffer[256];
+    while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+    if (pipe != nullptr) pclose(pipe);
+    while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+    return out;
+}
+
+RenderCommandOptions Options(const fs::path& src) {
+    RenderCommandOptions o;
+    o.source = src.string();
+    o.frame.field = "velocity";
+    o.frame.width = 320;
+    o.frame.height = 240;
+    o.quiet = true;
+    return o;
+}
+
+/// One shared run for the tests that only read it.
+class RenderFromRun : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        run = new TempDir("RenderFromRun");
+        ASSERT_EQ(RunTiny(run->path / "run"), 0);
+    }
+    static void TearDownTestSuite() {
+        delete run;
+        run = nullptr;
+    }
+    static fs::path Run() { return run->path / "run"; }
+    static TempDir* run;
+};
+TempDir* RenderFromRun::run = nullptr;
+
+TEST_F(RenderFromRun, FieldFilesReadBackAsWritten) {
+    const std::vector<FieldFileInfo> files = ListFieldFiles((Run() / "fields").string());
+    ASSERT_EQ(files.size(), 10u);
+    EXPECT_NEAR(files.back().time, 0.09, 1e-9);
+    const ParticleArrays p = ReadFieldFile(files.back().path);
+    // Write what was read and read that again: the same bits.
+    TempDir dir;
+    FieldWriter writer(dir.path.string());
+    ParticleArrays copy = p;
+    writer.Write(copy, files.back().time, files.back().step);
+    ParticleArrays again =
+        ReadFieldFile((dir.path / FieldWriter::FileName(files.back().step)).string());
+    EXPECT_EQ(again.x, p.x);
+    EXPECT_EQ(again.u, p.u);
+    EXPECT_EQ(again.p, p.p);
+    EXPECT_EQ(again.type, p.type);
+    EXPECT_EQ(again.id, p.id);
+    EXPECT_EQ(again.normal, p.normal);
+    EXPECT_GT(p.Size(), 200u);
+    // Only some fields: the others keep their defaults.
+    const ParticleArrays some = ReadFieldFile(files.back().path, {"velocity"});
+    EXPECT_EQ(some.u, p.u);
+    EXPECT_EQ(some.type, p.type);
+    EXPECT_EQ(some.p, std::vector<Real>(p.Size(), 0));
+}
+
+TEST_F(RenderFromRun, SourceKnowsTheCaseSpacing) {
+    const RenderSource s = OpenRenderSource(Run().string());
+    EXPECT_EQ(s.snapshots.size(), 10u);
+    EXPECT_DOUBLE_EQ(s.spacing, 0.0146);
+    EXPECT_DOUBLE_EQ(s.smoothingRatio, 1.2);
+    const RenderSource one = OpenRenderSource(s.snapshots[3].path);
+    ASSERT_EQ(one.snapshots.size(), 1u);
+    EXPECT_DOUBLE_EQ(one.spacing, 0.0146);
+}
+
+TEST_F(RenderFromRun, MovieOfTenFramesHasTenFramesOfTheRightSize) {
+    TempDir out;
+    RenderCommandOptions o = Options(Run());
+    o.movie = (out.path / "dam.mp4").string();
+    o.out = (out.path / "png").string();
+    ASSERT_EQ(RenderCommand(o), 0);
+    EXPECT_EQ(Probe(out.path / "dam.mp4"), "h264,320,240,10");
+    for (int k = 0; k < 10; ++k) {
+        const render::Image img =
+            render::ReadPng((out.path / "png" / fmt::format("frame_{:05d}.png", k)).string());
+        EXPECT_EQ(img.width, 320);
+        EXPECT_EQ(img.height, 240);
+    }
+}
+
+TEST_F(RenderFromRun, OddSizesBecomeEvenInMovies) {
+    TempDir out;
+    RenderCommandOptions o = Options(Run());
+    o.frame.width = 321;
+    o.frame.height = 181;
+    o.every = 0.03;
+    o.movie = (out.path / "odd.mp4").string();
+    ASSERT_EQ(RenderCommand(o), 0);
+    EXPECT_EQ(Probe(out.path / "odd.mp4"), "h264,322,182,4");  // t = 0, 0.03, 0.06, 0.09
+}
+
+TEST_F(RenderFromRun, OneTimeAndPanelsAsPngFiles) {
+    TempDir out;
+    RenderCommandOptions o = Options(Run());
+    o.times = {0.05};
+    o.out = (out.path / "one.png").string();
+    ASSERT_EQ(RenderCommand(o), 0);
+    EXPECT_EQ(render::ReadPng(o.out).width, 320);
+
+    RenderCommandOptions panels = Options(Run());
+    panels.panels = {0.0, 0.04, 0.08};
+    panels.frame.width = 400;
+    panels.out = (out.path / "fig").string();
+    ASSERT_EQ(RenderCommand(panels), 0);
+    const render::Image fig = render::ReadPng((out.path / "fig" / "panels.png").string());
+    EXPECT_EQ(fig.width, 400);
+    EXPECT_GT(fig.height, 3 * 200);  // the tank is square: three panels stacked
+}
+
+TEST_F(RenderFromRun, ErrorsSayWhatIsWrong) {
+    TempDir out;
+    RenderCommandOptions o = Options(Run());
+    o.out = (out.path / "x.png").string();  // one file, ten frames
+    EXPECT_EQ(RenderCommand(o), 1);
+    o.times = {0.05};
+    o.frame.field = "salinity";
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(RenderCommand(o), 1);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("unknown field 'salinity'"), std::string::npos) << err;
+    EXPECT_NE(err.find("concentration"), std::string::npos) << err;
+
+    EXPECT_THROW(ParseView("0,1,2"), std::invalid_argument);
+    EXPECT_THROW(ParseView("1,0,0,1"), std::invalid_argument);
+    try {
+        ParseRange("0.2,0.1");
+        FAIL();
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("LO,HI"), std::string::npos);
+    }
+    int w = 0, h = 0;
+    EXPECT_THROW(ParseSize("1600*600", w, h), std::invalid_argument);
+    ParseSize("1600x600", w, h);
+    EXPECT_EQ(w, 1600);
+    EXPECT_EQ(h, 600);
+}
+
+TEST(RenderSource, CheckpointsAreNotSupportedYet) {
+    TempDir dir;
+    const fs::path ckpt = dir.path / "ckpt_000120.ckpt";
+    std::ofstream(ckpt) << "x";
+    try {
+        OpenRenderSource(ckpt.string());
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("not supported yet"), std::string::npos) << e.what();
+    }
+}
+
+TEST(RunFrames, FramesAtMultiplesOfFrameEvery) {
+    TempDir dir;
+    ASSERT_EQ(RunTiny(dir.path, {"output.frame_every=0.02", "output.frame_field=velocity",
+                                 "output.frame_size=400x300"}),
+              0);
+    for (int k = 0; k <= 4; ++k) {
+        const fs::path png = dir.path / "frames" / fmt::format("frame_{:05d}.png", k);
+        ASSERT_TRUE(fs::exists(png)) << png;
+        const render::Image img = render::ReadPng(png.string());
+        EXPECT_EQ(img.width, 400);
+        EXPECT_EQ(img.height, 300);
+    }
+    EXPECT_FALSE(fs::exists(dir.path / "frames" / "frame_00005.png"));
+}
+
+TEST(RunFrames, FrameKeysAreValidated) {
+    EXPECT_THROW(LoadCaseString(TinyDamBreak, "t.toml", {"output.frame_size=1600"}),
+                 std::exception);
+    EXPECT_THROW(LoadCaseString(TinyDamBreak, "t.toml", {"output.frame_field=salinity"}),
+                 std::exception);
+    EXPECT_THROW(LoadCaseString(TinyDamBreak, "t.toml", {"output.frame_range=[1.0, 0.0]"}),
+                 std::exception);
+    const Case c = LoadCaseString(TinyDamBreak, "t.toml", {"output.frame_size=640x480"});
+    EXPECT_EQ(c.output.frameWidth, 640);
+    EXPECT_EQ(c.output.frameHeight, 480);
+    EXPECT_EQ(c.output.frameField, "concentration");
+    EXPECT_EQ(c.output.frameEvery, 0);
+}
+
+}  // namespace
+}  // namespace nigori
