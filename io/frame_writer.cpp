@@ -64,14 +64,17 @@ void FrameWriter::Write(const ParticleArrays& p, double t) {
         o.frame.view = render::FrameRenderer::DefaultView(p, o.frame.spacing);
         o.viewFixed = true;
     }
-    const render::Image img = renderer->Render(p, t, o.frame);
     // Concentration only falls from its initial largest value as the turbid water mixes, so the
-    // first frame's range (once not empty) serves the whole run and frames compare.
-    if (!o.rangeFixed && o.frame.field == "concentration" && renderer->Geometry().range.hi > 0 &&
-        render::FieldExtremes(p, render::ExtractField(p, o.frame.field)).hi > 0) {
-        o.frame.range = renderer->Geometry().range;
-        o.rangeFixed = true;
+    // range of the first frame that has any serves the whole run, and frames compare.
+    if (!o.rangeFixed && o.frame.field == "concentration") {
+        const render::ValueRange e =
+            render::FieldExtremes(p, render::ExtractField(p, o.frame.field));
+        if (e.hi > 0) {
+            o.frame.range = render::NiceRange(o.frame.field, e);
+            o.rangeFixed = true;
+        }
     }
+    const render::Image img = renderer->Render(p, t, o.frame);
     const auto k = static_cast<std::int64_t>(std::llround(t / every));
     render::WritePng(img, (fs::path(dir) / FileName(k)).string());
     ++written;

@@ -157,6 +157,7 @@ std::vector<double> Ticks(double lo, double hi, int target) {
 
 std::string TickLabel(double value, double step) {
     if (value == 0) return "0";
+    if (value < 0) return "−" + TickLabel(-value, step);  // a minus sign, not a hyphen
     const double mag = std::max(std::abs(value), std::abs(step));
     if (mag >= 1e5 || mag < 1e-3) {
         // Scientific with the digits the step needs relative to the value.

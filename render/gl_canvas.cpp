@@ -354,9 +354,9 @@ GlCanvas::~GlCanvas() {
     glDeleteBuffers(1, &impl->valueBuffer);
     glDeleteBuffers(1, &impl->positionBuffer);
     glDeleteVertexArrays(1, &impl->vao);
-    for (const GLuint p : {impl->disc.points, impl->disc.quads, impl->splat.points,
-                           impl->splat.quads, impl->drop.points, impl->drop.quads, impl->resolve,
-                           impl->triangles})
+    for (const GLuint p :
+         {impl->disc.points, impl->disc.quads, impl->splat.points, impl->splat.quads,
+          impl->drop.points, impl->drop.quads, impl->resolve, impl->triangles})
         glDeleteProgram(p);
     OSMesaDestroyContext(impl->context);
 }

@@ -44,7 +44,8 @@ Examples:
   nigori render runs/dam/fields/fields_00001200.h5 -o zoom.png --field pressure \
       --view 0.3,0.6,0,0.15 --range 0,2000 --style discs --colormap magma
 
-Exit status: 0 done; 1 bad option, unreadable SRC or a write error.)";
+Exit status: 0 done; 1 bad option, unreadable SRC or a write error.
+)";
 
 std::string Footer() {
     std::string out = RenderFooter;
