@@ -27,8 +27,6 @@ bool HasCheckpoints(const fs::path& dir) {
     return false;
 }
 
-/// The one place checkpoints plug in: read a checkpoint's particles (and time) once the replay
-/// module can. Until then every checkpoint SRC ends here.
 [[noreturn]] void CheckpointsNotSupported(const fs::path& path) {
     throw std::runtime_error(fmt::format(
         "{} is a checkpoint: rendering checkpoints is not supported yet (it comes with the "
@@ -36,6 +34,16 @@ bool HasCheckpoints(const fs::path& dir) {
         "frames",
         path.string()));
 }
+
+// Checkpoints: the two functions the replay module's loader fills in. ListCheckpoints gives the
+// snapshots of a checkpoint file or directory (kind Checkpoint, time and step from each header)
+// and may set s.spacing / s.smoothingRatio from the case a checkpoint carries; LoadCheckpoint
+// reads one into particle arrays. Everything else (time selection, frames, movies, panels)
+// already works on SnapshotRef and ParticleArrays.
+
+void ListCheckpoints(const fs::path& path, RenderSource& /*s*/) { CheckpointsNotSupported(path); }
+
+ParticleArrays LoadCheckpoint(const std::string& path) { CheckpointsNotSupported(path); }
 
 /// Spacing and h / d0 from the case.resolved.toml of a run directory, if there is one.
 void ReadCase(const fs::path& runDir, RenderSource& s) {
@@ -72,15 +80,22 @@ RenderSource OpenRenderSource(const std::string& src) {
             ReadCase(path.parent_path(), s);
         AddFieldFiles(fields, s);
         if (s.snapshots.empty()) {
-            if (path.filename() == "checkpoints" || HasCheckpoints(path) ||
-                (isRun && HasCheckpoints(path / "checkpoints")))
-                CheckpointsNotSupported(path);
+            if (path.filename() == "checkpoints" || HasCheckpoints(path)) {
+                s.description = "checkpoints in " + src;
+                ListCheckpoints(path, s);
+            } else if (HasCheckpoints(path / "checkpoints")) {
+                s.description = "checkpoints of run directory " + src;
+                ListCheckpoints(path / "checkpoints", s);
+            }
+        }
+        if (s.snapshots.empty()) {
             throw std::runtime_error(fmt::format(
                 "{}: no field files (fields_<step>.h5){}", src,
                 isRun ? " in fields/" : "; SRC is a run directory, a field file or a checkpoint"));
         }
     } else if (IsCheckpointFile(path)) {
-        CheckpointsNotSupported(path);
+        s.description = "checkpoint " + src;
+        ListCheckpoints(path, s);
     } else if (path.extension() == ".xmf") {
         s.description = "field series " + src;
         if (fs::is_regular_file(path.parent_path().parent_path() / "case.resolved.toml"))
@@ -90,8 +105,7 @@ RenderSource OpenRenderSource(const std::string& src) {
     } else if (path.extension() == ".h5") {
         s.description = "field file " + src;
         const FieldFileInfo f = ReadFieldFileInfo(src);
-        std::int64_t step = f.step;
-        s.snapshots.push_back({SnapshotKind::FieldFile, src, f.time, step});
+        s.snapshots.push_back({SnapshotKind::FieldFile, src, f.time, f.step});
         const fs::path runDir = fs::absolute(path).parent_path().parent_path();
         ReadCase(runDir, s);
     } else {
@@ -108,9 +122,9 @@ ParticleArrays LoadSnapshot(const SnapshotRef& s, const std::vector<std::string>
         case SnapshotKind::FieldFile:
             return ReadFieldFile(s.path, only);
         case SnapshotKind::Checkpoint:
-            break;
+            return LoadCheckpoint(s.path);
     }
-    CheckpointsNotSupported(s.path);
+    throw std::logic_error("unknown snapshot kind");
 }
 
 }  // namespace nigori

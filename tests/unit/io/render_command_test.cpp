@@ -212,6 +212,15 @@ TEST(RenderSource, CheckpointsAreNotSupportedYet) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("not supported yet"), std::string::npos) << e.what();
     }
+    // A run directory with checkpoints but no field files says the same.
+    std::filesystem::create_directories(dir.path / "run" / "checkpoints");
+    std::ofstream(dir.path / "run" / "checkpoints" / "ckpt_000001.ckpt") << "x";
+    try {
+        OpenRenderSource((dir.path / "run").string());
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("not supported yet"), std::string::npos) << e.what();
+    }
 }
 
 TEST(RunFrames, FramesAtMultiplesOfFrameEvery) {
