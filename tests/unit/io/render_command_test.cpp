@@ -53,21 +53,6 @@ int RunTiny(const fs::path& dir, const std::vector<std::string>& overrides = {})
     return RunCase(c, opt);
 }
 
-/// ffprobe's "codec,width,height,frames" of the first video stream.
-std::string Probe(const fs::path& path) {
-    const std::string cmd =
-        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-        "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" +
-        path.string() + "' 2>&1";
-    std::FILE* pipe = popen(cmd.c_str(), "r");
-    std::string out;
-    char buffer[256];
-    while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
-    if (pipe != nullptr) pclose(pipe);
-    while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-    return out;
-}
-
 RenderCommandOptions Options(const fs::path& src) {
     RenderCommandOptions o;
     o.source = src.string();
@@ -136,7 +121,7 @@ TEST_F(RenderFromRun, MovieOfTenFramesHasTenFramesOfTheRightSize) {
     o.movie = (out.path / "dam.mp4").string();
     o.out = (out.path / "png").string();
     ASSERT_EQ(RenderCommand(o), 0);
-    EXPECT_EQ(Probe(out.path / "dam.mp4"), "h264,320,240,10");
+    EXPECT_EQ(render::testing::Probe(out.path / "dam.mp4"), "h264,320,240,10");
     for (int k = 0; k < 10; ++k) {
         const render::Image img =
             render::ReadPng((out.path / "png" / fmt::format("frame_{:05d}.png", k)).string());
@@ -153,7 +138,8 @@ TEST_F(RenderFromRun, OddSizesBecomeEvenInMovies) {
     o.every = 0.03;
     o.movie = (out.path / "odd.mp4").string();
     ASSERT_EQ(RenderCommand(o), 0);
-    EXPECT_EQ(Probe(out.path / "odd.mp4"), "h264,322,182,4");  // t = 0, 0.03, 0.06, 0.09
+    EXPECT_EQ(render::testing::Probe(out.path / "odd.mp4"),
+              "h264,322,182,4");  // t = 0, 0.03, 0.06, 0.09
 }
 
 TEST_F(RenderFromRun, OneTimeAndPanelsAsPngFiles) {

@@ -11,22 +11,6 @@
 namespace nigori::render {
 namespace {
 
-/// ffprobe's "codec,width,height,frames" of the first video stream of path.
-std::string Probe(const std::string& path) {
-    const std::string cmd =
-        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-        "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" +
-        path + "' 2>&1";
-    std::FILE* pipe = popen(cmd.c_str(), "r");
-    if (pipe == nullptr) return "popen failed";
-    std::string out;
-    char buffer[256];
-    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
-    pclose(pipe);
-    while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-    return out;
-}
-
 TEST(MovieWriter, TenFramesReadBackWithFfprobe) {
     ASSERT_FALSE(FindFfmpeg().empty()) << "install the Debian package ffmpeg (tools/install-deps)";
     testing::TempDir dir;
@@ -39,7 +23,7 @@ TEST(MovieWriter, TenFramesReadBackWithFfprobe) {
     }
     movie.Close();
     EXPECT_EQ(movie.Frames(), 10);
-    EXPECT_EQ(Probe(path), "h264,320,240,10");
+    EXPECT_EQ(testing::Probe(path), "h264,320,240,10");
 }
 
 TEST(MovieWriter, RejectsOddSizesAndWrongFrames) {

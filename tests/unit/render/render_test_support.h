@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -40,6 +41,21 @@ class TempDir {
     }
     std::filesystem::path path;
 };
+
+/// ffprobe's "codec,width,height,frames" of the first video stream of a movie.
+inline std::string Probe(const std::filesystem::path& movie) {
+    const std::string cmd =
+        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+        "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" +
+        movie.string() + "' 2>&1";
+    std::FILE* pipe = popen(cmd.c_str(), "r");
+    std::string out;
+    char buffer[256];
+    while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+    if (pipe != nullptr) pclose(pipe);
+    while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+    return out;
+}
 
 /// A W x H block of fluid on the lattice of spacing d0 (centres at (i + 1/2) d0), on a floor
 /// of `layers` layers of wall and dummy particles below y = 0, with concentration c = f(x, y).
