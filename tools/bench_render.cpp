@@ -87,17 +87,17 @@ int RenderBench(const RenderBenchOptions& o) {
     fmt::print("{}x{} px frames, median of {} (ms):\n", o.width, o.height, o.repeat);
     fmt::print("{:>14} {:>8} {:>8} {:>11} {:>9} {:>9} {:>8}\n", "mode", "prepare", "render",
                "interpolate", "readback", "decorate", "total");
-    render::Image last;
+    std::vector<std::pair<std::string, render::Image>> frames;  // the last of each mode
     for (const auto& [name, style, field] :
          {std::tuple{"discs", render::FrameStyle::Discs, "velocity"},
           std::tuple{"interpolated", render::FrameStyle::Interpolated, "concentration"}}) {
         f.style = style;
         f.field = field;
         StageTimes s;
-        renderer.Render(p, 1.0, f);  // first frame: shader compilation, buffer growth
+        frames.emplace_back(name, renderer.Render(p, 1.0, f));  // first: shaders, buffers
         for (int k = 0; k < o.repeat; ++k) {
             t0 = Clock::now();
-            last = renderer.Render(p, 1.0, f);
+            frames.back().second = renderer.Render(p, 1.0, f);
             s.Add(renderer.Timings(), Ms(t0));
         }
         fmt::print("{:>14} {:8.1f} {:8.1f} {:11.1f} {:9.1f} {:9.1f} {:8.1f}\n", name,
@@ -106,17 +106,19 @@ int RenderBench(const RenderBenchOptions& o) {
     }
 
     const std::string png = fmt::format("/tmp/nigori_bench_{}.png", getpid());
-    fmt::print("PNG encode of the interpolated frame (median of {}):\n", o.repeat);
-    for (const int level : {render::DefaultPngLevel, 3, 6}) {
-        std::vector<double> ms;
-        for (int k = 0; k < o.repeat; ++k) {
-            t0 = Clock::now();
-            render::WritePng(last, png, level);
-            ms.push_back(Ms(t0));
+    fmt::print("PNG encode (median of {}):\n", o.repeat);
+    for (const auto& [name, img] : frames) {
+        for (const int level : {render::DefaultPngLevel, 3, 6}) {
+            std::vector<double> ms;
+            for (int k = 0; k < o.repeat; ++k) {
+                t0 = Clock::now();
+                render::WritePng(img, png, level);
+                ms.push_back(Ms(t0));
+            }
+            fmt::print("  {:>12} frame, zlib level {}{}: {:6.1f} ms, {:.2f} MB\n", name, level,
+                       level == render::DefaultPngLevel ? " (used)" : "       ", Median(ms),
+                       std::filesystem::file_size(png) / 1e6);
         }
-        fmt::print("  zlib level {}{}: {:6.1f} ms, {:.2f} MB\n", level,
-                   level == render::DefaultPngLevel ? " (used)" : "       ", Median(ms),
-                   std::filesystem::file_size(png) / 1e6);
     }
     std::filesystem::remove(png);
 
