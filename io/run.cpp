@@ -30,6 +30,7 @@
 #include "io/deposit_writer.h"
 #include "io/diagnostics_writer.h"
 #include "io/field_writer.h"
+#include "io/frame_writer.h"
 #include "io/lineage.h"
 #include "replay/checkpoint.h"
 
@@ -211,7 +212,8 @@ class Tolerance {
     explicit Tolerance(const Case& c) {
         double scale = static_cast<double>(c.sim.time.end);
         for (const double every : {static_cast<double>(c.output.fieldEvery),
-                                   static_cast<double>(c.output.diagnosticsEvery)}) {
+                                   static_cast<double>(c.output.diagnosticsEvery),
+                                   static_cast<double>(c.output.frameEvery)}) {
             if (every > 0) scale = std::min(scale, every);
         }
         absolute = 1e-9 * scale;
@@ -384,6 +386,7 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
     OutputClock diagClock(c.output.diagnosticsEvery, tStart, tol);
     OutputClock checkpointClock(c.output.checkpointEvery, tStart, tol);
     const double checkpointWallSeconds = 60 * static_cast<double>(c.output.checkpointWallMinutes);
+    OutputClock frameClock(c.output.frameEvery, tStart, tol);
 
     FieldWriter fields(paths.fields.string());
     if (resume) {
@@ -449,11 +452,24 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
                   sim.Time(), HashText(ck.stateHash), path.filename().string(),
                   pruned > 0 ? fmt::format(" ({} old one(s) removed)", pruned) : "");
     };
+    std::unique_ptr<FrameWriter> frames;
+    if (c.output.frameEvery > 0) {
+        frames = std::make_unique<FrameWriter>(c, (paths.out / "frames").string(), tStart);
+    }
+    const auto writeFrame = [&] {
+        const double before = frames->Seconds();
+        frames->Write(sim.Particles(), sim.Time());
+        outputSeconds += frames->Seconds() - before;
+    };
     if (resume) {
         lastFieldStep = lastDiagStep = sim.StepCount();  // written by the run it continues
     } else {
         writeFields();
         writeDiagnostics();
+        if (frames && std::abs(tStart - std::round(tStart / c.output.frameEvery) *
+                                            c.output.frameEvery) <= tol(tStart)) {
+            writeFrame();
+        }
     }
 
     const bool tty = !opt.quiet && isatty(STDOUT_FILENO) == 1;
@@ -492,7 +508,7 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
     while (!interruptRequested) {
         const double t = sim.Time();
         if (tol.Reached(t, tEnd)) break;
-        const double target = std::min({tEnd, fieldClock.Next(), diagClock.Next()});
+        const double target = std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
         const std::int64_t stepsBefore = sim.StepCount();
         const auto stepStart = Clock::now();
         const StepStatus status = sim.Step(static_cast<Real>(target - t));
@@ -538,6 +554,10 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
         if (fieldClock.Due(tn)) {
             writeFields();
             fieldClock.Advance(tn);
+        }
+        if (frames && frameClock.Due(tn)) {
+            writeFrame();
+            frameClock.Advance(tn);
         }
         // Checkpoints never shorten a step: they are taken after the step that reaches their
         // time, so their settings do not change the trajectory.
@@ -596,6 +616,10 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
                               stageTotal > 0 ? 100 * sec / stageTotal : 0.0);
     }
     log.info("stages: {}", stages);
+    if (frames) {
+        log.info("{} frame(s) in {} ({:.2f} s, {:.1f}% of the run)", frames->Written(),
+                 frames->Directory(), frames->Seconds(), 100 * frames->Seconds() / totalSeconds);
+    }
     if (notConverged > 0)
         log.warn("pressure did not converge in {} of {} steps", notConverged, steps);
     log.info(

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "bench_render.h"
 #include "case/case_loader.h"
 #include "core/simulation.h"
 #include "tune_malloc.h"
@@ -35,6 +36,15 @@ int main(int argc, char** argv) {
     app.add_flag("--turbid", turbid,
                  "turbid column: concentration 0.1, sediment.model = model_2, k-epsilon, "
                  "pick-up on (prints the sediment + turbulence share of the step)");
+    bool render = false;
+    int renderParticles = 100000, repeat = 10;
+    app.add_flag("--render", render,
+                 "Time headless frames instead (1280x720, ~100 k particles): ms per stage "
+                 "(render, interpolate, readback, PNG encode) and one in-run frame against one "
+                 "time step at ~13 k particles");
+    app.add_option("--render-particles", renderParticles,
+                   "--render: fluid particles of the synthetic frame");
+    app.add_option("--repeat", repeat, "--render: timed frames per mode");
     CLI11_PARSE(app, argc, argv);
     TuneMalloc();
     if (threads > 0) omp_set_num_threads(threads);
@@ -42,6 +52,14 @@ int main(int argc, char** argv) {
         for (const char* o : {"fluid.0.concentration=0.1", "sediment.model=model_2",
                               "turbulence.model=k_epsilon", "sediment.pickup.enabled=true"})
             sets.insert(sets.begin(), o);
+    }
+    if (render) {
+        RenderBenchOptions r;
+        r.casePath = casePath;
+        r.sets = sets;
+        r.particles = renderParticles;
+        r.repeat = repeat;
+        return RenderBench(r);
     }
 
     fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",

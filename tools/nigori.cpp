@@ -14,6 +14,7 @@
 #include "io/lineage.h"
 #include "io/run.h"
 #include "replay/checkpoint.h"
+#include "render_cli.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
@@ -45,6 +46,9 @@ OUT contains:
                        (0, the default: all). Continue a stopped run with nigori resume OUT,
                        start a variant from any of them with nigori branch
   lineage.toml         where the run came from (nigori lineage OUT shows the tree)
+  frames/frame_NNNNN.png
+                       PNG frames of output.frame_field when output.frame_every > 0, at
+                       t = NNNNN * frame_every (redraw them with nigori render)
 Field files and checkpoints of an earlier run in OUT are removed; other files in OUT are
 overwritten.
 )";
@@ -326,6 +330,9 @@ int main(int argc, char** argv) {
     lineage->add_option("OUT", lineageDirs, "Run directories")->required();
     lineage->footer(LineageFooter);
 
+    nigori::cli::RenderArgs renderArgs;
+    CLI::App* render = nigori::cli::AddRenderCommand(app, renderArgs);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -350,5 +357,6 @@ int main(int argc, char** argv) {
     }
     if (inspect->parsed()) return Inspect(inspectPath, inspectJson);
     if (lineage->parsed()) return Lineage(lineageDirs);
+    if (render->parsed()) return nigori::cli::RunRenderCommand(renderArgs);
     return 1;
 }
