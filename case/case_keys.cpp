@@ -586,7 +586,9 @@ const std::vector<KeyDef>& Keys() {
         AddBlockKeys(all);
         const auto& state = StateTables();
         for (KeyDef& d : all) {
-            d.describesState = std::find(state.begin(), state.end(), d.table) != state.end();
+            // A key of another table may be flagged where it is defined.
+            d.describesState =
+                d.describesState || std::find(state.begin(), state.end(), d.table) != state.end();
         }
         return all;
     }();

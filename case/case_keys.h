@@ -73,7 +73,8 @@ struct KeyDef {
     std::string unsetNote;             ///< comment written by ResolvedToml when get() gives nothing
     /// The key shapes the particle set (geometry, spacing, particle count): what the particle
     /// builder and the Simulation constructor read. A resume or branch from a checkpoint may
-    /// not change it. Set by Keys() for every key of StateTables().
+    /// not change it. Keys() sets it for every key of StateTables(); set it in the definition
+    /// for a key elsewhere (e.g. an initial-state key of another table).
     bool describesState = false;
     /// Further validation with the case read so far; returns "" if fine, else the message.
     std::function<std::string(const Case&, std::size_t, const KeyValue&)> check;
