@@ -421,8 +421,13 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
         NIGORI_FIELD(c.sim.sediment.model)));
     keys.push_back(Number("sediment.d50", "m", GreaterThan(0), "grain diameter d50",
                           NIGORI_FIELD(c.sim.sediment.d50)));
-    keys.push_back(Number("sediment.rho_s", "kg/m^3", GreaterThan(0), "grain density rho_s",
-                          NIGORI_FIELD(c.sim.sediment.rhoS)));
+    {
+        // The particles' mixture densities were made with it: it describes the state.
+        KeyDef rhoS = Number("sediment.rho_s", "kg/m^3", GreaterThan(0), "grain density rho_s",
+                             NIGORI_FIELD(c.sim.sediment.rhoS));
+        rhoS.describesState = true;
+        keys.push_back(rhoS);
+    }
     keys.push_back(Number("sediment.hindered_exponent", "", AtLeast(0),
                           "n of the hindered settling (1 - C)^n (Richardson & Zaki), model_2",
                           NIGORI_FIELD(c.sim.sediment.hinderedExponent)));

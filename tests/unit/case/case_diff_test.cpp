@@ -108,7 +108,8 @@ TEST(CaseDiff, ReadmeNamesTheStateDescribingTables) {
                     body.find("`[[" + t + "]]`") != std::string::npos)
             << t;
     }
-    EXPECT_EQ(tables, (std::set<std::string>{"particles", "domain", "fluid", "wall"}));
+    // Whole tables, plus sediment.rho_s (the mixture densities were made with it).
+    EXPECT_EQ(tables, (std::set<std::string>{"particles", "domain", "fluid", "wall", "sediment"}));
 }
 
 }  // namespace
