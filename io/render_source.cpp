@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "case/case_loader.h"
+#include "core/simulation.h"
 #include "field_reader.h"
+#include "replay/checkpoint.h"
 
 namespace nigori {
 
@@ -27,23 +29,51 @@ bool HasCheckpoints(const fs::path& dir) {
     return false;
 }
 
-[[noreturn]] void CheckpointsNotSupported(const fs::path& path) {
-    throw std::runtime_error(fmt::format(
-        "{} is a checkpoint: rendering checkpoints is not supported yet (it comes with the "
-        "replay module); render the run's field files instead, e.g. nigori render RUN_DIR -o "
-        "frames",
-        path.string()));
+// Checkpoints (replay module): ListCheckpoints gives the snapshots of a checkpoint file or
+// directory (kind Checkpoint, time and step from each header, damaged files skipped with a
+// warning) and the spacing from the case a checkpoint carries; LoadCheckpoint rebuilds the
+// simulation of that case and restores the state, so every State field is there (derived
+// fields are rebuilt where Restore rebuilds them, otherwise zero).
+
+void ListCheckpoints(const fs::path& path, RenderSource& s) {
+    std::vector<fs::path> files;
+    if (fs::is_directory(path)) {
+        for (const auto& e : fs::directory_iterator(path))
+            if (e.is_regular_file() && IsCheckpointFile(e.path())) files.push_back(e.path());
+        std::sort(files.begin(), files.end());
+    } else {
+        files.push_back(path);
+    }
+    bool haveCase = false;
+    for (const fs::path& f : files) {
+        const CheckpointSummary h = ReadCheckpointHeader(f.string());
+        if (!h.problem.empty()) {
+            if (files.size() == 1) throw std::runtime_error(f.string() + ": " + h.problem);
+            spdlog::warn("{}: {}; skipped", f.string(), h.problem);
+            continue;
+        }
+        s.snapshots.push_back({SnapshotKind::Checkpoint, f.string(), h.time, h.step});
+        if (!haveCase) {
+            try {
+                const Checkpoint ck = ReadCheckpointFile(f.string());
+                const Case c = LoadCaseString(ck.caseText, f.string());
+                s.spacing = static_cast<double>(c.sim.particles.spacing);
+                s.smoothingRatio = static_cast<double>(c.sim.particles.smoothingRatio);
+                haveCase = true;
+            } catch (const std::exception& e) {
+                spdlog::warn("{}: {}", f.string(), e.what());
+            }
+        }
+    }
 }
 
-// Checkpoints: the two functions the replay module's loader fills in. ListCheckpoints gives the
-// snapshots of a checkpoint file or directory (kind Checkpoint, time and step from each header)
-// and may set s.spacing / s.smoothingRatio from the case a checkpoint carries; LoadCheckpoint
-// reads one into particle arrays. Everything else (time selection, frames, movies, panels)
-// already works on SnapshotRef and ParticleArrays.
-
-void ListCheckpoints(const fs::path& path, RenderSource& /*s*/) { CheckpointsNotSupported(path); }
-
-ParticleArrays LoadCheckpoint(const std::string& path) { CheckpointsNotSupported(path); }
+ParticleArrays LoadCheckpoint(const std::string& path) {
+    const Checkpoint ck = ReadCheckpointFile(path);
+    const Case c = LoadCaseString(ck.caseText, path);
+    Simulation sim(c.sim);
+    RestoreCheckpoint(ck, sim, path);
+    return sim.Particles();
+}
 
 /// Spacing and h / d0 from the case.resolved.toml of a run directory, if there is one.
 void ReadCase(const fs::path& runDir, RenderSource& s) {

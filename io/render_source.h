@@ -32,8 +32,8 @@ struct RenderSource {
 /// Resolve SRC: a run directory (OUT of `nigori run`: its fields/fields_*.h5, and the spacing
 /// from case.resolved.toml), a fields directory or its fields.xmf, one field file (.h5; the
 /// case is looked for in its parent run directory), or a checkpoint (.ckpt, .nigori, or a
-/// checkpoints directory). Throws std::runtime_error saying what SRC is and what is missing;
-/// for a checkpoint, that checkpoints are not supported yet.
+/// checkpoints directory, or a run directory that has only checkpoints). Throws
+/// std::runtime_error saying what SRC is and what is missing.
 RenderSource OpenRenderSource(const std::string& src);
 
 /// The particles of a snapshot; only: the registry fields needed (position and type are

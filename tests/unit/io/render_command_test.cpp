@@ -187,24 +187,41 @@ TEST_F(RenderFromRun, ErrorsSayWhatIsWrong) {
     EXPECT_EQ(h, 600);
 }
 
-TEST(RenderSource, CheckpointsAreNotSupportedYet) {
+TEST(RenderSource, CheckpointsAreRendered) {
     TempDir dir;
-    const fs::path ckpt = dir.path / "ckpt_000120.ckpt";
-    std::ofstream(ckpt) << "x";
+    // A turbid run: its checkpoints carry concentration and deposits.
+    ASSERT_EQ(RunTiny(dir.path / "run", {"fluid.0.concentration=0.1", "sediment.model=model_1",
+                                         "output.checkpoint_every=0.02"}),
+              0);
+    const RenderSource src = OpenRenderSource((dir.path / "run" / "checkpoints").string());
+    ASSERT_GE(src.snapshots.size(), 2u);
+    EXPECT_GT(src.spacing, 0);
+    const SnapshotRef& last = src.snapshots.back();
+    EXPECT_EQ(last.kind, SnapshotKind::Checkpoint);
+    // The final checkpoint and the final field file hold the same concentration and deposit.
+    const ParticleArrays fromCkpt = LoadSnapshot(last);
+    const RenderSource fields = OpenRenderSource((dir.path / "run").string());
+    const ParticleArrays fromFields = LoadSnapshot(fields.snapshots.back());
+    EXPECT_EQ(fields.snapshots.back().step, last.step);
+    ASSERT_EQ(fromCkpt.Size(), fromFields.Size());
+    EXPECT_EQ(fromCkpt.c, fromFields.c);
+    EXPECT_EQ(fromCkpt.deposit, fromFields.deposit);
+    // One checkpoint file renders to a PNG of the asked size.
+    RenderCommandOptions o = Options(last.path);
+    o.frame.field = "concentration";
+    o.out = (dir.path / "frames").string();
+    ASSERT_EQ(RenderCommand(o), 0);
+    const render::Image img = render::ReadPng((dir.path / "frames" / "frame_00000.png").string());
+    EXPECT_EQ(img.width, 320);
+    EXPECT_EQ(img.height, 240);
+    // A damaged checkpoint is refused by name.
+    const fs::path bad = dir.path / "bad.ckpt";
+    std::ofstream(bad) << "x";
     try {
-        OpenRenderSource(ckpt.string());
+        OpenRenderSource(bad.string());
         FAIL();
     } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("not supported yet"), std::string::npos) << e.what();
-    }
-    // A run directory with checkpoints but no field files says the same.
-    std::filesystem::create_directories(dir.path / "run" / "checkpoints");
-    std::ofstream(dir.path / "run" / "checkpoints" / "ckpt_000001.ckpt") << "x";
-    try {
-        OpenRenderSource((dir.path / "run").string());
-        FAIL();
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("not supported yet"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("bad.ckpt"), std::string::npos) << e.what();
     }
 }
 
