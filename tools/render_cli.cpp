@@ -16,7 +16,8 @@ constexpr const char* RenderFooter = R"(SRC is one of:
   a run directory (OUT of nigori run): its fields/fields_<step>.h5, with the particle spacing
       and h/d0 read from case.resolved.toml
   a field file fields_<step>.h5, a fields directory, or its fields.xmf
-  a checkpoint (.ckpt): not supported yet (comes with the replay module)
+  a checkpoint (.ckpt) or a checkpoints directory: the state restored from the case it
+      carries (a run directory with only checkpoints works too)
 
 What is written:
   -o DIR        DIR/frame_NNNNN.png, one per selected time, numbered from 0 in time order
