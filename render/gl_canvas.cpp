@@ -361,8 +361,6 @@ GlCanvas::~GlCanvas() {
     OSMesaDestroyContext(impl->context);
 }
 
-float GlCanvas::MaxPointSize() const { return impl->maxPoint; }
-
 void GlCanvas::Begin(int width, int height, Rgba8 background) {
     FpTrapsOff fp;
     if (width != impl->frame.width || height != impl->frame.height)

@@ -60,9 +60,6 @@ class GlCanvas {
     /// Wait for the draws and return the frame (rows top to bottom). Valid until Begin().
     const Image& Finish();
 
-    /// Largest point sprite diameter of the implementation (px).
-    float MaxPointSize() const;
-
   private:
     struct Impl;
     std::unique_ptr<Impl> impl;

@@ -1,7 +1,6 @@
 #include "render/image.h"
 
 #include <algorithm>
-#include <cstring>
 
 namespace nigori::render {
 
@@ -49,18 +48,6 @@ void Image::Blend(int x, int y, Rgba8 c, float alpha) {
     rgba[i + 1] = mix(rgba[i + 1], c.g);
     rgba[i + 2] = mix(rgba[i + 2], c.b);
     rgba[i + 3] = std::max(rgba[i + 3], static_cast<std::uint8_t>(255 * alpha));
-}
-
-void Image::Paste(const Image& src, int x, int y) {
-    for (int sy = 0; sy < src.height; ++sy) {
-        const int dy = y + sy;
-        if (dy < 0 || dy >= height) continue;
-        const int sx0 = std::max(0, -x), sx1 = std::min(src.width, width - x);
-        if (sx1 <= sx0) continue;
-        std::memcpy(&rgba[4 * (static_cast<std::size_t>(dy) * width + x + sx0)],
-                    &src.rgba[4 * (static_cast<std::size_t>(sy) * src.width + sx0)],
-                    4 * static_cast<std::size_t>(sx1 - sx0));
-    }
 }
 
 }  // namespace nigori::render

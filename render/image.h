@@ -24,8 +24,6 @@ struct Image {
     void FillRect(int x0, int y0, int x1, int y1, Rgba8 c);
     /// Blend c over the pixel with coverage alpha in [0, 1] (ignored outside the image).
     void Blend(int x, int y, Rgba8 c, float alpha);
-    /// Copy src with its top-left corner at (x, y), clipped.
-    void Paste(const Image& src, int x, int y);
 };
 
 }  // namespace nigori::render

@@ -152,6 +152,27 @@ TEST(FrameRenderer, InterpolatedReproducesLinearFieldAwayFromEdges) {
     EXPECT_LE(Distance(img.At(ix, iy), viridis.At(0.5)), 2);
 }
 
+TEST(FrameRenderer, ZoomedSpritesWiderThanLargestPointStillDraw) {
+    // 16 px per mm: kernel sprites of ~770 px, wider than llvmpipe's 255 px points, go through
+    // the geometry-shader quads; the field and the view edges must not change.
+    FrameRenderer r;
+    const double W = 0.4, H = 0.2;
+    const ParticleArrays p = testing::Tank(W, H, D0, [&](double x, double) { return x / W; });
+    FrameOptions o = Options("interpolated");
+    o.view = ViewBox{0.2, 0.25, 0.1, 0.125};
+    const Image img = r.Render(p, 0, o);
+    const FrameGeometry& g = r.Geometry();
+    const Colormap& viridis = Colormap::Get("viridis");
+    for (const double x : {0.201, 0.2225, 0.249}) {
+        const auto [px, py] = PixelOf(g, x, 0.11);
+        EXPECT_LE(Distance(img.At(px, py), viridis.At(x / W)), 2) << x;
+    }
+    o.style = FrameStyle::Discs;  // discs of 160 px: point sprites
+    const Image discs = r.Render(p, 0, o);
+    const auto [cx, cy] = PixelOf(g, 0.225, 0.115);
+    EXPECT_LE(Distance(discs.At(cx, cy), viridis.At(0.225 / W)), 2);
+}
+
 TEST(FrameRenderer, LoneDropStaysVisibleWhenInterpolated) {
     FrameRenderer r;
     ParticleArrays p = testing::Tank(0.2, 0.05, D0, [](double, double) { return 0.3; });
