@@ -16,7 +16,7 @@ struct OutputSettings {
     Real checkpointEvery = 0.5;
     Real checkpointWallMinutes = 0;  ///< min of wall time between checkpoints; 0 = off
     int checkpointKeep = 0;          ///< keep only the newest this many checkpoints; 0 = all
-    Real frameEvery = 0;           ///< s, PNG frame interval (OUT/frames); 0 = no frames
+    Real frameEvery = 0;             ///< s, PNG frame interval (OUT/frames); 0 = no frames
     std::string frameField = "concentration";  ///< registry field the frames show
     int frameWidth = 1600;                     ///< px, frame size (key output.frame_size "WxH")
     int frameHeight = 600;                     ///< px

@@ -492,8 +492,8 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("sediment.pickup.log_e", "", GreaterThan(1),
                           "smooth-wall constant E of log_smooth",
                           NIGORI_FIELD(c.sim.sediment.pickup.logE)));
-    keys.push_back(Number("sediment.pickup.roughness", "", GreaterThan(0),
-                          "k_s / d50 of log_rough", NIGORI_FIELD(c.sim.sediment.pickup.roughness)));
+    keys.push_back(Number("sediment.pickup.roughness", "", GreaterThan(0), "k_s / d50 of log_rough",
+                          NIGORI_FIELD(c.sim.sediment.pickup.roughness)));
 
     keys.push_back(Choice<TurbulenceModelKind>(
         "turbulence.model", "none (laminar) or k_epsilon (standard k-epsilon, wall functions)",
@@ -505,8 +505,8 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
                           NIGORI_FIELD(c.sim.turbulence.sigmaK)));
     keys.push_back(Number("turbulence.sigma_epsilon", "", GreaterThan(0), "sigma_epsilon",
                           NIGORI_FIELD(c.sim.turbulence.sigmaEps)));
-    keys.push_back(Number("turbulence.c_mu", "", GreaterThan(0), "C_mu",
-                          NIGORI_FIELD(c.sim.turbulence.cMu)));
+    keys.push_back(
+        Number("turbulence.c_mu", "", GreaterThan(0), "C_mu", NIGORI_FIELD(c.sim.turbulence.cMu)));
     keys.push_back(Number("turbulence.c1", "", GreaterThan(0), "C_1epsilon",
                           NIGORI_FIELD(c.sim.turbulence.c1)));
     keys.push_back(Number("turbulence.c2", "", GreaterThan(1), "C_2epsilon",
@@ -518,8 +518,8 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
                           NIGORI_FIELD(c.sim.turbulence.epsInitial)));
     keys.push_back(Number("turbulence.k_min", "m^2/s^2", GreaterThan(0), "floor of k",
                           NIGORI_FIELD(c.sim.turbulence.kMin)));
-    keys.push_back(Number("turbulence.epsilon_min", "m^2/s^3", GreaterThan(0),
-                          "floor of epsilon", NIGORI_FIELD(c.sim.turbulence.epsMin)));
+    keys.push_back(Number("turbulence.epsilon_min", "m^2/s^3", GreaterThan(0), "floor of epsilon",
+                          NIGORI_FIELD(c.sim.turbulence.epsMin)));
     keys.push_back(Flag("turbulence.realizability",
                         "Durbin's time-scale limit nu_t = C_mu k min(k/eps, 0.6/(sqrt(6) C_mu S))",
                         NIGORI_FIELD(c.sim.turbulence.realizability)));

@@ -28,19 +28,19 @@ struct WallPolyline {
 };
 
 enum class ProbeKind {
-    Front,         ///< leading edge of the fluid on the floor
-    Pressure,      ///< point pressure (Shepard average)
-    CurrentFront   ///< furthest bed position where the near-bed concentration > threshold
+    Front,        ///< leading edge of the fluid on the floor
+    Pressure,     ///< point pressure (Shepard average)
+    CurrentFront  ///< furthest bed position where the near-bed concentration > threshold
 };
 
 /// A point or line measurement written as one column of diagnostics.csv.
 struct ProbeSettings {
     ProbeKind kind = ProbeKind::Pressure;
-    std::string name;     ///< column name in diagnostics.csv
-    Vec2 position{0, 0};  ///< m; pressure: sample point; front: point on the floor
-    Real band = 0;        ///< m; front: height above position.y counted as "on the
-                          ///< floor"; current_front: distance from a wall counted as
-                          ///< "near the bed" (0 means 2 d0, resp. 3 d0)
+    std::string name;       ///< column name in diagnostics.csv
+    Vec2 position{0, 0};    ///< m; pressure: sample point; front: point on the floor
+    Real band = 0;          ///< m; front: height above position.y counted as "on the
+                            ///< floor"; current_front: distance from a wall counted as
+                            ///< "near the bed" (0 means 2 d0, resp. 3 d0)
     Real threshold = 0.01;  ///< 1, current_front: concentration that marks the current
     /// current_front: the bed position is measured along this direction from position
     /// (the reported value is position.x + the furthest distance along it).
@@ -144,10 +144,10 @@ enum class SettlingModelKind {
 
 /// Drag law of the single-grain settling speed: w f(Re_p) = w_Stokes.
 enum class DragLaw {
-    Auto,             ///< stokes for model_1, linear for model_2 (the paper's choices)
-    Stokes,           ///< f = 1
-    Linear,           ///< f = 1 + 0.15 Re_p (the paper's eq. 4 as written)
-    SchillerNaumann   ///< f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933)
+    Auto,            ///< stokes for model_1, linear for model_2 (the paper's choices)
+    Stokes,          ///< f = 1
+    Linear,          ///< f = 1 + 0.15 Re_p (the paper's eq. 4 as written)
+    SchillerNaumann  ///< f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933)
 };
 
 /// Pair flux of Model-2 across a pair, per component (turbidity.md §1.3 caveat).
@@ -182,8 +182,8 @@ struct SedimentSettings {
     Real hinderedExponent = 4.65;  ///< n of (1 - C)^n (Richardson & Zaki 1954), Model-2
     DragLaw drag = DragLaw::Auto;
     SettlingFlux flux = SettlingFlux::Godunov;
-    Real cMax = 0.6;          ///< 1, a particle at C >= cMax accepts no more sediment
-    Real diffusivity = 0;     ///< m^2/s, background diffusivity added to nu_t / sigma_k
+    Real cMax = 0.6;       ///< 1, a particle at C >= cMax accepts no more sediment
+    Real diffusivity = 0;  ///< m^2/s, background diffusivity added to nu_t / sigma_k
     /// Divide the settling and diffusion operators by their value on the initial lattice,
     /// so that they are exact there (the SPH factor 0.964 at h = 1.2 d0; a scalar per
     /// operator, so conservation is kept).
@@ -202,10 +202,10 @@ struct TurbulenceSettings {
     Real sigmaK = 1.0;    ///< sigma_k; also the turbulent Schmidt number: D = nu_t / sigma_k
     Real sigmaEps = 1.3;  ///< sigma_epsilon
     Real cMu = 0.09, c1 = 1.44, c2 = 1.92;
-    Real kInitial = 1e-6;    ///< m^2/s^2
-    Real epsInitial = 1e-6;  ///< m^2/s^3
-    Real kMin = 1e-10;       ///< m^2/s^2, floor
-    Real epsMin = 1e-10;     ///< m^2/s^3, floor
+    Real kInitial = 1e-6;        ///< m^2/s^2
+    Real epsInitial = 1e-6;      ///< m^2/s^3
+    Real kMin = 1e-10;           ///< m^2/s^2, floor
+    Real epsMin = 1e-10;         ///< m^2/s^3, floor
     bool realizability = false;  ///< Durbin's time-scale limit on nu_t
     bool wallFunctions = true;   ///< log-law k, epsilon and wall shear next to walls
     Real kappa = 0.41;           ///< von Karman constant of the wall function

@@ -195,15 +195,14 @@ Real Simulation::StableTimeStep() const {
     if (settings.turbulence.model == TurbulenceModelKind::KEpsilon) {
         for (std::size_t i = 0; i < particles.Size(); ++i)
             if (IsFluid(particles.type[i]))
-                nutMax = std::max(nutMax,
-                                  EddyViscosity(settings.turbulence, particles.k[i], particles.eps[i]));
+                nutMax = std::max(
+                    nutMax, EddyViscosity(settings.turbulence, particles.k[i], particles.eps[i]));
     }
     Real diffusivity = settings.fluid.nu + nutMax;
     if (sedimentActive)
-        diffusivity = std::max(diffusivity, nutMax / settings.turbulence.sigmaK +
-                                                settings.sediment.diffusivity);
-    if (diffusivity > 0)
-        dt = std::min(dt, t.viscousNumber * kernel.H() * kernel.H() / diffusivity);
+        diffusivity = std::max(diffusivity,
+                               nutMax / settings.turbulence.sigmaK + settings.sediment.diffusivity);
+    if (diffusivity > 0) dt = std::min(dt, t.viscousNumber * kernel.H() * kernel.H() / diffusivity);
     return dt;
 }
 
@@ -363,7 +362,7 @@ void Simulation::AddTurbulentStress(Real dt) {
             const Vec2 rij = x[i] - x[j];
             const Real r = rij.norm();
             if (r >= re) continue;
-            const Real pair = !wall            ? nut[i] + nut[j]
+            const Real pair = !wall           ? nut[i] + nut[j]
                               : nuWall[i] > 0 ? 2 * (nuWall[i] - nu)
                                               : nut[i];
             acc += v0 * pair * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);

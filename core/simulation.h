@@ -151,8 +151,8 @@ class Simulation {
     std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)
     std::vector<std::int32_t> bndFluid;
     std::vector<Real> bndWeight, bndConst;
-    std::vector<Vec2> uOld;     ///< velocities at level n (Du/Dt for Model-2)
-    std::vector<Real> nuWall;   ///< m^2/s, wall-function viscosity of wall-adjacent fluid
+    std::vector<Vec2> uOld;    ///< velocities at level n (Du/Dt for Model-2)
+    std::vector<Real> nuWall;  ///< m^2/s, wall-function viscosity of wall-adjacent fluid
 };
 
 }  // namespace nigori

@@ -19,9 +19,9 @@ enum class Stage : int {
 };
 
 constexpr const char* StageName(Stage s) {
-    constexpr const char* names[] = {"neighbours", "diagnostics", "predict",  "ppe_assembly",
-                                     "ppe_solve",  "correct",     "stabilise", "turbulence",
-                                     "sediment"};
+    constexpr const char* names[] = {"neighbours",   "diagnostics", "predict",
+                                     "ppe_assembly", "ppe_solve",   "correct",
+                                     "stabilise",    "turbulence",  "sediment"};
     return names[static_cast<int>(s)];
 }
 

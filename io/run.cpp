@@ -403,8 +403,8 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
         resume ? DiagnosticsWriter::Mode::Append : DiagnosticsWriter::Mode::Create);
     std::unique_ptr<DepositWriter> deposits;
     if (sim.HasSediment())
-        deposits = std::make_unique<DepositWriter>((paths.out / "deposit.csv").string(),
-                                                   resume, sim.Time());
+        deposits = std::make_unique<DepositWriter>((paths.out / "deposit.csv").string(), resume,
+                                                   sim.Time());
     double outputSeconds = 0;
     std::int64_t lastFieldStep = -1, lastDiagStep = -1;
     int fieldFiles = 0;
@@ -508,7 +508,8 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
     while (!interruptRequested) {
         const double t = sim.Time();
         if (tol.Reached(t, tEnd)) break;
-        const double target = std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
+        const double target =
+            std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
         const std::int64_t stepsBefore = sim.StepCount();
         const auto stepStart = Clock::now();
         const StepStatus status = sim.Step(static_cast<Real>(target - t));

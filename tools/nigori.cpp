@@ -13,8 +13,8 @@
 #include "io/inspect.h"
 #include "io/lineage.h"
 #include "io/run.h"
-#include "replay/checkpoint.h"
 #include "render_cli.h"
+#include "replay/checkpoint.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION

@@ -20,8 +20,9 @@ TEST(LockExchange, B8FrontFroudeNumber) {
     Simulation sim(c.sim);
     const Real H = 0.2;
     const Real rhoLock = c.sim.fluid.rho0 + (c.sim.sediment.rhoS - c.sim.fluid.rho0) *
-                                                 c.sim.fluidBlocks[0].concentration;
-    const Real gPrime = c.sim.fluid.gravity.norm() * (rhoLock - c.sim.fluid.rho0) / c.sim.fluid.rho0;
+                                                c.sim.fluidBlocks[0].concentration;
+    const Real gPrime =
+        c.sim.fluid.gravity.norm() * (rhoLock - c.sim.fluid.rho0) / c.sim.fluid.rho0;
     std::vector<Real> ts, xs;
     const Real every = 0.1;
     Real front = 0;
@@ -36,13 +37,14 @@ TEST(LockExchange, B8FrontFroudeNumber) {
             xs.push_back(front);
         }
     }
-    ASSERT_GE(ts.size(), 10u) << "the front did not cross x = 0.5 .. 1.2 m by t = "
-                              << sim.Time() << " s (front at " << front << " m)";
+    ASSERT_GE(ts.size(), 10u) << "the front did not cross x = 0.5 .. 1.2 m by t = " << sim.Time()
+                              << " s (front at " << front << " m)";
     const Real U = testing::Slope(ts, xs);
     const Real fr = U / std::sqrt(gPrime * H);
-    std::printf("lock exchange: g' = %.4f m/s^2, U = %.4f m/s over x = 0.5 .. 1.2 m (t = %.1f .. "
-                "%.1f s), Fr = %.3f\n",
-                gPrime, U, ts.front(), ts.back(), fr);
+    std::printf(
+        "lock exchange: g' = %.4f m/s^2, U = %.4f m/s over x = 0.5 .. 1.2 m (t = %.1f .. "
+        "%.1f s), Fr = %.3f\n",
+        gPrime, U, ts.front(), ts.back(), fr);
     EXPECT_GE(fr, 0.42);
     EXPECT_LE(fr, 0.52);
 }

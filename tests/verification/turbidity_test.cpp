@@ -16,7 +16,6 @@
 namespace nigori {
 namespace {
 
-
 /// Height of the top interface of the settling column: the level where the row-averaged
 /// concentration of the central half of the column crosses C0 / 2 (the highest crossing).
 Real InterfaceHeight(const Simulation& sim, Real width, Real c0) {
@@ -84,8 +83,8 @@ ColumnResult RunColumn(const char* model) {
     std::printf(
         "settling column %s: interface %.4f mm/s (expected %.4f, %+.2f%%), bed flux %.4e m/s "
         "(expected %.4e, %+.2f%%), deposit at %.1f s: %.6f of C0 H0, max |budget error| %.1e\n",
-        model, 1e3 * r.interfaceSpeed, 1e3 * w, 100 * (r.interfaceSpeed / w - 1), r.bedFlux,
-        c0 * w, 100 * (r.bedFlux / (c0 * w) - 1), tEnd, r.finalDepositRatio, r.maxBudgetError);
+        model, 1e3 * r.interfaceSpeed, 1e3 * w, 100 * (r.interfaceSpeed / w - 1), r.bedFlux, c0 * w,
+        100 * (r.bedFlux / (c0 * w) - 1), tEnd, r.finalDepositRatio, r.maxBudgetError);
     return r;
 }
 
@@ -147,9 +146,10 @@ TEST(Diffusion, B4GaussianSpreads) {
     Real var, peak;
     moments(var, peak);
     const Real expected = var0 + 2 * D * tEnd;
-    std::printf("gaussian diffusion: sigma^2 %.4e -> %.4e (expected %.4e, %+.2f%%); peak ratio "
-                "%.4f (expected %.4f)\n",
-                var0, var, expected, 100 * (var / expected - 1), peak / peak0, var0 / expected);
+    std::printf(
+        "gaussian diffusion: sigma^2 %.4e -> %.4e (expected %.4e, %+.2f%%); peak ratio "
+        "%.4f (expected %.4f)\n",
+        var0, var, expected, 100 * (var / expected - 1), peak / peak0, var0 / expected);
     EXPECT_NEAR(var, expected, 0.05 * expected);
     EXPECT_NEAR(peak / peak0, var0 / expected, 0.05 * var0 / expected);
     EXPECT_NEAR(sim.SuspendedVolume(), total0, 1e-12 * total0);
@@ -214,9 +214,10 @@ TEST(KEpsilon, HomogeneousDecayMatchesAnalytic) {
         eMin = std::min(eMin, p.eps[i]);
         eMax = std::max(eMax, p.eps[i]);
     }
-    std::printf("k-epsilon decay at t = %.1f s: k in [%.5e, %.5e] (exact %.5e), eps in [%.5e, "
-                "%.5e] (exact %.5e)\n",
-                tEnd, kMin, kMax, kExact, eMin, eMax, eExact);
+    std::printf(
+        "k-epsilon decay at t = %.1f s: k in [%.5e, %.5e] (exact %.5e), eps in [%.5e, "
+        "%.5e] (exact %.5e)\n",
+        tEnd, kMin, kMax, kExact, eMin, eMax, eExact);
     EXPECT_NEAR(kMin, kExact, 0.01 * kExact);
     EXPECT_NEAR(kMax, kExact, 0.01 * kExact);
     EXPECT_NEAR(eMin, eExact, 0.01 * eExact);

@@ -470,10 +470,11 @@ TEST(CaseLoader, NestedSedimentKeys) {
     const std::string resolved = ResolvedToml(c);
     EXPECT_EQ(ResolvedToml(LoadCaseString(resolved, "r.toml")), resolved);
     // Turbid blocks and the current_front probe.
-    const Case f = LoadCaseString(
-        kMinimal + "\n[[fluid]]\nbox = [0.5, 0.0, 0.6, 0.1]\nconcentration = 0.1351\n"
-                   "\n[[probe]]\nkind = \"current_front\"\nthreshold = 0.02\n",
-        "t.toml");
+    const Case f =
+        LoadCaseString(kMinimal +
+                           "\n[[fluid]]\nbox = [0.5, 0.0, 0.6, 0.1]\nconcentration = 0.1351\n"
+                           "\n[[probe]]\nkind = \"current_front\"\nthreshold = 0.02\n",
+                       "t.toml");
     EXPECT_EQ(f.sim.fluidBlocks[1].concentration, Real(0.1351));
     EXPECT_EQ(f.sim.probes[2].kind, ProbeKind::CurrentFront);
     EXPECT_EQ(f.sim.probes[2].name, "current_front_x");
@@ -481,8 +482,7 @@ TEST(CaseLoader, NestedSedimentKeys) {
     EXPECT_TRUE(Contains(ErrorOf(kMinimal + "\n[[fluid]]\nbox = [0.5, 0.0, 0.6, 0.1]\n"
                                             "concentration = 1.5\n"),
                          "fluid[1].concentration"));
-    EXPECT_TRUE(Contains(ErrorOf(kMinimal + "\n[sediment]\nmodel = \"model_3\"\n"),
-                         "\"model_1\""));
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal + "\n[sediment]\nmodel = \"model_3\"\n"), "\"model_1\""));
 }
 
 }  // namespace

@@ -62,8 +62,8 @@ TEST(Settling, B3Model2FollowsFluidAcceleration) {
     const Vec2 side = Model2Velocity(Vec2(0.3 * kG, 0), DragLaw::Linear);
     const Vec2 drive = g - Vec2(0.3 * kG, 0);
     EXPECT_NEAR(side.x() * drive.y() - side.y() * drive.x(), 0, 1e-15);
-    EXPECT_NEAR(side.norm(),
-                SettlingSpeed(kD50, kRhoS, kRhoL, kNu, drive.norm(), DragLaw::Linear), 1e-15);
+    EXPECT_NEAR(side.norm(), SettlingSpeed(kD50, kRhoS, kRhoL, kNu, drive.norm(), DragLaw::Linear),
+                1e-15);
     // The linear law (paper eq. 4): closed-form values.
     EXPECT_NEAR(Model2Velocity(-0.5 * g, DragLaw::Linear).y(), -17.122e-3, 0.001 * 17.122e-3);
     EXPECT_NEAR(Model2Velocity(0.5 * g, DragLaw::Linear).y(), -6.601e-3, 0.001 * 6.601e-3);
@@ -140,7 +140,8 @@ Real CentreRate(SettlingModelKind model, const Vec2& gravity, const Vec2& a, Rea
     for (int j = -m; j <= m; ++j) {
         for (int i = -m; i <= m; ++i) {
             if (i == 0 && j == 0) centre = p.Size();
-            const Vec2 x = (i == 0 && j == 0) ? Vec2(0, 0) : Vec2(d0 * (i + u(rng)), d0 * (j + u(rng)));
+            const Vec2 x =
+                (i == 0 && j == 0) ? Vec2(0, 0) : Vec2(d0 * (i + u(rng)), d0 * (j + u(rng)));
             p.Add(x, ParticleType::Fluid, 1000, 0);
             p.c.back() = c0 + a.dot(x);
         }
@@ -190,9 +191,9 @@ TEST(SettlingOperator, B5UpwindConsistency) {
     const Vec2 us = w * gs / kG;
     const Real exact = -us.dot(grad);
     EXPECT_NEAR(CentreRate(SettlingModelKind::Model1, gs, grad, 0.5, true, 0) / exact, 1, 0.02);
-    EXPECT_NEAR(CentreRate(SettlingModelKind::Model2, gs, 1e-3 * grad, 1e-5, true, 0) /
-                    (1e-3 * exact),
-                1, 0.02);
+    EXPECT_NEAR(
+        CentreRate(SettlingModelKind::Model2, gs, 1e-3 * grad, 1e-5, true, 0) / (1e-3 * exact), 1,
+        0.02);
 }
 
 }  // namespace
