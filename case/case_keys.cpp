@@ -10,6 +10,7 @@
 #include <string_view>
 #include <utility>
 
+#include "case/slope_tank.h"
 #include "core/particles.h"
 
 namespace nigori::casekeys {
@@ -32,7 +33,9 @@ const std::vector<std::string> kReservedColumns = {"time",
                                                    "fluid_volume",
                                                    "suspended_volume",
                                                    "deposited_volume",
-                                                   "sediment_mass_error"};
+                                                   "sediment_mass_error",
+                                                   "sediment_mass",
+                                                   "sediment_mass_initial"};
 
 Range GreaterThan(double v) { return Range{Bound{true, v, false}, Bound{}}; }
 Range AtLeast(double v) { return Range{Bound{true, v, true}, Bound{}}; }
@@ -260,6 +263,80 @@ void AddFrameKeys(std::vector<KeyDef>& keys) {
         return Some<Vec2>(c.output.frameRange);
     };
     keys.push_back(range);
+}
+
+/// [diagnostics]: what the outputs measure.
+void AddDiagnosticsKeys(std::vector<KeyDef>& keys) {
+    keys.push_back(Number("diagnostics.front_reference_x", "m", Range{},
+                          "reference point of the density-current front: t_f in OUT/front.csv "
+                          "is the time since the first current_front probe reached it",
+                          NIGORI_FIELD(c.sim.diagnostics.frontReferenceX)));
+    keys.push_back(Number("diagnostics.deposit_bin_width", "m", AtLeast(0),
+                          "OUT/deposit.csv sums the deposit over bins of this width along x "
+                          "(rows at the bin centres); 0: one row per wall particle",
+                          NIGORI_FIELD(c.output.depositBinWidth)));
+}
+
+/// [slope_tank]: a release down a slope into a tank (case/slope_tank.h makes the geometry).
+/// Any key given switches it on; without one the keys are not written back.
+void AddSlopeTankKeys(std::vector<KeyDef>& keys) {
+    Case on;
+    on.slopeTank.enabled = true;
+    const auto add = [&](KeyDef d) {
+        d.describesState = true;
+        const auto set = d.set;
+        d.set = [set](Case& c, std::size_t i, const KeyValue& v) {
+            c.slopeTank.enabled = true;
+            set(c, i, v);
+        };
+        const auto get = d.get;
+        d.defaultText = FormatValue(*get(on, 0));
+        d.unsetNote = "no [slope_tank]: walls and fluid come from [[wall]] and [[fluid]]";
+        d.get = [get](const Case& c, std::size_t i) -> std::optional<KeyValue> {
+            if (!c.slopeTank.enabled) return std::nullopt;
+            return get(c, i);
+        };
+        keys.push_back(std::move(d));
+    };
+    add(Number("slope_tank.slope_angle", "deg", Interval(0, false, 90, false),
+               "angle of the slope to the horizontal [assumed]",
+               NIGORI_FIELD(c.slopeTank.slopeAngle)));
+    add(Number("slope_tank.slope_length_above_water", "m", GreaterThan(0),
+               "length along the slope from the shoreline up to the back wall of the release "
+               "box [assumed]",
+               NIGORI_FIELD(c.slopeTank.slopeLengthAboveWater)));
+    add(Number("slope_tank.release_length", "m", GreaterThan(0),
+               "horizontal length of the release box, from its back wall to the gate [assumed]",
+               NIGORI_FIELD(c.slopeTank.releaseLength)));
+    add(Number("slope_tank.release_volume", "m^3/m", GreaterThan(0),
+               "volume of turbid water released, per metre width [McLeod et al. 1999]",
+               NIGORI_FIELD(c.slopeTank.releaseVolume)));
+    add(Number("slope_tank.release_density", "kg/m^3", GreaterThan(0),
+               "density of the turbid water; C0 = (release_density - water.density) / "
+               "(sediment.rho_s - water.density) [McLeod et al. 1999]",
+               NIGORI_FIELD(c.slopeTank.releaseDensity)));
+    add(Choice<ReleaseFill>(
+        "slope_tank.release_fill",
+        "mass: C is set so that the released grain mass is exactly release_volume C0 rho_s "
+        "(the particle volume is release_volume to within d0^2 / 2); concentration: C = C0, "
+        "the mass follows the particle volume",
+        {{"mass", ReleaseFill::Mass}, {"concentration", ReleaseFill::Concentration}},
+        NIGORI_FIELD(c.slopeTank.releaseFill)));
+    add(Number("slope_tank.water_depth", "m", GreaterThan(0),
+               "still-water depth over the tank floor [assumed]",
+               NIGORI_FIELD(c.slopeTank.waterDepth)));
+    add(Number("slope_tank.tank_length", "m", GreaterThan(0),
+               "horizontal distance from the shoreline to the end wall [assumed]",
+               NIGORI_FIELD(c.slopeTank.tankLength)));
+    add(Number("slope_tank.freeboard", "m", AtLeast(0),
+               "height of the end wall above the still-water surface [assumed]",
+               NIGORI_FIELD(c.slopeTank.freeboard)));
+    KeyDef gate = Text("slope_tank.gate",
+                       "how the gate of the release box opens: instant (removed at t = 0) "
+                       "[assumed]",
+                       NIGORI_FIELD(c.slopeTank.gate));
+    gate.choices = {"instant"};
+    add(gate);
 }
 
 /// The keys of the top level and of the plain tables.
@@ -552,6 +629,8 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
                            "keep only the newest this many checkpoints of the run; 0: all",
                            NIGORI_FIELD(c.output.checkpointKeep)));
     AddFrameKeys(keys);
+    AddDiagnosticsKeys(keys);
+    AddSlopeTankKeys(keys);
 }
 
 /// The keys of [[fluid]], [[wall]] and [[probe]].
@@ -598,6 +677,10 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
                           "initial sediment volume fraction C; the particle density becomes "
                           "density + (sediment.rho_s - water.density) C",
                           NIGORI_FIELD(c.sim.fluidBlocks[i].concentration)));
+    keys.push_back(Integer("fluid[].limit", AtLeast(0),
+                           "at most this many particles, taken row by row from the bottom (each "
+                           "row from the left), so the block holds limit d0^2 of fluid; 0: all",
+                           NIGORI_FIELD(c.sim.fluidBlocks[i].limit)));
 
     KeyDef wallName =
         Text("wall[].name", "label used in messages", NIGORI_FIELD(c.sim.walls[i].name));
@@ -638,10 +721,11 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
         "probe[].kind",
         "front: leading edge of the fluid on the floor; pressure: point pressure; "
         "current_front: furthest bed position where the near-bed concentration exceeds "
-        "threshold",
+        "threshold; deposit: sediment mass deposited on the walls with x in x_range (kg/m)",
         {{"front", ProbeKind::Front},
          {"pressure", ProbeKind::Pressure},
-         {"current_front", ProbeKind::CurrentFront}},
+         {"current_front", ProbeKind::CurrentFront},
+         {"deposit", ProbeKind::Deposit}},
         NIGORI_FIELD(c.sim.probes[i].kind));
     kind.required = true;
     kind.defaultText = "required";
@@ -650,7 +734,8 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
     KeyDef probeName =
         Text("probe[].name", "column name in diagnostics.csv", NIGORI_FIELD(c.sim.probes[i].name));
     probeName.defaultText =
-        "\"front_x\" (front), \"current_front_x\" (current_front); required (pressure)";
+        "\"front_x\" (front), \"current_front_x\" (current_front), \"deposit_mass\" "
+        "(deposit); required (pressure)";
     probeName.allowedText = "letters, digits and _; unique; not a diagnostics column";
     probeName.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
         const auto& s = std::get<std::string>(v);
@@ -691,13 +776,15 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
     band.defaultText = "0.0";
     band.allowedText = "front and current_front probes only";
     band.check = [](const Case& c, std::size_t i, const KeyValue&) -> std::string {
-        if (c.sim.probes[i].kind != ProbeKind::Pressure) {
+        const ProbeKind k = c.sim.probes[i].kind;
+        if (k == ProbeKind::Front || k == ProbeKind::CurrentFront) {
             return "";
         }
         return "applies only to front and current_front probes; remove it";
     };
     band.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
-        if (c.sim.probes[i].kind == ProbeKind::Pressure) {
+        const ProbeKind k = c.sim.probes[i].kind;
+        if (k != ProbeKind::Front && k != ProbeKind::CurrentFront) {
             return std::nullopt;
         }
         return Some<Real>(c.sim.probes[i].band);
@@ -740,6 +827,25 @@ void AddBlockKeys(std::vector<KeyDef>& keys) {
         return Some<Vec2>(c.sim.probes[i].direction);
     };
     keys.push_back(direction);
+
+    KeyDef range = Point("probe[].x_range", "m",
+                         "deposit only: the wall particles with x0 <= x < x1 are summed",
+                         NIGORI_FIELD(c.sim.probes[i].xRange));
+    range.defaultText = "all x";
+    range.allowedText = "deposit probes only; x0 < x1";
+    range.check = [](const Case& c, std::size_t i, const KeyValue& v) -> std::string {
+        if (c.sim.probes[i].kind != ProbeKind::Deposit) {
+            return "applies only to deposit probes (kind = \"deposit\"); remove it";
+        }
+        return std::get<Vec2>(v).x() < std::get<Vec2>(v).y() ? "" : "needs x0 < x1 in [x0, x1]";
+    };
+    range.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
+        if (c.sim.probes[i].kind != ProbeKind::Deposit) {
+            return std::nullopt;
+        }
+        return Some<Vec2>(c.sim.probes[i].xRange);
+    };
+    keys.push_back(range);
 }
 
 std::vector<BlockDef> MakeBlocks() {
@@ -747,7 +853,7 @@ std::vector<BlockDef> MakeBlocks() {
 
     BlockDef fluid;
     fluid.table = "fluid";
-    fluid.count = [](const Case& c) { return c.sim.fluidBlocks.size(); };
+    fluid.count = [](const Case& c) { return c.sim.fluidBlocks.size() - c.generated.fluid; };
     fluid.append = [](Case& c) { c.sim.fluidBlocks.emplace_back(); };
     fluid.finish = [](Case& c, std::size_t i, const KeyContext& ctx) {
         FluidBlock& f = c.sim.fluidBlocks[i];
@@ -762,7 +868,7 @@ std::vector<BlockDef> MakeBlocks() {
 
     BlockDef wall;
     wall.table = "wall";
-    wall.count = [](const Case& c) { return c.sim.walls.size(); };
+    wall.count = [](const Case& c) { return c.sim.walls.size() - c.generated.walls; };
     wall.append = [](Case& c) { c.sim.walls.emplace_back(); };
     wall.finish = [](Case& c, std::size_t i, const KeyContext& ctx) {
         if (!ctx.Given(ValuePath("wall", true, i, "name"))) {
@@ -773,7 +879,7 @@ std::vector<BlockDef> MakeBlocks() {
 
     BlockDef probe;
     probe.table = "probe";
-    probe.count = [](const Case& c) { return c.sim.probes.size(); };
+    probe.count = [](const Case& c) { return c.sim.probes.size() - c.generated.probes; };
     probe.append = [](Case& c) { c.sim.probes.emplace_back(); };
     probe.finish = [](Case& c, std::size_t i, const KeyContext& ctx) {
         ProbeSettings& p = c.sim.probes[i];
@@ -783,7 +889,9 @@ std::vector<BlockDef> MakeBlocks() {
                 ctx.Fail(ValuePath("probe", true, i, "name"),
                          "missing; a pressure probe needs a name (its diagnostics column)");
             }
-            p.name = p.kind == ProbeKind::CurrentFront ? "current_front_x" : "front_x";
+            p.name = p.kind == ProbeKind::CurrentFront ? "current_front_x"
+                     : p.kind == ProbeKind::Deposit    ? "deposit_mass"
+                                                       : "front_x";
         }
         if (pressure && !ctx.Given(ValuePath("probe", true, i, "position"))) {
             ctx.Fail(ValuePath("probe", true, i, "position"),
@@ -821,7 +929,8 @@ const std::vector<std::string>& StateTables() {
     // What BuildParticles and the Simulation constructor read to make the particle set: the
     // spacing and kernel ratio (lattice, dummy layers), the fluid blocks, the walls and the
     // domain (retirement bounds, neighbour grid).
-    static const std::vector<std::string> tables = {"particles", "domain", "fluid", "wall"};
+    static const std::vector<std::string> tables = {"particles", "domain", "fluid", "wall",
+                                                    "slope_tank"};
     return tables;
 }
 
@@ -867,8 +976,13 @@ void FinishCase(Case& c, const KeyContext& ctx) {
                              FormatReal(c.sim.time.minDt), FormatReal(c.sim.time.maxDt)));
     }
 
+    if (c.slopeTank.enabled) {
+        if (const std::string problem = BuildSlopeTank(c); !problem.empty()) {
+            ctx.Fail("slope_tank", problem);
+        }
+    }
     if (c.sim.fluidBlocks.empty()) {
-        ctx.Fail("fluid", "at least one [[fluid]] block is required");
+        ctx.Fail("fluid", "at least one [[fluid]] block (or a [slope_tank]) is required");
     }
 
     for (std::size_t i = 0; i < c.sim.probes.size(); ++i) {

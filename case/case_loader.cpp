@@ -699,6 +699,16 @@ std::string ResolvedToml(const Case& c) {
         if (d.inBlock) {
             continue;
         }
+        if (d.table == "slope_tank" && !c.slopeTank.enabled) {
+            // One line instead of every key: the table is off unless a key is given.
+            if (table != d.table) {
+                out +=
+                    "\n# [slope_tank]: not given (walls and fluid come from [[wall]] and "
+                    "[[fluid]])\n";
+            }
+            table = d.table;
+            continue;
+        }
         if (d.table != table) {
             table = d.table;
             out += "\n[" + table + "]\n";

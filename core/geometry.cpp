@@ -144,8 +144,10 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
         // Mixture density rho_l + (rho_s - rho_l) C (turbidity.md §6.1).
         const Real density = (blk.density > 0 ? blk.density : s.fluid.rho0) +
                              (s.sediment.rhoS - s.fluid.rho0) * blk.concentration;
+        int placed = 0;
         for (int j = 0; j < nj; ++j) {
             for (int i = 0; i < ni; ++i) {
+                if (blk.limit > 0 && placed >= blk.limit) break;
                 const Vec2 pt = blk.lower + Vec2((i + Real(0.5)) * d0, (j + Real(0.5)) * d0);
                 bool ok = true;
                 for (const WallPolyline& w : s.walls) {
@@ -158,6 +160,7 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
                 fluid.Insert(pt);
                 particles.Add(pt, ParticleType::Fluid, density, static_cast<std::int32_t>(bi));
                 particles.c.back() = blk.concentration;
+                ++placed;
             }
         }
     }

@@ -17,6 +17,10 @@ struct FluidBlock {
     /// 1, initial sediment volume fraction C; the particle density is then the mixture
     /// density + (rho_s - rho0) C (turbidity.md §6.1).
     Real concentration = 0;
+    /// At most this many particles (0: all): the block's lattice points are taken row by row
+    /// from the bottom, each row from the left, so a block can hold an exact volume
+    /// (limit * d0^2 per metre width) however the walls clip it.
+    int limit = 0;
 };
 
 /// A wall given as a polyline along its fluid-facing surface; wall and dummy particle layers
@@ -28,9 +32,10 @@ struct WallPolyline {
 };
 
 enum class ProbeKind {
-    Front,        ///< leading edge of the fluid on the floor
-    Pressure,     ///< point pressure (Shepard average)
-    CurrentFront  ///< furthest bed position where the near-bed concentration > threshold
+    Front,         ///< leading edge of the fluid on the floor
+    Pressure,      ///< point pressure (Shepard average)
+    CurrentFront,  ///< furthest bed position where the near-bed concentration > threshold
+    Deposit        ///< sediment mass deposited on the walls with x in a range (kg/m)
 };
 
 /// A point or line measurement written as one column of diagnostics.csv.
@@ -45,6 +50,17 @@ struct ProbeSettings {
     /// current_front: the bed position is measured along this direction from position
     /// (the reported value is position.x + the furthest distance along it).
     Vec2 direction{1, 0};
+    /// m, deposit: the wall particles with xRange[0] <= x < xRange[1] are summed.
+    Vec2 xRange{-1e30, 1e30};
+};
+
+/// What the step itself tracks for the diagnostics.
+struct DiagnosticsSettings {
+    /// m: the reference point of the density-current front. The end time of the first step
+    /// at which the first current_front probe reaches it is kept in the counters
+    /// (SimulationCounters::frontPassTime), so t_f = t - that time is known to restarts and
+    /// branches.
+    Real frontReferenceX = 0;
 };
 
 struct ParticleSettings {
@@ -225,6 +241,7 @@ struct SimulationSettings {
     std::vector<FluidBlock> fluidBlocks;
     std::vector<WallPolyline> walls;
     std::vector<ProbeSettings> probes;
+    DiagnosticsSettings diagnostics;
 };
 
 }  // namespace nigori

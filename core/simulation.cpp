@@ -113,6 +113,7 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
     for (const FluidBlock& b : settings.fluidBlocks)
         if (b.concentration > 0) sedimentActive = true;
     ctr.sedimentInitial = SuspendedVolume() + DepositedVolume();
+    TrackFrontPassage();
 }
 
 Simulation::~Simulation() = default;
@@ -309,6 +310,7 @@ StepStatus Simulation::Step(Real dtCap) {
     ctr.time += dt;
     ++ctr.step;
     ctr.lastDt = dt;
+    TrackFrontPassage();
     return status;
 }
 
@@ -762,6 +764,9 @@ Diagnostics Simulation::Diagnose() {
         d.sedimentMassError =
             (d.suspendedVolume + d.depositedVolume + RetiredVolume() - ctr.sedimentInitial) /
             ctr.sedimentInitial;
+    d.sedimentMass =
+        settings.sediment.rhoS * (d.suspendedVolume + d.depositedVolume + RetiredVolume());
+    d.sedimentMassInitial = settings.sediment.rhoS * ctr.sedimentInitial;
     std::vector<std::int32_t> near;
     for (const ProbeSettings& pr : settings.probes) {
         Real value = 0;
@@ -777,31 +782,14 @@ Diagnostics Simulation::Diagnose() {
             }
             value = sw > 0 ? sp / sw : 0;
         } else if (pr.kind == ProbeKind::CurrentFront) {
-            // Density-current front: the furthest fluid particle (along the probe's
-            // direction from its position) that lies within the band of a wall and carries
-            // more than the threshold concentration.
-            const Real band = pr.band > 0 ? pr.band : 3 * d0;
-            const Vec2 dir = pr.direction.normalized();
-            Real reach = 0;
-            bool found = false;
-            for (std::size_t i = 0; i < n; ++i) {
-                if (!IsFluid(particles.type[i]) || particles.c[i] <= pr.threshold) continue;
-                const Real along = (particles.x[i] - pr.position).dot(dir);
-                if (found && along <= reach) continue;
-                bool nearBed = false;
-                for (const WallPolyline& w : settings.walls) {
-                    Vec2 q, nrm;
-                    NearestOnWall(w, particles.x[i], q, nrm);
-                    if ((particles.x[i] - q).norm() <= band) {
-                        nearBed = true;
-                        break;
-                    }
-                }
-                if (!nearBed) continue;
-                reach = along;
-                found = true;
-            }
-            value = pr.position.x() + (found ? reach + Real(0.5) * d0 : Real(0));
+            value = CurrentFrontX(pr);
+        } else if (pr.kind == ProbeKind::Deposit) {
+            Real v = 0;
+            for (std::size_t i = 0; i < n; ++i)
+                if (IsWall(particles.type[i]) && particles.x[i].x() >= pr.xRange.x() &&
+                    particles.x[i].x() < pr.xRange.y())
+                    v += particles.deposit[i];
+            value = settings.sediment.rhoS * v;
         } else {
             // Leading edge: the furthest fluid particle within the band above the floor,
             // plus half a spacing (the particle's extent).
@@ -819,6 +807,43 @@ Diagnostics Simulation::Diagnose() {
     return d;
 }
 
+Real Simulation::CurrentFrontX(const ProbeSettings& pr) const {
+    // Density-current front: the furthest fluid particle (along the probe's direction from
+    // its position) that lies within the band of a wall and carries more than the threshold
+    // concentration.
+    const Real band = pr.band > 0 ? pr.band : 3 * d0;
+    const Vec2 dir = pr.direction.normalized();
+    Real reach = 0;
+    bool found = false;
+    for (std::size_t i = 0; i < particles.Size(); ++i) {
+        if (!IsFluid(particles.type[i]) || particles.c[i] <= pr.threshold) continue;
+        const Real along = (particles.x[i] - pr.position).dot(dir);
+        if (found && along <= reach) continue;
+        bool nearBed = false;
+        for (const WallPolyline& w : settings.walls) {
+            Vec2 q, nrm;
+            NearestOnWall(w, particles.x[i], q, nrm);
+            if ((particles.x[i] - q).norm() <= band) {
+                nearBed = true;
+                break;
+            }
+        }
+        if (!nearBed) continue;
+        reach = along;
+        found = true;
+    }
+    return pr.position.x() + (found ? reach + Real(0.5) * d0 : Real(0));
+}
+
+void Simulation::TrackFrontPassage() {
+    if (ctr.frontPassTime >= 0) return;
+    for (const ProbeSettings& pr : settings.probes) {
+        if (pr.kind != ProbeKind::CurrentFront) continue;
+        if (CurrentFrontX(pr) >= settings.diagnostics.frontReferenceX) ctr.frontPassTime = ctr.time;
+        return;  // the first current_front probe only
+    }
+}
+
 std::uint64_t Simulation::StateHash() const {
     std::uint64_t h = 1469598103934665603ull;
     auto mix = [&](const void* data, std::size_t bytes) {
@@ -833,6 +858,8 @@ std::uint64_t Simulation::StateHash() const {
     mix(&ctr.lastDt, sizeof(ctr.lastDt));
     mix(&ctr.sedimentInitial, sizeof(ctr.sedimentInitial));
     mix(&ctr.sedimentRetired, sizeof(ctr.sedimentRetired));
+    // Only once set, so states from before this counter existed keep their hash.
+    if (ctr.frontPassTime >= 0) mix(&ctr.frontPassTime, sizeof(ctr.frontPassTime));
     auto& self = const_cast<ParticleArrays&>(particles);
     for (const FieldInfo& f : self.Fields()) {
         if (f.kind != FieldKind::State) continue;

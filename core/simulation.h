@@ -31,6 +31,8 @@ struct Diagnostics {
     /// (suspended + deposited + carried out of the domain - initial) / initial; 0 without
     /// sediment.
     Real sedimentMassError = 0;
+    Real sedimentMass = 0;         ///< kg/m, rho_s (suspended + deposited + carried out)
+    Real sedimentMassInitial = 0;  ///< kg/m, rho_s times the budget reference
     std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
 };
 
@@ -47,6 +49,9 @@ struct SimulationCounters {
     /// reference of sediment_mass_error.
     Real sedimentInitial = 0;
     Real sedimentRetired = 0;  ///< m^3/m, carried out of the domain by retired particles
+    /// s, end time of the first step at which the first current_front probe reached
+    /// diagnostics.front_reference_x; < 0 until then (or without such a probe).
+    Real frontPassTime = -1;
 };
 
 class PressureSolver;   // pressure_projection.h
@@ -103,6 +108,9 @@ class Simulation {
     Real SuspendedVolume() const;
     Real DepositedVolume() const;
     Real RetiredVolume() const;
+    /// m, value of a current_front probe now: the furthest fluid particle within the probe's
+    /// band of a wall, along its direction, whose concentration exceeds its threshold.
+    Real CurrentFrontX(const ProbeSettings& probe) const;
     /// Whether the state holds sediment (a turbid block, or concentration or deposits set).
     bool HasSediment() const { return sedimentActive; }
 
@@ -122,6 +130,8 @@ class Simulation {
     void UpdateWallDensity();
     void AddTurbulentStress(Real dt);
     void SelectModels();
+    /// Sets ctr.frontPassTime at the first step end where the front reaches the reference.
+    void TrackFrontPassage();
     StageContext Context() const { return StageContext{settings, kernel, grid, d0, detM0}; }
 
     SimulationSettings settings;

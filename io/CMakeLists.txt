@@ -1,5 +1,5 @@
 add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp
-                             deposit_writer.cpp run.cpp checkpoint_files.cpp lineage.cpp inspect.cpp
+                             deposit_writer.cpp front_writer.cpp run.cpp checkpoint_files.cpp lineage.cpp inspect.cpp
                              frame_writer.cpp render_source.cpp render_command.cpp)
 target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})
 # FindHDF5 (CMake >= 3.19) defines hdf5::hdf5; older module versions only set variables.

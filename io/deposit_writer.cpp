@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
@@ -12,7 +13,8 @@
 
 namespace nigori {
 
-DepositWriter::DepositWriter(std::string p, bool append, double keepUpTo) : path(std::move(p)) {
+DepositWriter::DepositWriter(std::string p, bool append, double keepUpTo, Real bin)
+    : path(std::move(p)), binWidth(bin) {
     std::string kept = "time,x,y,mass_per_area\n";
     if (append) {
         if (std::FILE* in = std::fopen(path.c_str(), "r")) {
@@ -52,9 +54,26 @@ void DepositWriter::Write(const Simulation& sim) {
     });
     const Real perArea = s.sediment.rhoS / s.particles.spacing;
     std::string block;
-    for (const std::size_t i : bed)
-        block += fmt::format("{},{},{},{}\n", sim.Time(), p.x[i].x(), p.x[i].y(),
-                             perArea * p.deposit[i]);
+    if (binWidth > 0) {
+        // Bins in x order; the particles are sorted by x, so each bin is one run of them.
+        std::size_t a = 0;
+        while (a < bed.size()) {
+            const auto k = static_cast<long long>(std::floor(p.x[bed[a]].x() / binWidth));
+            Real mass = 0, y = 0;
+            std::size_t b = a;
+            for (; b < bed.size() && std::floor(p.x[bed[b]].x() / binWidth) == k; ++b) {
+                mass += s.sediment.rhoS * p.deposit[bed[b]];
+                y += p.x[bed[b]].y();
+            }
+            block += fmt::format("{},{},{},{}\n", sim.Time(), (k + Real(0.5)) * binWidth,
+                                 y / static_cast<Real>(b - a), mass / binWidth);
+            a = b;
+        }
+    } else {
+        for (const std::size_t i : bed)
+            block += fmt::format("{},{},{},{}\n", sim.Time(), p.x[i].x(), p.x[i].y(),
+                                 perArea * p.deposit[i]);
+    }
     if (std::fputs(block.c_str(), file) < 0 || std::fflush(file) != 0)
         throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
 }

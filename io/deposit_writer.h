@@ -18,7 +18,11 @@ class DepositWriter {
     /// Creates (truncates) the file, or with append keeps the rows with time <= keepUpTo (s)
     /// of an existing file and appends after them (a resumed run); throws
     /// std::runtime_error if it cannot.
-    explicit DepositWriter(std::string path, bool append = false, double keepUpTo = 0);
+    /// binWidth (m) > 0 sums the wall particles into bins [k w, (k + 1) w) of x instead: one
+    /// row per bin that holds a bed particle, at the bin centre, y the mean of its particles,
+    /// mass_per_area = rho_s sum V_dep / w (kg per m^2 of horizontal bed).
+    explicit DepositWriter(std::string path, bool append = false, double keepUpTo = 0,
+                           Real binWidth = 0);
     ~DepositWriter();
     DepositWriter(const DepositWriter&) = delete;
     DepositWriter& operator=(const DepositWriter&) = delete;
@@ -29,6 +33,7 @@ class DepositWriter {
   private:
     std::string path;
     std::FILE* file = nullptr;
+    Real binWidth = 0;
 };
 
 }  // namespace nigori

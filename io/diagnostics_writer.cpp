@@ -15,7 +15,7 @@ namespace nigori {
 namespace {
 
 /// Number of built-in columns before the probe columns.
-constexpr std::size_t BuiltinColumns = 12;
+constexpr std::size_t BuiltinColumns = 14;
 
 std::vector<std::string> SplitCsv(const std::string& line) {
     std::vector<std::string> parts;
@@ -94,7 +94,8 @@ std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double 
 std::string DiagnosticsWriter::Header(const Diagnostics& d) {
     std::string out =
         "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,kinetic_energy,"
-        "fluid_volume,suspended_volume,deposited_volume,sediment_mass_error";
+        "fluid_volume,suspended_volume,deposited_volume,sediment_mass_error,sediment_mass,"
+        "sediment_mass_initial";
     for (const auto& [name, value] : d.probes) out += "," + name;
     return out;
 }
@@ -102,9 +103,10 @@ std::string DiagnosticsWriter::Header(const Diagnostics& d) {
 std::string DiagnosticsWriter::Row(const Diagnostics& d) {
     // fmt's default floating-point format is the shortest string that round-trips.
     std::string out =
-        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", d.time, d.step, d.dt, d.nFluid,
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", d.time, d.step, d.dt, d.nFluid,
                     d.ppeIterations, d.ppeResidual, d.maxDensityError, d.kineticEnergy,
-                    d.fluidVolume, d.suspendedVolume, d.depositedVolume, d.sedimentMassError);
+                    d.fluidVolume, d.suspendedVolume, d.depositedVolume, d.sedimentMassError,
+                    d.sedimentMass, d.sedimentMassInitial);
     for (const auto& [name, value] : d.probes) out += fmt::format(",{}", value);
     return out;
 }

@@ -11,8 +11,9 @@ namespace nigori {
 
 /// CSV with the header
 /// `time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,kinetic_energy,
-/// fluid_volume,<probe names...>`, the probe columns taken from the first row. Floating-point
-/// values are written in the shortest form that reads back to the same bits.
+/// fluid_volume,suspended_volume,deposited_volume,sediment_mass_error,sediment_mass,
+/// sediment_mass_initial,<probe names...>`, the probe columns taken from the first row.
+/// Floating-point values are written in the shortest form that reads back to the same bits.
 class DiagnosticsWriter {
   public:
     enum class Mode {

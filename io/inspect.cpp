@@ -133,10 +133,11 @@ std::string Json(const std::string& path, const CheckpointSummary& s) {
     out += fmt::format(
         ", \"counters\": {{\"time\": {}, \"step\": {}, \"last_dt\": {}, \"last_iterations\": {}, "
         "\"last_residual\": {}, \"last_converged\": {}, \"sediment_initial\": {}, "
-        "\"sediment_retired\": {}}}",
+        "\"sediment_retired\": {}, \"front_pass_time\": {}}}",
         JsonNumber(k.time), k.step, JsonNumber(k.lastDt), k.lastIterations,
         JsonNumber(k.lastResidual), k.lastConverged ? "true" : "false",
-        JsonNumber(k.sedimentInitial), JsonNumber(k.sedimentRetired));
+        JsonNumber(k.sedimentInitial), JsonNumber(k.sedimentRetired),
+        k.frontPassTime >= 0 ? JsonNumber(k.frontPassTime) : std::string("null"));
     out +=
         fmt::format(", \"parent\": {}", c->parent ? ParentJson(*c->parent) : std::string("null"));
     std::string fields;
@@ -181,9 +182,10 @@ std::string Text(const std::string& path, const CheckpointSummary& s) {
     const SimulationCounters& k = c.counters;
     out += fmt::format(
         "counters       last dt {} s, last PPE {} iterations (residual {:.3e}, {}), sediment "
-        "initial {} m^3/m, retired {} m^3/m\n",
+        "initial {} m^3/m, retired {} m^3/m; front reached the reference {}\n",
         k.lastDt, k.lastIterations, static_cast<double>(k.lastResidual),
-        k.lastConverged ? "converged" : "not converged", k.sedimentInitial, k.sedimentRetired);
+        k.lastConverged ? "converged" : "not converged", k.sedimentInitial, k.sedimentRetired,
+        k.frontPassTime >= 0 ? fmt::format("at t = {} s", k.frontPassTime) : "not yet");
     if (c.parent) {
         const CheckpointParent& p = *c.parent;
         out +=

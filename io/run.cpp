@@ -31,6 +31,7 @@
 #include "io/diagnostics_writer.h"
 #include "io/field_writer.h"
 #include "io/frame_writer.h"
+#include "io/front_writer.h"
 #include "io/lineage.h"
 #include "replay/checkpoint.h"
 
@@ -404,7 +405,11 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
     std::unique_ptr<DepositWriter> deposits;
     if (sim.HasSediment())
         deposits = std::make_unique<DepositWriter>((paths.out / "deposit.csv").string(), resume,
-                                                   sim.Time());
+                                                   sim.Time(), c.output.depositBinWidth);
+    std::unique_ptr<FrontWriter> front;
+    if (FrontWriter::ProbeIndex(sim.Settings()) >= 0)
+        front =
+            std::make_unique<FrontWriter>((paths.out / "front.csv").string(), resume, sim.Time());
     double outputSeconds = 0;
     std::int64_t lastFieldStep = -1, lastDiagStep = -1;
     int fieldFiles = 0;
@@ -424,6 +429,7 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
         d.time = sim.Time();
         d.step = sim.StepCount();
         diagnostics.Write(d);
+        if (front) front->Write(sim, d);
         outputSeconds += Seconds(t0);
         lastDiagStep = sim.StepCount();
     };
@@ -505,9 +511,17 @@ int Drive(RunStart& start, const RunOptions& opt, const Paths& paths, spdlog::lo
     std::int64_t notConverged = 0, notConvergedPending = 0;
     Clock::time_point lastConvergenceWarning{};
     bool stopped = false;
+    const auto frontArrived = [&] {
+        if (!opt.stopAtFront || sim.Counters().frontPassTime < 0) return false;
+        log.info(
+            "the front reached diagnostics.front_reference_x = {} m at t = {} s; stopping "
+            "there (--stop-at-front)",
+            c.sim.diagnostics.frontReferenceX, sim.Counters().frontPassTime);
+        return true;
+    };
     while (!interruptRequested) {
         const double t = sim.Time();
-        if (tol.Reached(t, tEnd)) break;
+        if (tol.Reached(t, tEnd) || frontArrived()) break;
         const double target =
             std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
         const std::int64_t stepsBefore = sim.StepCount();

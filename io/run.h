@@ -20,6 +20,9 @@ struct RunOptions {
     double until = -1;   ///< s, stop time; < 0 means the case's time.end
     int threads = 0;     ///< OpenMP threads; 0 keeps the OpenMP default
     bool quiet = false;  ///< console: warnings only, no progress
+    /// Stop after the step at which the front (the first current_front probe) reaches
+    /// diagnostics.front_reference_x, with the usual last outputs and checkpoint.
+    bool stopAtFront = false;
 };
 
 /// Run a case to the end (or opt.until) and write into opt.outDir:

@@ -147,7 +147,7 @@ class PayloadReader {
     void Bytes(std::string& s) {
         if (!s.empty()) ar(cereal::binary_data(s.data(), s.size()));
     }
-    void Counters(SimulationCounters& c) { ar(c); }
+    void Counters(SimulationCounters& c, std::uint32_t version) { LoadCounters(ar, c, version); }
     std::size_t Left() const { return buf.Left(); }
 
   private:
@@ -179,10 +179,11 @@ std::string EncodePayload(const Checkpoint& c) {
     return std::move(os).str();
 }
 
-void DecodePayload(const char* data, std::size_t size, std::size_t realBytes, Checkpoint& c) {
+void DecodePayload(const char* data, std::size_t size, std::size_t realBytes, std::uint32_t version,
+                   Checkpoint& c) {
     PayloadReader in(data, size);
     c.caseText = in.String("case text");
-    in.Counters(c.counters);
+    in.Counters(c.counters, version);
     c.stateHash = in.Value<std::uint64_t>();
     c.particleCount = in.Value<std::uint64_t>();
     if (in.Flag("parent flag")) {
@@ -453,7 +454,7 @@ Checkpoint DecodeCheckpoint(const std::string& bytes, const std::string& file) {
     c.checksum = stored;
     try {
         DecodePayload(bytes.data() + fmtck::HeaderBytes, static_cast<std::size_t>(payloadBytes),
-                      realBytes, c);
+                      realBytes, version, c);
     } catch (const std::exception& e) {  // cereal::Exception or a length check
         Fail(file, fmt::format("damaged payload: {}", e.what()));
     }

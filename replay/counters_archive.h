@@ -1,5 +1,7 @@
 #pragma once
-/// cereal serialisation of SimulationCounters (checkpoint payload, format version 1).
+/// cereal serialisation of SimulationCounters (checkpoint payload). Format version 1 stored
+/// the members up to sedimentRetired; version 2 adds frontPassTime (a version-1 state has
+/// none: -1, the front is looked for again).
 ///
 /// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
 /// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
@@ -39,7 +41,7 @@ constexpr std::size_t MemberCount() {
 
 }  // namespace detail
 
-static_assert(detail::MemberCount<SimulationCounters>() == 8,
+static_assert(detail::MemberCount<SimulationCounters>() == 9,
               "SimulationCounters gained or lost a member: store it in save()/load() of "
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
@@ -47,15 +49,19 @@ static_assert(detail::MemberCount<SimulationCounters>() == 8,
 template <class Archive>
 void save(Archive& ar, const SimulationCounters& c) {
     ar(c.time, c.step, c.lastDt, static_cast<std::int32_t>(c.lastIterations), c.lastResidual,
-       static_cast<std::uint8_t>(c.lastConverged ? 1 : 0), c.sedimentInitial, c.sedimentRetired);
+       static_cast<std::uint8_t>(c.lastConverged ? 1 : 0), c.sedimentInitial, c.sedimentRetired,
+       c.frontPassTime);
 }
 
+/// Reads the counters of a payload of format version `version` (1 or 2).
 template <class Archive>
-void load(Archive& ar, SimulationCounters& c) {
+void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     std::int32_t iterations = 0;
     std::uint8_t converged = 0;
     ar(c.time, c.step, c.lastDt, iterations, c.lastResidual, converged, c.sedimentInitial,
        c.sedimentRetired);
+    c.frontPassTime = -1;
+    if (version >= 2) ar(c.frontPassTime);
     if (converged > 1) throw std::runtime_error("counters: lastConverged is not 0 or 1");
     c.lastIterations = iterations;
     c.lastConverged = converged == 1;

@@ -1,4 +1,10 @@
-add_executable(nigori nigori.cpp render_cli.cpp)
+# nigori report runs tools/report.py, embedded in the binary so it works from any directory.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py NIGORI_REPORT_PY)
+configure_file(report_script.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/report_script.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report.py)
+
+add_executable(nigori nigori.cpp render_cli.cpp report_cli.cpp)
+target_include_directories(nigori PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(nigori PRIVATE nigori_io nigori_case nigori_render CLI11::CLI11 nigori_options
                                      nigori_warnings)
 target_compile_definitions(nigori PRIVATE NIGORI_VERSION="${PROJECT_VERSION}")

@@ -10,11 +10,13 @@
 
 #include "case/case_loader.h"
 #include "core/particles.h"
+#include "io/front_writer.h"
 #include "io/inspect.h"
 #include "io/lineage.h"
 #include "io/run.h"
 #include "render_cli.h"
 #include "replay/checkpoint.h"
+#include "report_cli.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
@@ -31,8 +33,15 @@ OUT contains:
   run.log              the full log: setup, warnings, progress, timing summary
   diagnostics.csv      one row at t = 0, every output.diagnostics_every seconds and at the
                        end: time, step, dt, n_fluid, ppe_iterations, ppe_residual,
-                       max_density_error, kinetic_energy, fluid_volume, then one column per
-                       probe
+                       max_density_error, kinetic_energy, fluid_volume, suspended_volume,
+                       deposited_volume, sediment_mass_error, sediment_mass (kg/m: suspended
+                       + deposited + carried out), sediment_mass_initial, then one column
+                       per probe
+  front.csv            with a current_front probe, at the diagnostics times: time, t_f (time
+                       since the front reached diagnostics.front_reference_x; empty before),
+                       x_front (m)
+  deposit.csv          with sediment, at the field times: time, x, y, mass_per_area (kg/m^2)
+                       per bed wall particle, or per diagnostics.deposit_bin_width bin of x
   fields/fields.xmf    XDMF time series of the field files; open it in ParaView
   fields/fields_<step>.h5
                        HDF5 snapshot at t = 0, every output.field_every seconds and at the
@@ -168,6 +177,7 @@ struct RunArgs {
     double until = -1;
     int threads = 0;
     bool quiet = false;
+    bool stopAtFront = false;
 };
 
 int Run(const RunArgs& args) {
@@ -188,6 +198,13 @@ int Run(const RunArgs& args) {
     opt.until = args.until;
     opt.threads = args.threads;
     opt.quiet = args.quiet;
+    opt.stopAtFront = args.stopAtFront;
+    if (opt.stopAtFront && nigori::FrontWriter::ProbeIndex(c.sim) < 0) {
+        fmt::print(stderr,
+                   "error: --stop-at-front needs a [[probe]] of kind = \"current_front\" in {}\n",
+                   args.casePath);
+        return 1;
+    }
     return nigori::RunCase(c, opt);
 }
 
@@ -196,6 +213,7 @@ struct ResumeArgs {
     double until = -1;
     int threads = 0;
     bool quiet = false;
+    bool stopAtFront = false;
 };
 
 struct BranchArgs {
@@ -264,6 +282,10 @@ int main(int argc, char** argv) {
         ->type_name("N")
         ->check(CLI::NonNegativeNumber);
     run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    run->add_flag("--stop-at-front", args.stopAtFront,
+                  "Stop after the step at which the density-current front (the first "
+                  "current_front probe) reaches diagnostics.front_reference_x, e.g. the "
+                  "shoreline, writing a checkpoint there to branch from");
     run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
 
     ResumeArgs resumeArgs;
@@ -284,6 +306,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     resume->add_flag("-q,--quiet", resumeArgs.quiet,
                      "Print only warnings and errors (no progress)");
+    resume->add_flag("--stop-at-front", resumeArgs.stopAtFront,
+                     "Stop once the density-current front has reached "
+                     "diagnostics.front_reference_x (as nigori run --stop-at-front)");
     resume->footer(ResumeFooter);
 
     BranchArgs branchArgs;
@@ -333,6 +358,9 @@ int main(int argc, char** argv) {
     nigori::cli::RenderArgs renderArgs;
     CLI::App* render = nigori::cli::AddRenderCommand(app, renderArgs);
 
+    nigori::cli::ReportArgs reportArgs;
+    CLI::App* report = nigori::cli::AddReportCommand(app, reportArgs);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -345,6 +373,7 @@ int main(int argc, char** argv) {
         opt.until = resumeArgs.until;
         opt.threads = resumeArgs.threads;
         opt.quiet = resumeArgs.quiet;
+        opt.stopAtFront = resumeArgs.stopAtFront;
         return nigori::ResumeRun(resumeArgs.outDir, opt);
     }
     if (branch->parsed()) {
@@ -358,5 +387,6 @@ int main(int argc, char** argv) {
     if (inspect->parsed()) return Inspect(inspectPath, inspectJson);
     if (lineage->parsed()) return Lineage(lineageDirs);
     if (render->parsed()) return nigori::cli::RunRenderCommand(renderArgs);
+    if (report->parsed()) return nigori::cli::RunReportCommand(reportArgs);
     return 1;
 }

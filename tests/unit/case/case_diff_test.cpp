@@ -109,7 +109,8 @@ TEST(CaseDiff, ReadmeNamesTheStateDescribingTables) {
             << t;
     }
     // Whole tables, plus sediment.rho_s (the mixture densities were made with it).
-    EXPECT_EQ(tables, (std::set<std::string>{"particles", "domain", "fluid", "wall", "sediment"}));
+    EXPECT_EQ(tables, (std::set<std::string>{"particles", "domain", "fluid", "wall", "sediment",
+                                             "slope_tank"}));
 }
 
 }  // namespace

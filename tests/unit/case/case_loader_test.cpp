@@ -192,7 +192,8 @@ TEST(CaseLoader, SchemaVersionTwoIsRejected) {
 
 TEST(CaseLoader, MissingFluidIsRejected) {
     const std::string message = ErrorOf("schema_version = 1\n");
-    EXPECT_TRUE(Contains(message, "fluid: at least one [[fluid]] block is required"));
+    EXPECT_TRUE(
+        Contains(message, "fluid: at least one [[fluid]] block (or a [slope_tank]) is required"));
 }
 
 TEST(CaseLoader, FluidTableInsteadOfArrayIsRejected) {
@@ -373,8 +374,11 @@ TEST(CaseResolved, RoundTripIsExact) {
 
 TEST(CaseResolved, EveryKeyIsWritten) {
     // A current_front probe, so that its kind-specific keys are written too.
+    // A deposit probe and a slope tank for theirs.
     const std::string resolved = ResolvedToml(LoadCaseString(
-        std::string(kMinimal) + "\n[[probe]]\nkind = \"current_front\"\n", "t.toml"));
+        std::string(kMinimal) + "\n[slope_tank]\nwater_depth = 0.3\n[[probe]]\nkind = "
+                                "\"current_front\"\n[[probe]]\nkind = \"deposit\"\n",
+        "t.toml"));
     for (const KeyDoc& key : CaseKeys()) {
         const std::string leaf = key.path.substr(key.path.find_last_of('.') + 1);
         EXPECT_TRUE(Contains(resolved, leaf)) << key.path;

@@ -51,6 +51,8 @@ Diagnostics MakeRow(Real time, std::int64_t step) {
     d.suspendedVolume = Real(1) / 11;
     d.depositedVolume = Real(3e-7) + time;
     d.sedimentMassError = Real(-2.5e-16);
+    d.sedimentMass = Real(2.9000000000000004);
+    d.sedimentMassInitial = Real(2.9);
     d.probes = {{"front", Real(0.6) + time}, {"p_gauge_1", Real(-1) / 9}};
     return d;
 }
@@ -81,11 +83,11 @@ TEST(DiagnosticsWriter, HeaderAndRowsRoundTrip) {
     EXPECT_EQ(lines[0],
               "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,"
               "kinetic_energy,fluid_volume,suspended_volume,deposited_volume,"
-              "sediment_mass_error,front,p_gauge_1");
+              "sediment_mass_error,sediment_mass,sediment_mass_initial,front,p_gauge_1");
     for (int r = 0; r < 3; ++r) {
         const Diagnostics& d = rows[r];
         const auto cells = Split(lines[static_cast<std::size_t>(r) + 1]);
-        ASSERT_EQ(cells.size(), 14u);
+        ASSERT_EQ(cells.size(), 16u);
         ExpectSameBits(d.time, cells[0]);
         EXPECT_EQ(cells[1], std::to_string(d.step));
         ExpectSameBits(d.dt, cells[2]);
@@ -98,8 +100,10 @@ TEST(DiagnosticsWriter, HeaderAndRowsRoundTrip) {
         ExpectSameBits(d.suspendedVolume, cells[9]);
         ExpectSameBits(d.depositedVolume, cells[10]);
         ExpectSameBits(d.sedimentMassError, cells[11]);
-        ExpectSameBits(d.probes[0].second, cells[12]);
-        ExpectSameBits(d.probes[1].second, cells[13]);
+        ExpectSameBits(d.sedimentMass, cells[12]);
+        ExpectSameBits(d.sedimentMassInitial, cells[13]);
+        ExpectSameBits(d.probes[0].second, cells[14]);
+        ExpectSameBits(d.probes[1].second, cells[15]);
     }
     fs::remove(path);
 }
@@ -116,8 +120,8 @@ TEST(DiagnosticsWriter, NoProbes) {
     EXPECT_EQ(lines[0],
               "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,"
               "kinetic_energy,fluid_volume,suspended_volume,deposited_volume,"
-              "sediment_mass_error");
-    EXPECT_EQ(lines[1], "0,0,0,0,0,0,0,0,0,0,0,0");
+              "sediment_mass_error,sediment_mass,sediment_mass_initial");
+    EXPECT_EQ(lines[1], "0,0,0,0,0,0,0,0,0,0,0,0,0,0");
     fs::remove(path);
 }
 

@@ -98,6 +98,7 @@ TEST_F(ReplayCheckpointFormat, RoundTripKeepsEverything) {
     EXPECT_EQ(a.lastConverged, b.lastConverged);
     EXPECT_EQ(a.sedimentInitial, b.sedimentInitial);
     EXPECT_EQ(a.sedimentRetired, b.sedimentRetired);
+    EXPECT_EQ(a.frontPassTime, b.frontPassTime);
     ASSERT_TRUE(back.parent.has_value());
     EXPECT_EQ(back.parent->checkpoint, sample.parent->checkpoint);
     EXPECT_EQ(back.parent->stateHash, sample.parent->stateHash);
@@ -204,7 +205,7 @@ TEST_F(ReplayCheckpointFormat, NewerFormatVersionIsRefusedNamingTheWriter) {
     newer = WithHeaderField(newer, ck::OffsetVersion, CheckpointFormatVersion + 1, 4);
     const std::string message = ErrorOf([&] { DecodeCheckpoint(newer, Name); });
     EXPECT_TRUE(Contains(message, Name));
-    EXPECT_TRUE(Contains(message, "format version 2 is newer")) << message;
+    EXPECT_TRUE(Contains(message, "format version 3 is newer")) << message;
     EXPECT_TRUE(Contains(message, "nigori 9.9.9")) << message;
 }
 

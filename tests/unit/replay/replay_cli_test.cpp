@@ -329,7 +329,7 @@ TEST_F(ReplayCli, InspectJsonHasTheContractKeys) {
     const std::string& j = r.output;
     EXPECT_EQ(j.front(), '{');
     EXPECT_EQ(std::count(j.begin(), j.end(), '\n'), 1);  // one object on one line
-    EXPECT_TRUE(Contains(j, "\"format_version\": 1")) << j;
+    EXPECT_TRUE(Contains(j, "\"format_version\": 2")) << j;
     EXPECT_TRUE(Contains(j, fmt::format("\"time\": {}", c.counters.time))) << j;
     EXPECT_TRUE(Contains(j, fmt::format("\"step\": {}", c.counters.step))) << j;
     EXPECT_TRUE(Contains(j, fmt::format("\"n_particles\": {}", c.particleCount))) << j;

@@ -1,0 +1,49 @@
+#include "io/front_writer.h"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "io/diagnostics_writer.h"
+
+namespace nigori {
+
+FrontWriter::FrontWriter(std::string p, bool append, double keepUpTo) : path(std::move(p)) {
+    if (append) DiagnosticsWriter::KeepRowsUpTo(path, keepUpTo);
+    std::FILE* existing = append ? std::fopen(path.c_str(), "r") : nullptr;
+    bool hasHeader = false;
+    if (existing != nullptr) {
+        hasHeader = std::fgetc(existing) != EOF;
+        std::fclose(existing);
+    }
+    file = std::fopen(path.c_str(), hasHeader ? "a" : "w");
+    if (file == nullptr)
+        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
+    if (!hasHeader && (std::fputs("time,t_f,x_front\n", file) < 0 || std::fflush(file) != 0))
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+}
+
+FrontWriter::~FrontWriter() {
+    if (file != nullptr) std::fclose(file);
+}
+
+int FrontWriter::ProbeIndex(const SimulationSettings& s) {
+    for (std::size_t k = 0; k < s.probes.size(); ++k)
+        if (s.probes[k].kind == ProbeKind::CurrentFront) return static_cast<int>(k);
+    return -1;
+}
+
+void FrontWriter::Write(const Simulation& sim, const Diagnostics& d) {
+    const int k = ProbeIndex(sim.Settings());
+    if (k < 0 || static_cast<std::size_t>(k) >= d.probes.size()) return;
+    const Real passed = sim.Counters().frontPassTime;
+    const std::string tf = passed >= 0 ? fmt::format("{}", d.time - passed) : std::string();
+    const std::string row =
+        fmt::format("{},{},{}\n", d.time, tf, d.probes[static_cast<std::size_t>(k)].second);
+    if (std::fputs(row.c_str(), file) < 0 || std::fflush(file) != 0)
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+}
+
+}  // namespace nigori

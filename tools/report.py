@@ -1,0 +1,320 @@
+"""nigori report: figures and a summary of one or more runs (e.g. the McLeod study).
+
+Run by `nigori report RUN... -o DIR` (which passes --nigori, the path of its own binary, used
+to draw the concentration panels), or directly with /usr/bin/python3 (Debian's
+python3-matplotlib; `tools/install-deps --python`).
+
+Reads per run: front.csv, deposit.csv, diagnostics.csv, case.resolved.toml, lineage.toml.
+Writes into DIR: front.png, deposit.png, panels_<run>.png, report.md.
+"""
+
+import argparse
+import csv
+import math
+import os
+import subprocess
+import sys
+import tomllib
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:  # pragma: no cover - depends on the machine
+    sys.exit(
+        "error: matplotlib is missing for this Python ({}); install it with "
+        "tools/install-deps --python (Debian: python3-matplotlib)".format(sys.executable)
+    )
+
+# Times after the front passed the reference point at which the report gives the front.
+FRONT_TIMES = (5.0, 10.0, 20.0)
+
+
+def read_csv(path):
+    """Rows of a CSV as dicts of floats (empty cells are None); [] if the file is missing."""
+    if not os.path.exists(path):
+        return []
+    rows = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            rows.append({k: (float(v) if v not in ("", None) else None) for k, v in row.items()})
+    return rows
+
+
+def interpolate(xs, ys, x):
+    """Linear interpolation of ys(xs) at x; None outside [xs[0], xs[-1]]."""
+    if not xs or x < xs[0] or x > xs[-1]:
+        return None
+    for k in range(1, len(xs)):
+        if xs[k] >= x:
+            a, b = xs[k - 1], xs[k]
+            w = 0.0 if b == a else (x - a) / (b - a)
+            return ys[k - 1] + w * (ys[k] - ys[k - 1])
+    return ys[-1]
+
+
+def flatten(table, prefix=""):
+    """{"sediment.model": "model_2", ...} of a TOML table (arrays of tables by index)."""
+    out = {}
+    for key, value in table.items():
+        path = prefix + key
+        if isinstance(value, dict):
+            out.update(flatten(value, path + "."))
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            for i, item in enumerate(value):
+                out.update(flatten(item, "{}[{}].".format(path, i)))
+        else:
+            out[path] = value
+    return out
+
+
+class Run:
+    def __init__(self, path):
+        self.path = os.path.normpath(path)
+        self.name = os.path.basename(self.path)
+        resolved = os.path.join(self.path, "case.resolved.toml")
+        if not os.path.exists(resolved):
+            sys.exit(
+                "error: {} is not a run directory (no case.resolved.toml); pass directories "
+                "written by nigori run or nigori branch".format(path)
+            )
+        with open(resolved, "rb") as f:
+            self.case = tomllib.load(f)
+        self.settings = flatten(self.case)
+        self.model = self.settings.get("sediment.model", "none")
+        self.label = "{} ({})".format(self.model, self.name)
+        self.front = read_csv(os.path.join(self.path, "front.csv"))
+        self.deposit = read_csv(os.path.join(self.path, "deposit.csv"))
+        self.diagnostics = read_csv(os.path.join(self.path, "diagnostics.csv"))
+        self.parent = None
+        lineage = os.path.join(self.path, "lineage.toml")
+        if os.path.exists(lineage):
+            with open(lineage, "rb") as f:
+                self.parent = tomllib.load(f).get("parent")
+        passed = [r for r in self.front if r["t_f"] is not None]
+        self.t_ref = passed[0]["time"] - passed[0]["t_f"] if passed else None
+        self.tf = [r["t_f"] for r in passed]
+        self.xf = [r["x_front"] for r in passed]
+
+    def front_at(self, tf):
+        return interpolate(self.tf, self.xf, tf)
+
+    def final_deposit(self):
+        """(time, xs, mass_per_area) of the last block of deposit.csv."""
+        if not self.deposit:
+            return None, [], []
+        t = self.deposit[-1]["time"]
+        rows = [r for r in self.deposit if r["time"] == t]
+        return t, [r["x"] for r in rows], [r["mass_per_area"] for r in rows]
+
+    def released_mass(self):
+        """kg/m of grains the case says were released ([slope_tank]), or None."""
+        s = self.settings
+        if "slope_tank.release_volume" not in s:
+            return None
+        rho_l = s.get("water.density", 1000.0)
+        rho_s = s.get("sediment.rho_s", 2650.0)
+        c0 = (s["slope_tank.release_density"] - rho_l) / (rho_s - rho_l)
+        return s["slope_tank.release_volume"] * c0 * rho_s
+
+
+def fmt(v, digits=3, unit=""):
+    if v is None:
+        return "—"
+    return "{:.{}g}{}".format(v, digits, unit)
+
+
+def draw_front(runs, out):
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=150)
+    for r in runs:
+        if r.tf:
+            ax.plot(r.tf, r.xf, label=r.label, lw=1.6)
+    ax.set_xlabel("t_f: time since the front passed the reference point [s]")
+    ax.set_ylabel("front position x_front [m]")
+    ax.set_title("Density-current front")
+    ax.grid(alpha=0.3)
+    ax.legend(title="settling model")
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+
+
+def draw_deposit(runs, out):
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=150)
+    for r in runs:
+        t, xs, ms = r.final_deposit()
+        if xs:
+            ax.step(xs, ms, where="mid", label="{} at t = {:.3g} s".format(r.label, t), lw=1.4)
+    ax.set_xlabel("x from the initial shoreline [m]")
+    ax.set_ylabel("deposited mass per bed area [kg/m²]")
+    ax.set_title("Deposit along the bed")
+    ax.grid(alpha=0.3)
+    ax.legend(title="settling model")
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+
+
+def panel_times(r):
+    """Times of the concentration panels: the front at the reference point and t_f = 5, 10,
+    20 s where the run reached them, else four field times spread over the run."""
+    end = r.diagnostics[-1]["time"] if r.diagnostics else None
+    if r.t_ref is not None and end is not None:
+        times = [r.t_ref + tf for tf in (0.0,) + FRONT_TIMES if r.t_ref + tf <= end + 1e-9]
+        if len(times) >= 2:
+            return times
+    if end is None:
+        return []
+    start = r.diagnostics[0]["time"]
+    return [start + k * (end - start) / 3 for k in range(4)]
+
+
+def draw_panels(nigori, r, out):
+    times = panel_times(r)
+    if not times or not nigori:
+        return None
+    cmd = [nigori, "render", r.path, "-o", out, "--panels", ",".join("{:.6g}".format(t) for t in times), "-q"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        print("warning: panels of {} not drawn: {}".format(r.path, res.stderr.strip()), file=sys.stderr)
+        return None
+    return times
+
+
+def differing_settings(runs):
+    keys = sorted(set().union(*(r.settings.keys() for r in runs)))
+    skip = ("output.", "name")
+    diff = []
+    for k in keys:
+        if k.startswith(skip):
+            continue
+        values = [r.settings.get(k) for r in runs]
+        if any(v != values[0] for v in values):
+            diff.append((k, values))
+    return diff
+
+
+def write_report(runs, out_dir, panels):
+    lines = ["# nigori report", ""]
+    lines.append("Runs: " + ", ".join("`{}`".format(r.path) for r in runs) + ".")
+    lines.append("")
+    lines.append("## Front position")
+    lines.append("")
+    lines.append("![front](front.png)")
+    lines.append("")
+    head = "| run | model | front passes x_ref at t [s] | " + " | ".join(
+        "x_front at t_f = {:g} s [m]".format(t) for t in FRONT_TIMES) + " | run-out (furthest front) [m] |"
+    lines.append(head)
+    lines.append("|" + "---|" * (4 + len(FRONT_TIMES)))
+    for r in runs:
+        runout = max(r.xf) if r.xf else None
+        cells = [r.name, r.model, fmt(r.t_ref, 4)] + [fmt(r.front_at(t), 3) for t in FRONT_TIMES] + [fmt(runout, 3)]
+        lines.append("| " + " | ".join(cells) + " |")
+    if len(runs) == 2 and runs[0].tf and runs[1].tf:
+        lines.append("")
+        parts = []
+        for t in FRONT_TIMES:
+            a, b = runs[0].front_at(t), runs[1].front_at(t)
+            if a is not None and b is not None:
+                parts.append("{:+.3f} m at t_f = {:g} s".format(b - a, t))
+        if parts:
+            lines.append("Front of {} minus front of {}: {}.".format(runs[1].label, runs[0].label, ", ".join(parts)))
+    lines.append("")
+    lines.append("## Deposit")
+    lines.append("")
+    lines.append("![deposit](deposit.png)")
+    lines.append("")
+    lines.append("| run | at t [s] | peak deposit [kg/m²] | at x [m] | deposit beyond the toe [kg/m] | deposit on the slope [kg/m] |")
+    lines.append("|---|---|---|---|---|---|")
+    for r in runs:
+        t, xs, ms = r.final_deposit()
+        peak = max(ms) if ms else None
+        where = xs[ms.index(peak)] if ms else None
+        last = r.diagnostics[-1] if r.diagnostics else {}
+        lines.append("| {} | {} | {} | {} | {} | {} |".format(
+            r.name, fmt(t, 4), fmt(peak, 3), fmt(where, 3), fmt(last.get("floor_deposit_mass"), 4),
+            fmt(last.get("slope_deposit_mass"), 4)))
+    lines.append("")
+    lines.append("## Sediment budget")
+    lines.append("")
+    lines.append("Suspended + deposited (bed and slope) + carried out of the domain, from diagnostics.csv.")
+    lines.append("")
+    lines.append("| run | released (case) [kg/m] | initial (particles) [kg/m] | at the end [kg/m] | end vs released | end vs initial |")
+    lines.append("|---|---|---|---|---|---|")
+    for r in runs:
+        last = r.diagnostics[-1] if r.diagnostics else {}
+        released = r.released_mass()
+        initial = last.get("sediment_mass_initial")
+        end = last.get("sediment_mass")
+        rel = (end - released) / released if end is not None and released else None
+        rel0 = (end - initial) / initial if end is not None and initial else None
+        lines.append("| {} | {} | {} | {} | {} | {} |".format(
+            r.name, fmt(released, 6), fmt(initial, 6), fmt(end, 6),
+            "—" if rel is None else "{:+.2e}".format(rel),
+            "—" if rel0 is None else "{:+.2e}".format(rel0)))
+    lines.append("")
+    lines.append("## Concentration")
+    lines.append("")
+    for r in runs:
+        times = panels.get(r.name)
+        if times:
+            lines.append("### {}".format(r.label))
+            lines.append("")
+            lines.append("Times {} s{}.".format(", ".join("{:.3g}".format(t) for t in times),
+                                              " (t_f = 0, 5, 10, 20 s)" if r.t_ref is not None else ""))
+            lines.append("")
+            lines.append("![panels](panels_{}.png)".format(r.name))
+            lines.append("")
+    lines.append("## Settings")
+    lines.append("")
+    lines.append("| run | model | d50 [m] | spacing [m] | end [s] | parent |")
+    lines.append("|---|---|---|---|---|---|")
+    for r in runs:
+        s = r.settings
+        parent = "—"
+        if r.parent:
+            parent = "`{}` (t = {:.4g} s)".format(r.parent.get("checkpoint", "?"), r.parent.get("time", float("nan")))
+        lines.append("| {} | {} | {} | {} | {} | {} |".format(
+            r.name, r.model, s.get("sediment.d50"), s.get("particles.spacing"), s.get("time.end"), parent))
+    diff = differing_settings(runs)
+    if len(runs) > 1:
+        lines.append("")
+        if diff:
+            lines.append("Settings that differ between the runs:")
+            lines.append("")
+            lines.append("| key | " + " | ".join(r.name for r in runs) + " |")
+            lines.append("|---|" + "---|" * len(runs))
+            for k, values in diff:
+                lines.append("| `{}` | ".format(k) + " | ".join("`{}`".format(v) for v in values) + " |")
+        else:
+            lines.append("The runs have the same settings.")
+    lines.append("")
+    with open(os.path.join(out_dir, "report.md"), "w") as f:
+        f.write("\n".join(lines))
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="nigori report", description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", metavar="RUN", help="run directories")
+    ap.add_argument("-o", "--out", required=True, metavar="DIR", help="report directory (created)")
+    ap.add_argument("--nigori", default=None, help="nigori binary that draws the panels")
+    a = ap.parse_args()
+    runs = [Run(p) for p in a.runs]
+    names = [r.name for r in runs]
+    if len(set(names)) != len(names):
+        sys.exit("error: two runs have the same directory name ({}); their panels would "
+                 "overwrite each other".format(", ".join(names)))
+    os.makedirs(a.out, exist_ok=True)
+    draw_front(runs, os.path.join(a.out, "front.png"))
+    draw_deposit(runs, os.path.join(a.out, "deposit.png"))
+    panels = {}
+    for r in runs:
+        panels[r.name] = draw_panels(a.nigori, r, os.path.join(a.out, "panels_{}.png".format(r.name)))
+    write_report(runs, a.out, panels)
+    print("report in {}: report.md, front.png, deposit.png, {}".format(
+        a.out, ", ".join("panels_{}.png".format(n) for n in names if panels.get(n))))
+
+
+if __name__ == "__main__":
+    main()
