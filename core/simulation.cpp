@@ -782,7 +782,7 @@ Diagnostics Simulation::Diagnose() {
             }
             value = sw > 0 ? sp / sw : 0;
         } else if (pr.kind == ProbeKind::CurrentFront) {
-            value = CurrentFrontX(pr);
+            value = CurrentFrontX(pr, g);
         } else if (pr.kind == ProbeKind::Deposit) {
             Real v = 0;
             for (std::size_t i = 0; i < n; ++i)
@@ -807,16 +807,18 @@ Diagnostics Simulation::Diagnose() {
     return d;
 }
 
-Real Simulation::CurrentFrontX(const ProbeSettings& pr) const {
+Real Simulation::CurrentFrontX(const ProbeSettings& pr, const NeighbourGrid& g) const {
     // Density-current front: the furthest fluid particle (along the probe's direction from
-    // its position) that lies within the band of a wall and carries more than the threshold
-    // concentration.
+    // its position) that lies within the band of a wall and where the concentration, Shepard-
+    // averaged over the fluid within r_e, exceeds the threshold. The average keeps a lone
+    // particle just above the threshold ahead of the current from being taken for the nose.
     const Real band = pr.band > 0 ? pr.band : 3 * d0;
+    const Real re = kernel.Support();
     const Vec2 dir = pr.direction.normalized();
     Real reach = 0;
     bool found = false;
     for (std::size_t i = 0; i < particles.Size(); ++i) {
-        if (!IsFluid(particles.type[i]) || particles.c[i] <= pr.threshold) continue;
+        if (!IsFluid(particles.type[i]) || particles.c[i] <= 0) continue;
         const Real along = (particles.x[i] - pr.position).dot(dir);
         if (found && along <= reach) continue;
         bool nearBed = false;
@@ -829,6 +831,17 @@ Real Simulation::CurrentFrontX(const ProbeSettings& pr) const {
             }
         }
         if (!nearBed) continue;
+        Real sw = kernel.W(0), sc = sw * particles.c[i];
+        for (auto k = g.Begin(i); k < g.End(i); ++k) {
+            const std::int32_t j = g.Data()[k];
+            if (!IsFluid(particles.type[j])) continue;
+            const Real r = (particles.x[j] - particles.x[i]).norm();
+            if (r >= re) continue;
+            const Real w = kernel.W(r);
+            sw += w;
+            sc += w * particles.c[j];
+        }
+        if (sc <= pr.threshold * sw) continue;
         reach = along;
         found = true;
     }
@@ -839,7 +852,8 @@ void Simulation::TrackFrontPassage() {
     if (ctr.frontPassTime >= 0) return;
     for (const ProbeSettings& pr : settings.probes) {
         if (pr.kind != ProbeKind::CurrentFront) continue;
-        if (CurrentFrontX(pr) >= settings.diagnostics.frontReferenceX) ctr.frontPassTime = ctr.time;
+        if (CurrentFrontX(pr, grid) >= settings.diagnostics.frontReferenceX)
+            ctr.frontPassTime = ctr.time;
         return;  // the first current_front probe only
     }
 }

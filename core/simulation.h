@@ -109,8 +109,9 @@ class Simulation {
     Real DepositedVolume() const;
     Real RetiredVolume() const;
     /// m, value of a current_front probe now: the furthest fluid particle within the probe's
-    /// band of a wall, along its direction, whose concentration exceeds its threshold.
-    Real CurrentFrontX(const ProbeSettings& probe) const;
+    /// band of a wall, along its direction, where the concentration (Shepard-averaged over
+    /// the fluid within r_e, neighbours from g) exceeds its threshold.
+    Real CurrentFrontX(const ProbeSettings& probe, const NeighbourGrid& g) const;
     /// Whether the state holds sediment (a turbid block, or concentration or deposits set).
     bool HasSediment() const { return sedimentActive; }
 
