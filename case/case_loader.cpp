@@ -736,6 +736,31 @@ std::vector<KeyDoc> CaseKeys() {
     return docs;
 }
 
+std::vector<CaseValue> CaseValues(const Case& c) {
+    std::vector<CaseValue> values;
+    const auto add = [&](const KeyDef& d, bool inBlock, std::size_t i) {
+        const auto value = d.get(c, i);
+        values.push_back({casekeys::ValuePath(d.table, inBlock, i, d.key),
+                          value ? casekeys::FormatValue(*value) : "", d.unit, d.description,
+                          d.describesState});
+    };
+    for (const KeyDef& d : casekeys::Keys()) {
+        if (!d.inBlock) {
+            add(d, false, 0);
+        }
+    }
+    for (const BlockDef& blk : casekeys::Blocks()) {
+        for (std::size_t i = 0; i < blk.count(c); ++i) {
+            for (const KeyDef& d : casekeys::Keys()) {
+                if (d.inBlock && d.table == blk.table) {
+                    add(d, true, i);
+                }
+            }
+        }
+    }
+    return values;
+}
+
 std::vector<KeyChange> DiffCases(const Case& before, const Case& after) {
     const auto text = [](const KeyDef& d, const Case& c, std::size_t i) -> std::string {
         const auto value = d.get(c, i);

@@ -40,6 +40,18 @@ struct KeyDoc {
 /// Every key of the case format, in the order of ResolvedToml.
 std::vector<KeyDoc> CaseKeys();
 
+/// One value of a case as ResolvedToml writes it.
+struct CaseValue {
+    std::string path;   ///< value path, e.g. "time.cfl", "probe[1].position"
+    std::string value;  ///< TOML text; "" where the key is unset
+    std::string unit;   ///< SI unit, empty if dimensionless
+    std::string description;
+    bool describesState = false;  ///< see KeyDoc::describesState
+};
+
+/// Every value of c (each key of each [[...]] block), in ResolvedToml order.
+std::vector<CaseValue> CaseValues(const Case& c);
+
 /// One value that differs between two cases.
 struct KeyChange {
     std::string path;    ///< value path, e.g. "time.cfl", "fluid[0].box"; a whole block: "wall[1]"

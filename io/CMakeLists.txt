@@ -1,4 +1,4 @@
-add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp
+add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp progress.cpp
                              deposit_writer.cpp run.cpp checkpoint_files.cpp lineage.cpp inspect.cpp
                              frame_writer.cpp render_source.cpp render_command.cpp)
 target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})

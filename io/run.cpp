@@ -5,7 +5,6 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
-#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +31,8 @@
 #include "io/field_writer.h"
 #include "io/frame_writer.h"
 #include "io/lineage.h"
+#include "io/output_schedule.h"
+#include "io/progress.h"
 #include "replay/checkpoint.h"
 
 #ifndef NIGORI_VERSION
@@ -82,30 +83,6 @@ double Seconds(Clock::time_point since) {
     return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-/// "42s", "12m05s", "3h04m".
-std::string FormatDuration(double s) {
-    if (!std::isfinite(s) || s < 0) return "--";
-    const auto total = static_cast<long long>(std::llround(s));
-    if (total < 60) return fmt::format("{}s", total);
-    if (total < 3600) return fmt::format("{}m{:02d}s", total / 60, total % 60);
-    return fmt::format("{}h{:02d}m", total / 3600, (total % 3600) / 60);
-}
-
-/// The line the progress bar occupies on stdout, shared with the console log sink so that a
-/// log message first erases the bar.
-struct ConsoleLine {
-    std::mutex mutex;
-    bool barShown = false;
-
-    void EraseLocked() {
-        if (barShown) {
-            std::fputs("\r\x1b[2K", stdout);
-            std::fflush(stdout);
-            barShown = false;
-        }
-    }
-};
-
 /// Forwards to a console sink after erasing the progress bar.
 class BarAwareSink : public spdlog::sinks::sink {
   public:
@@ -144,115 +121,6 @@ class DefaultLoggerGuard {
 
   private:
     std::shared_ptr<spdlog::logger> previous, current;
-};
-
-/// One-line progress bar on a terminal, redrawn with '\r' at most ten times a second.
-class ProgressBar {
-  public:
-    ProgressBar(std::shared_ptr<ConsoleLine> line_, double tStart_, double tEnd_)
-        : line(std::move(line_)), tStart(tStart_), tEnd(tEnd_), started(Clock::now()) {}
-
-    void Update(const Simulation& sim, bool force = false) {
-        const auto now = Clock::now();
-        if (!force && now - lastDraw < std::chrono::milliseconds(100)) return;
-        lastDraw = now;
-        const double t = sim.Time();
-        const double span = tEnd - tStart;
-        const double frac = span > 0 ? std::clamp((t - tStart) / span, 0.0, 1.0) : 1.0;
-        const double wall = Seconds(started);
-        const double eta = t > tStart ? (tEnd - t) * wall / (t - tStart)
-                                      : std::numeric_limits<double>::quiet_NaN();
-        const std::string text =
-            fmt::format(" {:3.0f}%  t {:.5g}/{:.5g} s  step {}  dt {:.2e} s  ppe {}  ETA {}",
-                        100 * frac, t, tEnd, sim.StepCount(), static_cast<double>(sim.LastDt()),
-                        sim.LastPpeIterations(), FormatDuration(eta));
-        const int columns = TerminalColumns();
-        const int barWidth = std::clamp(columns - 72, 10, 30);  // fixed per terminal width
-        const int filled = static_cast<int>(std::floor(frac * barWidth));
-        std::string out = "\r[" + std::string(static_cast<std::size_t>(filled), '#') +
-                          std::string(static_cast<std::size_t>(barWidth - filled), '-') + "]" +
-                          text;
-        // Never wrap: a wrapped line cannot be redrawn with '\r'.
-        if (static_cast<int>(out.size()) > columns) out.resize(static_cast<std::size_t>(columns));
-        std::lock_guard lock(line->mutex);
-        std::fputs("\r\x1b[2K", stdout);
-        std::fputs(out.c_str(), stdout);
-        std::fflush(stdout);
-        line->barShown = true;
-    }
-
-    /// Draw the final state and end the line.
-    void Finish(const Simulation& sim) {
-        Update(sim, true);
-        std::lock_guard lock(line->mutex);
-        std::fputs("\n", stdout);
-        std::fflush(stdout);
-        line->barShown = false;
-    }
-
-  private:
-    static int TerminalColumns() {
-        winsize ws{};
-        if (ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
-        return 80;
-    }
-
-    std::shared_ptr<ConsoleLine> line;
-    double tStart, tEnd;
-    Clock::time_point started;
-    Clock::time_point lastDraw{};
-};
-
-/// The tolerance within which an output time counts as reached (a rounding-sized remainder is
-/// not worth a step; Simulation accepts capped steps below time.min_dt, so any larger one is
-/// taken). It depends on the target time and the settings only, never on where the run
-/// started, so a resumed run takes the same decisions as the uninterrupted one.
-class Tolerance {
-  public:
-    explicit Tolerance(const Case& c) {
-        double scale = static_cast<double>(c.sim.time.end);
-        for (const double every : {static_cast<double>(c.output.fieldEvery),
-                                   static_cast<double>(c.output.diagnosticsEvery),
-                                   static_cast<double>(c.output.frameEvery)}) {
-            if (every > 0) scale = std::min(scale, every);
-        }
-        absolute = 1e-9 * scale;
-    }
-    double operator()(double target) const {
-        return std::max(absolute, 16 * std::numeric_limits<double>::epsilon() *
-                                      std::max(1.0, std::abs(target)));
-    }
-    /// Whether time t has reached target.
-    bool Reached(double t, double target) const { return t >= target - (*this)(target); }
-
-  private:
-    double absolute = 0;
-};
-
-/// Output times every * k, k = 1, 2, ...; every <= 0 means none.
-class OutputClock {
-  public:
-    OutputClock(double every_, double t, const Tolerance& tol_) : every(every_), tol(tol_) {
-        Advance(t);
-    }
-    double Next() const {
-        return every > 0 ? static_cast<double>(k) * every : std::numeric_limits<double>::infinity();
-    }
-    bool Due(double t) const { return every > 0 && tol.Reached(t, Next()); }
-    /// Sets k to the smallest k >= 1 whose time t has not reached: a function of t alone, so
-    /// a run resumed at t continues the schedule of the run it came from.
-    void Advance(double t) {
-        if (every <= 0) return;
-        auto m = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(t / every)));
-        while (m > 1 && !tol.Reached(t, static_cast<double>(m - 1) * every)) --m;
-        while (tol.Reached(t, static_cast<double>(m) * every)) ++m;
-        k = m;
-    }
-
-  private:
-    double every;
-    Tolerance tol;
-    std::int64_t k = 1;
 };
 
 /// Removes field files of an earlier run in the same directory; returns how many.

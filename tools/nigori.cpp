@@ -15,6 +15,7 @@
 #include "io/run.h"
 #include "render_cli.h"
 #include "replay/checkpoint.h"
+#include "shell_cli.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
@@ -333,6 +334,10 @@ int main(int argc, char** argv) {
     nigori::cli::RenderArgs renderArgs;
     CLI::App* render = nigori::cli::AddRenderCommand(app, renderArgs);
 
+    nigori::shell::ConsoleOptions shellOptions;
+    shellOptions.history = "default";
+    CLI::App* shell = nigori::cli::AddShellCommand(app, shellOptions);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -358,5 +363,6 @@ int main(int argc, char** argv) {
     if (inspect->parsed()) return Inspect(inspectPath, inspectJson);
     if (lineage->parsed()) return Lineage(lineageDirs);
     if (render->parsed()) return nigori::cli::RunRenderCommand(renderArgs);
+    if (shell->parsed()) return nigori::cli::RunShellCommand(shellOptions);
     return 1;
 }

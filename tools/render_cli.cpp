@@ -57,15 +57,7 @@ std::string Footer() {
 
 }  // namespace
 
-CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& a) {
-    CLI::App* cmd = app.add_subcommand(
-        "render", "Draw PNG frames, a movie or a multi-panel figure of a run's fields (headless)");
-    cmd->add_option("SRC", a.source, "Run directory, field file (.h5) or checkpoint")
-        ->required()
-        ->check(CLI::ExistingPath);
-    cmd->add_option("-o,--out", a.out,
-                    "Directory for frame_NNNNN.png, or one .png file (one time, or --panels)")
-        ->type_name("DEST");
+void AddFrameOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--field", a.field,
                     "Particle field to show (vectors by magnitude); default concentration")
         ->type_name("F");
@@ -73,11 +65,6 @@ CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& a) {
                     "Frame size in pixels, default 1600x600 (--panels: 1600 "
                     "wide, as tall as the panels need)")
         ->type_name("WxH");
-    cmd->add_option("--times", a.times, "Only the snapshots nearest to these times (s)")
-        ->type_name("T1,T2,...");
-    cmd->add_option("--every", a.every, "Only the snapshots nearest to multiples of DT (s)")
-        ->type_name("DT")
-        ->check(CLI::PositiveNumber);
     cmd->add_option("--view", a.view, "Zoom to this world rectangle (m)")->type_name("X0,X1,Y0,Y1");
     cmd->add_option("--range", a.range,
                     "Colour-bar range in the field's unit; default: the data's, rounded")
@@ -90,14 +77,6 @@ CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& a) {
                     "discs (one per particle), interpolated (smooth SPH field) or auto "
                     "(interpolated for concentration, discs otherwise)")
         ->type_name("STYLE");
-    cmd->add_option("--movie", a.movie, "Also encode the frames into this H.264 MP4 (ffmpeg)")
-        ->type_name("FILE.mp4");
-    cmd->add_option("--fps", a.fps, "Movie frames per second (default 25)")
-        ->type_name("N")
-        ->check(CLI::PositiveNumber);
-    cmd->add_option("--panels", a.panels,
-                    "One figure (-o) of these times stacked, with one shared colour bar")
-        ->type_name("T1,T2,...");
     cmd->add_option("--deposit-scale", a.depositScale,
                     "Exaggeration of the deposit band's thickness; default: about 3 spacings "
                     "at its thickest, a round factor shown in the legend")
@@ -107,6 +86,44 @@ CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& a) {
                     "Particle spacing d0 (m); default: from the case, else from the particles")
         ->type_name("D0")
         ->check(CLI::PositiveNumber);
+}
+
+render::FrameOptions FrameOptionsOf(const RenderArgs& a) {
+    render::FrameOptions f;
+    f.field = a.field;
+    f.colormap = a.colormap;
+    f.style = render::ParseFrameStyle(a.style);
+    if (!a.size.empty()) ParseSize(a.size, f.width, f.height);
+    if (!a.view.empty()) f.view = ParseView(a.view);
+    if (!a.range.empty()) f.range = ParseRange(a.range);
+    f.depositScale = a.depositScale;
+    f.spacing = a.spacing;
+    return f;
+}
+
+CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& a) {
+    CLI::App* cmd = app.add_subcommand(
+        "render", "Draw PNG frames, a movie or a multi-panel figure of a run's fields (headless)");
+    cmd->add_option("SRC", a.source, "Run directory, field file (.h5) or checkpoint")
+        ->required()
+        ->check(CLI::ExistingPath);
+    cmd->add_option("-o,--out", a.out,
+                    "Directory for frame_NNNNN.png, or one .png file (one time, or --panels)")
+        ->type_name("DEST");
+    AddFrameOptions(cmd, a);
+    cmd->add_option("--times", a.times, "Only the snapshots nearest to these times (s)")
+        ->type_name("T1,T2,...");
+    cmd->add_option("--every", a.every, "Only the snapshots nearest to multiples of DT (s)")
+        ->type_name("DT")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--movie", a.movie, "Also encode the frames into this H.264 MP4 (ffmpeg)")
+        ->type_name("FILE.mp4");
+    cmd->add_option("--fps", a.fps, "Movie frames per second (default 25)")
+        ->type_name("N")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--panels", a.panels,
+                    "One figure (-o) of these times stacked, with one shared colour bar")
+        ->type_name("T1,T2,...");
     cmd->add_flag("-q,--quiet", a.quiet, "Print only warnings and errors");
     cmd->footer(Footer());
     return cmd;
@@ -117,24 +134,15 @@ int RunRenderCommand(const RenderArgs& a) {
     try {
         o.source = a.source;
         o.out = a.out;
-        o.frame.field = a.field;
-        o.frame.colormap = a.colormap;
-        o.frame.style = render::ParseFrameStyle(a.style);
-        if (!a.size.empty()) {
-            ParseSize(a.size, o.frame.width, o.frame.height);
-            o.sizeGiven = true;
-        }
+        o.frame = FrameOptionsOf(a);
+        o.sizeGiven = !a.size.empty();
         if (!a.times.empty())
             o.times = ParseNumberList(a.times, "--times", 0, "times in seconds, e.g. 0.5,1,2");
         if (!a.panels.empty())
             o.panels = ParseNumberList(a.panels, "--panels", 0, "times in seconds, e.g. 5,10,20");
         o.every = a.every;
-        if (!a.view.empty()) o.frame.view = ParseView(a.view);
-        if (!a.range.empty()) o.frame.range = ParseRange(a.range);
         o.movie = a.movie;
         o.fps = a.fps;
-        o.frame.depositScale = a.depositScale;
-        o.frame.spacing = a.spacing;
         o.quiet = a.quiet;
     } catch (const std::invalid_argument& e) {
         fmt::print(stderr, "error: {}\n", e.what());

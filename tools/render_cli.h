@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "render/frame_renderer.h"
+
 namespace nigori::cli {
 
 struct RenderArgs {
@@ -11,6 +13,13 @@ struct RenderArgs {
     double every = 0, fps = 25, depositScale = 0, spacing = 0;
     bool quiet = false;
 };
+
+/// Adds the options of one frame (--field, --size, --view, --range, --colormap, --style,
+/// --deposit-scale, --spacing) to cmd; nigori render and the shell's render share them.
+void AddFrameOptions(CLI::App* cmd, RenderArgs& args);
+
+/// The frame options of args. Throws std::invalid_argument naming a bad option value.
+render::FrameOptions FrameOptionsOf(const RenderArgs& args);
 
 /// Adds `render` with its options and help to app.
 CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& args);

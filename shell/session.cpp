@@ -1,0 +1,981 @@
+#include "shell/session.h"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <unordered_map>
+
+#include "case/case_loader.h"
+#include "io/checkpoint_files.h"
+#include "io/deposit_writer.h"
+#include "io/diagnostics_writer.h"
+#include "io/field_writer.h"
+#include "io/lineage.h"
+#include "io/output_schedule.h"
+#include "io/progress.h"
+#include "render/field_values.h"
+#include "render/frame_renderer.h"
+#include "render/png_io.h"
+#include "tools/render_cli.h"
+
+namespace nigori::shell {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Session::Branch {
+    std::string name;
+    Case c;
+    std::unique_ptr<Simulation> sim;
+    std::string origin;  ///< where it came from, for branches and run.log
+    /// Recorded in its checkpoints and in lineage.toml by save: the checkpoint file it was
+    /// loaded from, or the in-session state it was branched from.
+    std::optional<CheckpointParent> parent;
+    std::vector<Diagnostics> rows;  ///< diagnostics at output times since the branch began
+    std::vector<std::string> log;   ///< what the session did on it (run.log of save)
+};
+
+struct Session::Stored {
+    std::string name;
+    std::string branch;  ///< the branch it was taken of
+    std::string file;    ///< also written there ("" if only in memory)
+    Checkpoint ck;
+};
+
+struct Session::RunResult {
+    std::int64_t steps = 0;
+    double t0 = 0, t1 = 0;  ///< s
+    double wall = 0;        ///< s
+    bool interrupted = false;
+    bool stopped = false;  ///< non-finite values or a too-small step
+    std::string problem;
+    std::int64_t notConverged = 0;
+};
+
+namespace {
+
+double Since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// A number argument; what names it in the message.
+double Number(const std::string& text, const std::string& what) {
+    std::string t = text;
+    if (t.size() > 1 && t.back() == 's') t.pop_back();  // "0.5s"
+    double v = 0;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v)) {
+        throw CommandError(fmt::format("{}: expected a number, got '{}'", what, text));
+    }
+    return v;
+}
+
+void NeedArgs(const std::vector<std::string>& a, std::size_t lo, std::size_t hi,
+              const std::string& command) {
+    if (a.size() < lo || a.size() > hi) {
+        for (const CommandInfo& c : Commands()) {
+            if (c.name == command) {
+                throw CommandError(fmt::format("usage: {}", c.usage));
+            }
+        }
+    }
+}
+
+/// "probe.0.position" -> "probe[0].position" (the path form of CaseValues).
+std::string NormalKey(const std::string& key) {
+    std::vector<std::string> parts;
+    std::string part;
+    for (const char ch : key + ".") {
+        if (ch == '.' || ch == '[' || ch == ']') {
+            if (!part.empty()) parts.push_back(part);
+            part.clear();
+        } else {
+            part += ch;
+        }
+    }
+    std::string out;
+    for (const std::string& p : parts) {
+        const bool index =
+            std::all_of(p.begin(), p.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+        if (index && !out.empty()) {
+            out += "[" + p + "]";
+        } else {
+            out += (out.empty() ? "" : ".") + p;
+        }
+    }
+    return out;
+}
+
+std::string ValueText(const std::string& v) { return v.empty() ? "(unset)" : v; }
+
+/// One number per particle of a registry field (vectors: magnitude; also the vectors).
+struct FieldData {
+    std::string name, unit;
+    bool onWalls = false;
+    bool vector = false;
+    std::vector<double> values;
+    std::vector<Vec2> vectors;
+};
+
+FieldData GetField(Simulation& sim, const std::string& name) {
+    ParticleArrays& p = sim.Particles();
+    FieldData f;
+    for (const FieldInfo& info : p.Fields()) {
+        if (info.name != name) continue;
+        f.name = name;
+        f.unit = info.unit == "1" ? "" : info.unit;
+        std::visit(
+            [&](auto* data) {
+                using T = typename std::remove_pointer_t<decltype(data)>::value_type;
+                for (const T& v : *data) {
+                    if constexpr (std::is_same_v<T, Vec2>) {
+                        f.vector = true;
+                        f.vectors.push_back(v);
+                        f.values.push_back(static_cast<double>(v.norm()));
+                    } else {
+                        f.values.push_back(static_cast<double>(v));
+                    }
+                }
+            },
+            info.data);
+        f.onWalls = name != "position" && render::ExtractField(p, name).onWalls;
+        return f;
+    }
+    std::vector<std::string> names;
+    for (const FieldInfo& info : p.Fields()) names.push_back(info.name);
+    throw CommandError(
+        fmt::format("no field '{}'; the fields are: {}", name, fmt::join(names, ", ")));
+}
+
+bool Carries(const ParticleArrays& p, std::size_t i, bool onWalls) {
+    return p.Type(i) == (onWalls ? ParticleType::Wall : ParticleType::Fluid);
+}
+
+std::string WithUnit(double v, const std::string& unit) {
+    return unit.empty() ? fmt::format("{:.6g}", v) : fmt::format("{:.6g} {}", v, unit);
+}
+
+/// The front: the case's front probes, else the furthest fluid particle.
+std::vector<std::pair<std::string, double>> Fronts(Simulation& sim) {
+    std::vector<std::pair<std::string, double>> out;
+    const Diagnostics d = sim.Diagnose();
+    const auto& probes = sim.Settings().probes;
+    for (std::size_t k = 0; k < probes.size() && k < d.probes.size(); ++k) {
+        if (probes[k].kind != ProbeKind::Pressure) {
+            out.emplace_back(d.probes[k].first, static_cast<double>(d.probes[k].second));
+        }
+    }
+    if (out.empty()) {
+        double x = -std::numeric_limits<double>::infinity();
+        const ParticleArrays& p = sim.Particles();
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (p.Type(i) == ParticleType::Fluid) x = std::max(x, static_cast<double>(p.x[i].x()));
+        out.emplace_back("furthest fluid x", x);
+    }
+    return out;
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw CommandError("cannot write " + path.string());
+}
+
+bool IsCheckpointPath(const std::string& path) {
+    const std::string ext = fs::path(path).extension().string();
+    return ext == ".ckpt" || ext == ".nigori";
+}
+
+}  // namespace
+
+template <typename... T>
+void Session::Print(const char* format, const T&... args) const {
+    fmt::print(opt.out, fmt::runtime(format), args...);
+    std::fflush(opt.out);
+}
+
+Session::Session(SessionOptions options) : opt(std::move(options)) {
+    if (opt.threads > 0) omp_set_num_threads(opt.threads);
+}
+
+Session::~Session() = default;
+
+std::string Session::CurrentBranch() const { return current; }
+
+std::vector<std::string> Session::BranchNames() const {
+    std::vector<std::string> names;
+    for (const auto& [name, b] : branches) names.push_back(name);
+    return names;
+}
+
+Session::Branch& Session::Current() {
+    if (current.empty()) {
+        throw CommandError(
+            "no simulation loaded: load CASE.toml (or a checkpoint, or a run directory) first");
+    }
+    return *branches.at(current);
+}
+
+Session::Branch& Session::Find(const std::string& name) {
+    const auto it = branches.find(name);
+    if (it == branches.end()) {
+        throw CommandError(fmt::format("no branch '{}'; the branches are: {}", name,
+                                       fmt::join(BranchNames(), ", ")));
+    }
+    return *it->second;
+}
+
+bool Session::Execute(const std::string& line) {
+    const std::vector<std::string> words = SplitWords(line);
+    if (words.empty()) return true;
+    const std::string& cmd = words.front();
+    const Args a(words.begin() + 1, words.end());
+    if (cmd == "quit" || cmd == "exit") return false;
+    if (cmd == "help") {
+        NeedArgs(a, 0, 1, "help");
+        Print("{}", HelpText(a.empty() ? "" : a[0]));
+        return true;
+    }
+    using Handler = void (Session::*)(const Args&);
+    static const std::vector<std::pair<std::string, Handler>> handlers = {
+        {"load", &Session::Load},
+        {"run", &Session::Run},
+        {"step", &Session::StepCommand},
+        {"status", &Session::Status},
+        {"get", &Session::Get},
+        {"set", &Session::Set},
+        {"probe", &Session::Probe},
+        {"stats", &Session::Stats},
+        {"render", &Session::Render},
+        {"checkpoint", &Session::CheckpointCommand},
+        {"checkpoints", &Session::Checkpoints},
+        {"restore", &Session::Restore},
+        {"branch", &Session::BranchCommand},
+        {"branches", &Session::Branches},
+        {"switch", &Session::Switch},
+        {"diff", &Session::Diff},
+        {"save", &Session::Save},
+    };
+    for (const auto& [name, handler] : handlers) {
+        if (name == cmd) {
+            try {
+                (this->*handler)(a);
+            } catch (const CommandError&) {
+                throw;
+            } catch (const std::exception& e) {  // CaseError, CheckpointError, I/O errors
+                throw CommandError(fmt::format("{}: {}", cmd, e.what()));
+            }
+            return true;
+        }
+    }
+    std::string close;
+    for (const CommandInfo& c : Commands()) {
+        if (c.name.rfind(cmd.substr(0, 2), 0) == 0) close += (close.empty() ? "" : ", ") + c.name;
+    }
+    throw CommandError(fmt::format("unknown command '{}'{}; help lists the commands", cmd,
+                                   close.empty() ? "" : " (did you mean " + close + "?)"));
+}
+
+Case Session::ChangedCase(const Case& base, const std::string& sourceName, const Args& overrides,
+                          const std::string& what, std::vector<KeyChange>& changes) const {
+    Case c = LoadCaseString(ResolvedToml(base), sourceName, overrides);
+    c.sourcePath = base.sourcePath;
+    changes = DiffCases(base, c);
+    std::string refused;
+    for (const KeyChange& k : changes) {
+        if (k.describesState) refused += (refused.empty() ? "" : ", ") + k.path;
+    }
+    if (!refused.empty()) {
+        throw CommandError(fmt::format(
+            "{}: {} describe(s) the particle set (geometry, spacing, particle count), which a "
+            "live simulation cannot change; load the case again instead (load CASE.toml "
+            "KEY=VALUE)",
+            what, refused));
+    }
+    return c;
+}
+
+std::unique_ptr<Simulation> Session::Rebuild(const Case& c, const Checkpoint& ck,
+                                             const std::string& from) const {
+    auto sim = std::make_unique<Simulation>(c.sim);
+    RestoreCheckpoint(ck, *sim, from);
+    return sim;
+}
+
+void Session::Record(Branch& b) {
+    Diagnostics d = b.sim->Diagnose();
+    d.time = b.sim->Time();
+    d.step = b.sim->StepCount();
+    b.rows.push_back(std::move(d));
+}
+
+void Session::Load(const Args& a) {
+    if (a.empty()) throw CommandError("usage: load SRC [KEY=VALUE...]");
+    const std::string src = a[0];
+    const Args overrides(a.begin() + 1, a.end());
+    for (const std::string& o : overrides) {
+        if (o.find('=') == std::string::npos)
+            throw CommandError(fmt::format("load: expected KEY=VALUE after SRC, got '{}'", o));
+    }
+    auto b = std::make_unique<Branch>();
+    b->name = current.empty() ? "main" : current;
+    std::error_code ec;
+    std::string ckPath;
+    if (fs::is_directory(src, ec)) {
+        const auto files = ListCheckpoints((fs::path(src) / "checkpoints").string());
+        if (files.empty()) {
+            throw CommandError(fmt::format(
+                "load: {} is a directory without checkpoints/checkpoint_<step>.ckpt; give a "
+                "case file (.toml), a checkpoint or the run directory of nigori run",
+                src));
+        }
+        ckPath = files.back().path;
+    } else if (IsCheckpointPath(src)) {
+        ckPath = src;
+    } else if (!fs::exists(src, ec)) {
+        throw CommandError(fmt::format("load: {}: no such file or directory", src));
+    }
+    if (ckPath.empty()) {
+        b->c = LoadCaseFile(src, overrides);
+        b->sim = std::make_unique<Simulation>(b->c.sim);
+        b->origin = fmt::format("case {}", src);
+    } else {
+        const Checkpoint ck = ReadCheckpointFile(ckPath);
+        const Case base = LoadCaseString(ck.caseText, ckPath);
+        std::vector<KeyChange> changes;
+        b->c = ChangedCase(base, ckPath, overrides, "load", changes);
+        b->sim = Rebuild(b->c, ck, ckPath);
+        CheckpointParent parent;
+        parent.checkpoint = fs::absolute(ckPath).lexically_normal().string();
+        parent.stateHash = ck.stateHash;
+        parent.fileHash = ck.checksum;
+        parent.time = static_cast<double>(ck.counters.time);
+        parent.step = ck.counters.step;
+        for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
+        b->parent = parent;
+        b->origin = fmt::format("checkpoint {}", ckPath);
+    }
+    for (const std::string& o : overrides) b->origin += " " + o;
+    b->log.push_back(fmt::format("{} load {} (t = {} s, step {})", UtcNow(), b->origin,
+                                 b->sim->Time(), b->sim->StepCount()));
+    Record(*b);
+    Simulation& sim = *b->sim;
+    Print("{}: case '{}', {} particles ({} fluid), t = {} s, step {}\n", b->name, b->c.name,
+          sim.Particles().Size(), sim.NumFluid(), sim.Time(), sim.StepCount());
+    current = b->name;
+    branches[b->name] = std::move(b);
+}
+
+Session::RunResult Session::Advance(double tEnd, std::int64_t maxSteps, bool showBar) {
+    Branch& b = Current();
+    Simulation& sim = *b.sim;
+    const Case& c = b.c;
+    RunResult r;
+    r.t0 = sim.Time();
+    const auto started = Clock::now();
+    const Tolerance tol(c);
+    OutputClock fieldClock(c.output.fieldEvery, r.t0, tol);
+    OutputClock diagClock(c.output.diagnosticsEvery, r.t0, tol);
+    OutputClock frameClock(c.output.frameEvery, r.t0, tol);
+    std::unique_ptr<ProgressBar> bar;
+    if (showBar && opt.progress && std::isfinite(tEnd))
+        bar = std::make_unique<ProgressBar>(std::make_shared<ConsoleLine>(), r.t0, tEnd);
+    const auto interrupted = [&] { return opt.interrupted && opt.interrupted(); };
+    while (!interrupted()) {
+        const double t = sim.Time();
+        if (maxSteps >= 0 && r.steps >= maxSteps) break;
+        if (std::isfinite(tEnd) && tol.Reached(t, tEnd)) break;
+        const double target =
+            std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
+        const std::int64_t before = sim.StepCount();
+        const StepStatus status =
+            sim.Step(std::isfinite(target) ? static_cast<Real>(target - t) : 0);
+        if (sim.StepCount() > before) ++r.steps;
+        if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
+            r.stopped = true;
+            r.problem = DescribeStepStatus(status);
+            break;
+        }
+        if ((status & PressureNotConverged) != 0) ++r.notConverged;
+        const double tn = sim.Time();
+        if (diagClock.Due(tn)) {
+            Record(b);
+            diagClock.Advance(tn);
+        }
+        if (fieldClock.Due(tn)) fieldClock.Advance(tn);
+        if (frameClock.Due(tn)) frameClock.Advance(tn);
+        if (bar) bar->Update(sim);
+    }
+    r.interrupted = !r.stopped && interrupted();
+    if (bar) bar->Finish(sim);
+    r.t1 = sim.Time();
+    r.wall = Since(started);
+    lastInterrupted = r.interrupted;
+    b.log.push_back(fmt::format("{} {} step(s), t = {} .. {} s{}", UtcNow(), r.steps, r.t0, r.t1,
+                                r.interrupted ? " (interrupted)" : ""));
+    return r;
+}
+
+void Session::Report(const RunResult& r) {
+    const Simulation& sim = *Current().sim;
+    Print("{}: {} step(s) in {:.2f} s wall, t = {:.6g} .. {:.6g} s, step {}, dt {:.3e} s\n",
+          current, r.steps, r.wall, r.t0, r.t1, sim.StepCount(), static_cast<double>(sim.LastDt()));
+    if (r.notConverged > 0)
+        Print("warning: the pressure did not converge in {} step(s)\n", r.notConverged);
+    if (r.interrupted) {
+        Print(
+            "interrupted at t = {:.6g} s, step {}; the session goes on (the state is that after "
+            "the last step)\n",
+            r.t1, sim.StepCount());
+    }
+    if (r.stopped) {
+        throw CommandError(fmt::format(
+            "the simulation stopped at step {}, t = {} s: {}; go back with restore NAME, or "
+            "set time.cfl smaller",
+            sim.StepCount(), sim.Time(), r.problem));
+    }
+}
+
+void Session::Run(const Args& a) {
+    Branch& b = Current();
+    const double t = b.sim->Time();
+    double tEnd = static_cast<double>(b.c.sim.time.end);
+    if (a.size() == 2 && a[0] == "until") {
+        tEnd = Number(a[1], "run until TIME");
+    } else if (a.size() == 1 && a[0] != "until") {
+        const double d = Number(a[0], "run DURATION");
+        if (!(d > 0)) throw CommandError("run DURATION: the duration must be positive");
+        tEnd = t + d;
+    } else if (!a.empty()) {
+        throw CommandError("usage: run DURATION | run until TIME | run (to time.end)");
+    }
+    const Tolerance tol(b.c);
+    if (tol.Reached(t, tEnd)) {
+        throw CommandError(fmt::format(
+            "{} is already at t = {} s, not before {} s; give a duration (run 0.5) or a later "
+            "time (run until {})",
+            current, t, tEnd, t + 1));
+    }
+    Print("running {} from t = {:.6g} to {:.6g} s (Ctrl-C stops)\n", current, t, tEnd);
+    Report(Advance(tEnd, -1, true));
+}
+
+void Session::StepCommand(const Args& a) {
+    NeedArgs(a, 0, 1, "step");
+    Current();
+    const double n = a.empty() ? 1 : Number(a[0], "step N");
+    if (!(n >= 1) || n != std::floor(n))
+        throw CommandError("step N: N must be a whole number >= 1");
+    Report(Advance(std::numeric_limits<double>::infinity(), static_cast<std::int64_t>(n), false));
+}
+
+void Session::Status(const Args& a) {
+    NeedArgs(a, 0, 0, "status");
+    Branch& b = Current();
+    Simulation& sim = *b.sim;
+    const ParticleArrays& p = sim.Particles();
+    std::size_t count[4] = {0, 0, 0, 0};
+    for (std::size_t i = 0; i < p.Size(); ++i) ++count[std::min<std::size_t>(p.type[i], 3)];
+    Print("branch {}: case '{}', from {}\n", b.name, b.c.name, b.origin);
+    Print("time {:.6g} s, step {}, dt {:.3e} s (next stable {:.3e} s), end {} s\n", sim.Time(),
+          sim.StepCount(), static_cast<double>(sim.LastDt()),
+          static_cast<double>(sim.StableTimeStep()), static_cast<double>(b.c.sim.time.end));
+    Print("particles {}: fluid {}, wall {}, dummy {}, retired {}\n", p.Size(), count[0], count[1],
+          count[2], count[3]);
+    Print("pressure: {} iterations, residual {:.3e}{}\n", sim.LastPpeIterations(),
+          static_cast<double>(sim.LastPpeResidual()),
+          sim.Counters().lastConverged ? "" : " (not converged)");
+    if (sim.HasSediment()) {
+        Print(
+            "sediment ({} settling): suspended {:.6g} m^3/m, deposited {:.6g} m^3/m, left the "
+            "domain {:.6g} m^3/m\n",
+            sim.SettlingModelName(), static_cast<double>(sim.SuspendedVolume()),
+            static_cast<double>(sim.DepositedVolume()), static_cast<double>(sim.RetiredVolume()));
+    } else {
+        Print("sediment: none\n");
+    }
+    for (const auto& [name, x] : Fronts(sim)) Print("front: {} = {:.6g} m\n", name, x);
+    Print("state hash {}\n", HashText(sim.StateHash()));
+}
+
+void Session::Get(const Args& a) {
+    NeedArgs(a, 0, 1, "get");
+    const Branch& b = Current();
+    const std::vector<CaseValue> values = CaseValues(b.c);
+    const std::string key = a.empty() ? "" : NormalKey(a[0]);
+    std::string out;
+    for (const CaseValue& v : values) {
+        const bool exact = v.path == key;
+        const bool under = key.empty() || v.path.rfind(key + ".", 0) == 0;
+        if (!exact && !under) continue;
+        out += fmt::format("{} = {}{}", v.path, ValueText(v.value),
+                           v.unit.empty() ? "" : "  # " + v.unit);
+        if (exact)
+            out += fmt::format("\n  {}{}", v.description,
+                               v.describesState ? " (describes the state: fixed)" : "");
+        out += "\n";
+    }
+    if (out.empty()) {
+        std::string close;
+        const std::string last = key.substr(key.rfind('.') + 1);
+        for (const CaseValue& v : values) {
+            if (v.path.find(last) != std::string::npos && close.size() < 200)
+                close += (close.empty() ? "" : ", ") + v.path;
+        }
+        throw CommandError(fmt::format("get: no setting '{}'{}; get alone lists them all", a[0],
+                                       close.empty() ? "" : " (close: " + close + ")"));
+    }
+    Print("{}", out);
+}
+
+void Session::Set(const Args& a) {
+    if (a.empty()) throw CommandError("usage: set KEY VALUE | set KEY=VALUE...");
+    Branch& b = Current();
+    Args overrides;
+    if (a[0].find('=') == std::string::npos) {
+        if (a.size() < 2) throw CommandError("usage: set KEY VALUE (e.g. set time.cfl 0.05)");
+        std::string value = a[1];
+        for (std::size_t k = 2; k < a.size(); ++k) value += " " + a[k];
+        overrides.push_back(a[0] + "=" + value);
+    } else {
+        overrides = a;
+    }
+    // Strings may go without TOML quotes: set sediment.model model_1.
+    const std::vector<CaseValue> values = CaseValues(b.c);
+    for (std::string& o : overrides) {
+        const std::size_t eq = o.find('=');
+        const std::string key = NormalKey(o.substr(0, eq));
+        std::string value = o.substr(eq + 1);
+        for (const CaseValue& v : values) {
+            if (v.path == key && !v.value.empty() && v.value.front() == '"' &&
+                (value.empty() || value.front() != '"')) {
+                std::string quoted = "\"";
+                for (const char ch : value)
+                    quoted +=
+                        (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+                o = o.substr(0, eq + 1) + quoted + "\"";
+            }
+        }
+    }
+    std::vector<KeyChange> changes;
+    const Case c = ChangedCase(b.c, "set", overrides, "set", changes);
+    if (changes.empty()) {
+        Print("unchanged\n");
+        return;
+    }
+    const Checkpoint ck = CaptureCheckpoint(*b.sim, ResolvedToml(b.c), b.parent);
+    b.sim = Rebuild(c, ck, "set");
+    b.c = c;
+    for (const KeyChange& k : changes) {
+        Print("{}: {} -> {}\n", k.path, ValueText(k.before), ValueText(k.after));
+        b.log.push_back(fmt::format("{} set {}: {} -> {} at t = {} s, step {}", UtcNow(), k.path,
+                                    ValueText(k.before), ValueText(k.after), b.sim->Time(),
+                                    b.sim->StepCount()));
+    }
+}
+
+void Session::Probe(const Args& a) {
+    if (a.size() < 2) throw CommandError("usage: probe X Y [FIELD...] (X, Y in metres)");
+    Branch& b = Current();
+    Simulation& sim = *b.sim;
+    const Vec2 at(static_cast<Real>(Number(a[0], "probe X")),
+                  static_cast<Real>(Number(a[1], "probe Y")));
+    Args fields(a.begin() + 2, a.end());
+    if (fields.empty()) {
+        fields = {"velocity", "pressure"};
+        if (sim.HasSediment()) fields.push_back("concentration");
+    }
+    const ParticleArrays& p = sim.Particles();
+    const double support = static_cast<double>(sim.Kernel().Support());
+    Print("probe at ({}, {}) m, t = {:.6g} s:\n", a[0], a[1], sim.Time());
+    for (const std::string& name : fields) {
+        const FieldData f = GetField(sim, name);
+        double wsum = 0, value = 0;
+        Vec2 vec(0, 0);
+        int n = 0;
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (!Carries(p, i, f.onWalls)) continue;
+            const double r = static_cast<double>((p.x[i] - at).norm());
+            if (r >= support) continue;
+            const double w = static_cast<double>(sim.Kernel().W(static_cast<Real>(r)));
+            wsum += w;
+            value += w * f.values[i];
+            if (f.vector) vec += static_cast<Real>(w) * f.vectors[i];
+            ++n;
+        }
+        if (n == 0) {
+            Print("  {:<14} no {} particle within {:.4g} m\n", name, f.onWalls ? "wall" : "fluid",
+                  support);
+        } else if (f.vector) {
+            vec /= static_cast<Real>(wsum);
+            Print("  {:<14} ({:.6g}, {:.6g}) {}, |{}| {:.6g} ({} particles)\n", name,
+                  static_cast<double>(vec.x()), static_cast<double>(vec.y()), f.unit, name,
+                  static_cast<double>(vec.norm()), n);
+        } else {
+            Print("  {:<14} {} ({} particles)\n", name, WithUnit(value / wsum, f.unit), n);
+        }
+    }
+}
+
+void Session::Stats(const Args& a) {
+    NeedArgs(a, 1, 1, "stats");
+    Branch& b = Current();
+    Simulation& sim = *b.sim;
+    const FieldData f = GetField(sim, a[0]);
+    const ParticleArrays& p = sim.Particles();
+    std::size_t n = 0, lo = 0, hi = 0;
+    double sum = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (!Carries(p, i, f.onWalls)) continue;
+        if (n == 0 || f.values[i] < f.values[lo]) lo = i;
+        if (n == 0 || f.values[i] > f.values[hi]) hi = i;
+        sum += f.values[i];
+        ++n;
+    }
+    const char* who = f.onWalls ? "wall" : "fluid";
+    if (n == 0) {
+        Print("{}: no {} particles\n", f.name, who);
+        return;
+    }
+    const auto where = [&](std::size_t i) {
+        return fmt::format("particle {} at ({:.4g}, {:.4g}) m", p.id[i],
+                           static_cast<double>(p.x[i].x()), static_cast<double>(p.x[i].y()));
+    };
+    Print("{}{} over {} {} particles, t = {:.6g} s:\n", f.vector ? "|" + f.name + "|" : f.name,
+          f.unit.empty() ? "" : " [" + f.unit + "]", n, who, sim.Time());
+    Print("  min  {:.6g}  ({})\n  max  {:.6g}  ({})\n  mean {:.6g}\n", f.values[lo], where(lo),
+          f.values[hi], where(hi), sum / static_cast<double>(n));
+}
+
+void Session::Render(const Args& a) {
+    Branch& b = Current();
+    cli::RenderArgs args;
+    CLI::App app("render FILE.png [OPTIONS]", "render");
+    app.add_option("FILE", args.out, "PNG file to write")->required();
+    cli::AddFrameOptions(&app, args);
+    std::vector<std::string> reversed(a.rbegin(), a.rend());
+    try {
+        app.parse(reversed);
+    } catch (const CLI::ParseError& e) {
+        throw CommandError(
+            fmt::format("render: {} (usage: render FILE.png [--field F] [--view "
+                        "X0,X1,Y0,Y1] ..., see help render)",
+                        e.what()));
+    }
+    render::FrameOptions frame;
+    try {
+        frame = cli::FrameOptionsOf(args);
+        render::CheckDrawableField(frame.field);
+    } catch (const std::invalid_argument& e) {
+        throw CommandError(fmt::format("render: {}", e.what()));
+    }
+    if (!(frame.spacing > 0)) frame.spacing = static_cast<double>(b.c.sim.particles.spacing);
+    frame.smoothingRatio = static_cast<double>(b.c.sim.particles.smoothingRatio);
+    frame.timeDecimals = 3;
+    const auto t0 = Clock::now();
+    if (!renderer) renderer = std::make_unique<render::FrameRenderer>();
+    const render::Image img = renderer->Render(b.sim->Particles(), b.sim->Time(), frame);
+    const fs::path path(args.out);
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
+    render::WritePng(img, path.string());
+    Print("wrote {} ({}x{}, {} at t = {:.6g} s, {:.2f} s)\n", path.string(), img.width, img.height,
+          frame.field, b.sim->Time(), Since(t0));
+}
+
+void Session::CheckpointCommand(const Args& a) {
+    NeedArgs(a, 0, 1, "checkpoint");
+    Branch& b = Current();
+    auto s = std::make_unique<Stored>();
+    s->branch = b.name;
+    s->ck = CaptureCheckpoint(*b.sim, ResolvedToml(b.c), b.parent);
+    s->name = a.empty() ? fmt::format("{}-{}", b.name, b.sim->StepCount()) : a[0];
+    if (IsCheckpointPath(s->name)) {
+        s->file = s->name;
+        const fs::path path(s->file);
+        if (path.has_parent_path()) fs::create_directories(path.parent_path());
+        WriteCheckpointFile(s->ck, s->file);
+    }
+    Print("checkpoint {}: {} at t = {:.6g} s, step {}, state {}{}\n", s->name, b.name,
+          b.sim->Time(), b.sim->StepCount(), HashText(s->ck.stateHash),
+          s->file.empty() ? "" : " (written to " + s->file + ")");
+    const std::string name = s->name;
+    stored[name] = std::move(s);
+}
+
+void Session::Checkpoints(const Args& a) {
+    NeedArgs(a, 0, 0, "checkpoints");
+    if (stored.empty()) Print("no checkpoints (checkpoint [NAME] keeps one)\n");
+    for (const auto& [name, s] : stored) {
+        Print("  {:<20} of {}, t = {:.6g} s, step {}, state {}{}\n", name, s->branch,
+              static_cast<double>(s->ck.counters.time), s->ck.counters.step,
+              HashText(s->ck.stateHash), s->file.empty() ? "" : ", file " + s->file);
+    }
+}
+
+void Session::Restore(const Args& a) {
+    NeedArgs(a, 1, 1, "restore");
+    Branch& b = Current();
+    const auto it = stored.find(a[0]);
+    if (it == stored.end())
+        throw CommandError(
+            fmt::format("restore: no checkpoint '{}'; checkpoints lists them", a[0]));
+    const Stored& s = *it->second;
+    Case c = LoadCaseString(s.ck.caseText, s.name);
+    c.sourcePath = b.c.sourcePath;
+    if (const auto state = DiffCases(b.c, c); std::any_of(
+            state.begin(), state.end(), [](const KeyChange& k) { return k.describesState; })) {
+        throw CommandError(fmt::format(
+            "restore: {} is of another particle set than branch {}; branch NEW --from {} "
+            "cannot help either: load it instead",
+            s.name, b.name, s.name));
+    }
+    b.sim = Rebuild(c, s.ck, s.name);
+    b.c = c;
+    b.parent = s.ck.parent;
+    const double t = b.sim->Time();
+    std::erase_if(b.rows, [t](const Diagnostics& d) { return d.time > t; });
+    b.log.push_back(
+        fmt::format("{} restore {} (t = {} s, step {})", UtcNow(), s.name, t, b.sim->StepCount()));
+    Print("{}: restored {} (t = {:.6g} s, step {})\n", b.name, s.name, t, b.sim->StepCount());
+}
+
+void Session::BranchCommand(const Args& a) {
+    if (a.empty()) throw CommandError("usage: branch NAME [KEY=VALUE...] [--from CHECKPOINT]");
+    Branch& src = Current();
+    const std::string name = a[0];
+    if (!std::all_of(name.begin(), name.end(),
+                     [](char ch) {
+                         return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_' ||
+                                ch == '-' || ch == '.';
+                     }) ||
+        name.empty()) {
+        throw CommandError(
+            fmt::format("branch: '{}' is not a branch name (letters, digits, _ - . only)", name));
+    }
+    if (branches.count(name) > 0)
+        throw CommandError(
+            fmt::format("branch: '{}' exists already; switch {} to use it", name, name));
+    Args overrides;
+    std::string from;
+    for (std::size_t k = 1; k < a.size(); ++k) {
+        if (a[k] == "--from" && k + 1 < a.size()) {
+            from = a[++k];
+        } else if (a[k].find('=') == std::string::npos) {
+            throw CommandError(
+                fmt::format("branch: expected KEY=VALUE or --from CHECKPOINT, got '{}'", a[k]));
+        } else {
+            overrides.push_back(a[k]);
+        }
+    }
+    Checkpoint ck;
+    Case base;
+    std::string fromText;
+    if (from.empty()) {
+        base = src.c;
+        ck = CaptureCheckpoint(*src.sim, ResolvedToml(src.c), src.parent);
+        fromText = fmt::format("nigori shell: branch '{}' at t = {} s, step {}", src.name,
+                               src.sim->Time(), src.sim->StepCount());
+    } else {
+        const auto it = stored.find(from);
+        if (it == stored.end())
+            throw CommandError(
+                fmt::format("branch: no checkpoint '{}'; checkpoints lists them", from));
+        ck = it->second->ck;
+        base = LoadCaseString(ck.caseText, from);
+        base.sourcePath = src.c.sourcePath;
+        fromText = it->second->file.empty()
+                       ? fmt::format("nigori shell: checkpoint '{}' of branch '{}'", from,
+                                     it->second->branch)
+                       : fs::absolute(it->second->file).lexically_normal().string();
+    }
+    std::vector<KeyChange> changes;
+    auto b = std::make_unique<Branch>();
+    b->name = name;
+    b->c = ChangedCase(base, "branch " + name, overrides, "branch", changes);
+    b->sim = Rebuild(b->c, ck, fromText);
+    CheckpointParent parent;
+    parent.checkpoint = fromText;
+    parent.stateHash = ck.stateHash;
+    parent.fileHash = ck.checksum;
+    parent.time = static_cast<double>(ck.counters.time);
+    parent.step = ck.counters.step;
+    for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
+    b->parent = parent;
+    b->origin = fromText;
+    b->log.push_back(fmt::format("{} branch {} from {}", UtcNow(), name, fromText));
+    for (const KeyChange& k : changes)
+        b->log.push_back(
+            fmt::format("  changed {}: {} -> {}", k.path, ValueText(k.before), ValueText(k.after)));
+    Record(*b);
+    Print("branch {}: from {}{}\n", name,
+          fromText.rfind("nigori shell: ", 0) == 0 ? fromText.substr(14) : fromText,
+          changes.empty() ? ", settings unchanged" : "");
+    for (const KeyChange& k : changes)
+        Print("  {}: {} -> {}\n", k.path, ValueText(k.before), ValueText(k.after));
+    Print("(switch {} to work on it)\n", name);
+    branches[name] = std::move(b);
+}
+
+void Session::Branches(const Args& a) {
+    NeedArgs(a, 0, 0, "branches");
+    if (branches.empty()) Print("no branches: load SRC first\n");
+    for (const auto& [name, b] : branches) {
+        Print("{} {:<12} t = {:<10.6g} step {:<8} {}\n", name == current ? "*" : " ", name,
+              b->sim->Time(), b->sim->StepCount(), b->origin);
+    }
+}
+
+void Session::Switch(const Args& a) {
+    NeedArgs(a, 1, 1, "switch");
+    Branch& b = Find(a[0]);
+    current = b.name;
+    Print("on branch {} (t = {:.6g} s, step {})\n", b.name, b.sim->Time(), b.sim->StepCount());
+}
+
+void Session::Diff(const Args& a) {
+    NeedArgs(a, 2, 2, "diff");
+    Branch& A = Find(a[0]);
+    Branch& B = Find(a[1]);
+    Simulation& sa = *A.sim;
+    Simulation& sb = *B.sim;
+    Print("diff {} {}:\n", A.name, B.name);
+    const auto changes = DiffCases(A.c, B.c);
+    if (changes.empty()) Print("settings: the same\n");
+    for (const KeyChange& k : changes)
+        Print("setting {}: {} -> {}\n", k.path, ValueText(k.before), ValueText(k.after));
+    const auto row = [&](const std::string& what, double x, double y, const std::string& unit) {
+        Print("  {:<22} {:>14.6g} {:>14.6g} {:>14.6g}{}\n", what, x, y, y - x,
+              unit.empty() ? "" : " " + unit);
+    };
+    Print("  {:<22} {:>14} {:>14} {:>14}\n", "", A.name, B.name, "difference");
+    row("time", sa.Time(), sb.Time(), "s");
+    row("step", static_cast<double>(sa.StepCount()), static_cast<double>(sb.StepCount()), "");
+    const auto fa = Fronts(sa), fb = Fronts(sb);
+    for (std::size_t k = 0; k < std::min(fa.size(), fb.size()); ++k)
+        row("front " + fa[k].first, fa[k].second, fb[k].second, "m");
+    row("suspended", static_cast<double>(sa.SuspendedVolume()),
+        static_cast<double>(sb.SuspendedVolume()), "m^3/m");
+    row("deposited", static_cast<double>(sa.DepositedVolume()),
+        static_cast<double>(sb.DepositedVolume()), "m^3/m");
+    if (sa.Time() != sb.Time())
+        Print("note: the branches are at different times; the differences mix time and settings\n");
+
+    const ParticleArrays& pa = sa.Particles();
+    const ParticleArrays& pb = sb.Particles();
+    std::unordered_map<std::int32_t, std::size_t> indexB;
+    for (std::size_t j = 0; j < pb.Size(); ++j) indexB[pb.id[j]] = j;
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    std::size_t unmatched = 0;
+    for (std::size_t i = 0; i < pa.Size(); ++i) {
+        const auto it = indexB.find(pa.id[i]);
+        if (it == indexB.end() || pa.type[i] != pb.type[it->second]) {
+            ++unmatched;
+            continue;
+        }
+        if (pa.Type(i) == ParticleType::Fluid || pa.Type(i) == ParticleType::Wall)
+            pairs.emplace_back(i, it->second);
+    }
+    if (unmatched > 0)
+        Print("{} particle(s) differ in type (retired in one branch only) and are left out\n",
+              unmatched);
+    Print("largest difference over matching particles (by id):\n");
+    std::vector<std::string> names;
+    for (const FieldInfo& info : sa.Particles().Fields()) {
+        const bool number = std::holds_alternative<std::vector<Real>*>(info.data) ||
+                            std::holds_alternative<std::vector<Vec2>*>(info.data);
+        if (number && info.kind == FieldKind::State) names.push_back(info.name);
+    }
+    for (const std::string& name : names) {
+        const FieldData da = GetField(sa, name), db = GetField(sb, name);
+        double worst = 0;
+        std::size_t at = 0;
+        for (const auto& [i, j] : pairs) {
+            if (!Carries(pa, i, da.onWalls)) continue;
+            const double d = da.vector ? static_cast<double>((da.vectors[i] - db.vectors[j]).norm())
+                                       : std::abs(da.values[i] - db.values[j]);
+            if (d > worst) {
+                worst = d;
+                at = i;
+            }
+        }
+        if (worst == 0) {
+            Print("  {:<14} identical\n", name);
+        } else {
+            Print("  {:<14} {:.4g}{} (particle {} at ({:.4g}, {:.4g}) m in {})\n", name, worst,
+                  da.unit.empty() ? "" : " " + da.unit, pa.id[at],
+                  static_cast<double>(pa.x[at].x()), static_cast<double>(pa.x[at].y()), A.name);
+        }
+    }
+    Print("state hash {} {}, {} {}\n", A.name, HashText(sa.StateHash()), B.name,
+          HashText(sb.StateHash()));
+}
+
+void Session::Save(const Args& a) {
+    NeedArgs(a, 1, 1, "save");
+    Branch& b = Current();
+    Simulation& sim = *b.sim;
+    const fs::path out(a[0]);
+    std::error_code ec;
+    if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
+        throw CommandError(fmt::format(
+            "save: {} exists and is not an empty directory; give a new directory", out.string()));
+    }
+    fs::create_directories(out / "checkpoints");
+    const std::string caseText = ResolvedToml(b.c);
+    WriteText(out / "case.resolved.toml", caseText);
+    Lineage lineage;
+    lineage.run = out.string();
+    lineage.caseName = b.c.name;
+    lineage.created = UtcNow();
+    lineage.parent = b.parent;
+    if (b.parent) lineage.parentRun = RunDirectoryOf(b.parent->checkpoint);
+    WriteLineage(out.string(), lineage);
+
+    // Diagnostics rows with the probe columns of the newest (a set may have changed them).
+    std::vector<Diagnostics> rows = b.rows;
+    if (rows.empty() || rows.back().step != sim.StepCount()) {
+        Diagnostics d = sim.Diagnose();
+        d.time = sim.Time();
+        d.step = sim.StepCount();
+        rows.push_back(std::move(d));
+    }
+    const auto sameProbes = [&](const Diagnostics& d) {
+        if (d.probes.size() != rows.back().probes.size()) return false;
+        for (std::size_t k = 0; k < d.probes.size(); ++k)
+            if (d.probes[k].first != rows.back().probes[k].first) return false;
+        return true;
+    };
+    std::size_t first = rows.size() - 1;
+    while (first > 0 && sameProbes(rows[first - 1])) --first;
+    {
+        DiagnosticsWriter writer((out / "diagnostics.csv").string());
+        for (std::size_t k = first; k < rows.size(); ++k) writer.Write(rows[k]);
+    }
+    FieldWriter fields((out / "fields").string());
+    fields.Write(sim.Particles(), sim.Time(), sim.StepCount());
+    if (sim.HasSediment()) DepositWriter((out / "deposit.csv").string()).Write(sim);
+    const fs::path ckPath = out / "checkpoints" / CheckpointFileName(sim.StepCount());
+    const Checkpoint ck = CaptureCheckpoint(sim, caseText, b.parent);
+    WriteCheckpointFile(ck, ckPath.string());
+    std::string log = fmt::format("nigori shell: branch {} of case '{}'\n", b.name, b.c.name);
+    for (const std::string& line : b.log) log += line + "\n";
+    log += fmt::format("{} save {} (t = {} s, step {}, state {})\n", UtcNow(), out.string(),
+                       sim.Time(), sim.StepCount(), HashText(ck.stateHash));
+    WriteText(out / "run.log", log);
+    Print("saved {} to {}: t = {:.6g} s, step {}, {} diagnostics row(s), checkpoint {}\n", b.name,
+          out.string(), sim.Time(), sim.StepCount(), rows.size() - first,
+          ckPath.filename().string());
+    if (first > 0)
+        Print("note: {} earlier diagnostics row(s) with other probes were left out\n", first);
+}
+
+}  // namespace nigori::shell
