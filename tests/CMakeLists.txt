@@ -37,3 +37,10 @@ nigori_test_binary(nigori_verification_tests verification ${CMAKE_CURRENT_SOURCE
 nigori_test_binary(nigori_slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 set(NIGORI_TEST_LIBS nigori_render)
 nigori_test_binary(nigori_render_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/render/*.cpp)
+set(NIGORI_TEST_LIBS nigori_shell nigori_replay nigori_io nigori_render)
+set(NIGORI_TEST_PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+nigori_test_binary(nigori_shell_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/shell/*.cpp)
+unset(NIGORI_TEST_PROPERTIES)
+if(TARGET nigori_shell_tests)
+  add_dependencies(nigori_shell_tests nigori)  # the tests run bin/nigori
+endif()
