@@ -64,9 +64,12 @@ extern "C" int ShellReadKey(FILE* stream) {
 
 /// Bound to InterruptKey: abandon the line being typed (readline returns "").
 extern "C" int ShellAbandonLine(int, int) {
+    rl_point = rl_end;
+    rl_redisplay();
+    std::fputs("^C\n", rl_outstream);
+    std::fflush(rl_outstream);
     rl_replace_line("", 0);
     rl_point = rl_end = 0;
-    std::fputs("^C", rl_outstream);
     rl_done = 1;
     return 0;
 }
@@ -259,10 +262,12 @@ int RunConsole(const ConsoleOptions& o) {
     rl_getc_function = ShellReadKey;
     rl_attempted_completion_function = ShellComplete;
     rl_bind_key(InterruptKey, ShellAbandonLine);
-    if (!o.history.empty()) read_history(o.history.c_str());
+    // append_history needs the file to exist: a missing one is created empty.
+    if (!o.history.empty() && read_history(o.history.c_str()) != 0)
+        write_history(o.history.c_str());
     fmt::print(
-        "nigori shell: help lists the commands, help COMMAND explains one; Tab completes; "
-        "Ctrl-C stops a run; quit or Ctrl-D ends.\n");
+        "nigori shell: help lists the commands; Tab completes; Ctrl-C stops a run; quit "
+        "or Ctrl-D ends.\n");
     for (;;) {
         const std::string branch = session.CurrentBranch();
         const std::string prompt = branch.empty() ? "nigori> " : "nigori " + branch + "> ";
@@ -284,6 +289,7 @@ int RunConsole(const ConsoleOptions& o) {
         }
         if (!execute(line, "")) break;
     }
+    if (!o.history.empty()) history_truncate_file(o.history.c_str(), 1000);
     return 0;
 }
 

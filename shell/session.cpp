@@ -782,7 +782,7 @@ void Session::BranchCommand(const Args& a) {
     if (from.empty()) {
         base = src.c;
         ck = CaptureCheckpoint(*src.sim, ResolvedToml(src.c), src.parent);
-        fromText = fmt::format("nigori shell: branch '{}' at t = {} s, step {}", src.name,
+        fromText = fmt::format("nigori shell: branch '{}' at t = {:.6g} s, step {}", src.name,
                                src.sim->Time(), src.sim->StepCount());
     } else {
         const auto it = stored.find(from);
@@ -908,9 +908,9 @@ void Session::Diff(const Args& a) {
             }
         }
         if (worst == 0) {
-            Print("  {:<14} identical\n", name);
+            Print("  {:<21} identical\n", name);
         } else {
-            Print("  {:<14} {:.4g}{} (particle {} at ({:.4g}, {:.4g}) m in {})\n", name, worst,
+            Print("  {:<21} {:.4g}{} (particle {} at ({:.4g}, {:.4g}) m in {})\n", name, worst,
                   da.unit.empty() ? "" : " " + da.unit, pa.id[at],
                   static_cast<double>(pa.x[at].x()), static_cast<double>(pa.x[at].y()), A.name);
         }
