@@ -17,6 +17,7 @@
 #include "render_cli.h"
 #include "replay/checkpoint.h"
 #include "report_cli.h"
+#include "shell_cli.h"
 #include "tune_malloc.h"
 
 #ifndef NIGORI_VERSION
@@ -360,6 +361,9 @@ int main(int argc, char** argv) {
 
     nigori::cli::ReportArgs reportArgs;
     CLI::App* report = nigori::cli::AddReportCommand(app, reportArgs);
+    nigori::shell::ConsoleOptions shellOptions;
+    shellOptions.history = "default";
+    CLI::App* shell = nigori::cli::AddShellCommand(app, shellOptions);
 
     try {
         app.parse(argc, argv);
@@ -388,5 +392,6 @@ int main(int argc, char** argv) {
     if (lineage->parsed()) return Lineage(lineageDirs);
     if (render->parsed()) return nigori::cli::RunRenderCommand(renderArgs);
     if (report->parsed()) return nigori::cli::RunReportCommand(reportArgs);
+    if (shell->parsed()) return nigori::cli::RunShellCommand(shellOptions);
     return 1;
 }
