@@ -169,7 +169,7 @@ std::vector<std::pair<std::string, double>> Fronts(Simulation& sim) {
     const Diagnostics d = sim.Diagnose();
     const auto& probes = sim.Settings().probes;
     for (std::size_t k = 0; k < probes.size() && k < d.probes.size(); ++k) {
-        if (probes[k].kind != ProbeKind::Pressure) {
+        if (probes[k].kind == ProbeKind::Front || probes[k].kind == ProbeKind::CurrentFront) {
             out.emplace_back(d.probes[k].first, static_cast<double>(d.probes[k].second));
         }
     }
@@ -504,6 +504,12 @@ void Session::Status(const Args& a) {
         Print("sediment: none\n");
     }
     for (const auto& [name, x] : Fronts(sim)) Print("front: {} = {:.6g} m\n", name, x);
+    const Diagnostics d = sim.Diagnose();
+    const auto& probes = sim.Settings().probes;
+    for (std::size_t k = 0; k < probes.size() && k < d.probes.size(); ++k)
+        if (probes[k].kind == ProbeKind::Deposit)
+            Print("deposit: {} = {:.6g} kg/m\n", d.probes[k].first,
+                  static_cast<double>(d.probes[k].second));
     Print("state hash {}\n", HashText(sim.StateHash()));
 }
 
