@@ -48,8 +48,8 @@ struct SlopeTankSettings {
     Real releaseVolume = 0.00667;      ///< m^3 per metre width of turbid water
     Real releaseDensity = 1300;        ///< kg/m^3, turbid-water (mixture) density
     ReleaseFill releaseFill = ReleaseFill::Mass;
-    Real waterDepth = 0.3;         ///< m, still-water depth over the floor
-    Real tankLength = 3.5;         ///< m, shoreline to the end wall
+    Real waterDepth = 0.25;        ///< m, still-water depth over the floor
+    Real tankLength = 3.2;         ///< m, shoreline to the end wall
     Real freeboard = 0.15;         ///< m, end wall above the still-water surface
     std::string gate = "instant";  ///< gate removal: "instant" (at t = 0)
 
