@@ -163,6 +163,19 @@ std::string WithUnit(double v, const std::string& unit) {
     return unit.empty() ? fmt::format("{:.6g}", v) : fmt::format("{:.6g} {}", v, unit);
 }
 
+/// The parent record of a branch made from checkpoint ck (named `where`) with these changes.
+CheckpointParent ParentOf(const Checkpoint& ck, const std::string& where,
+                          const std::vector<KeyChange>& changes) {
+    CheckpointParent parent;
+    parent.checkpoint = where;
+    parent.stateHash = ck.stateHash;
+    parent.fileHash = ck.checksum;
+    parent.time = static_cast<double>(ck.counters.time);
+    parent.step = ck.counters.step;
+    for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
+    return parent;
+}
+
 /// The front: the case's front probes, else the furthest fluid particle.
 std::vector<std::pair<std::string, double>> Fronts(Simulation& sim) {
     std::vector<std::pair<std::string, double>> out;
@@ -354,14 +367,7 @@ void Session::Load(const Args& a) {
         std::vector<KeyChange> changes;
         b->c = ChangedCase(base, ckPath, overrides, "load", changes);
         b->sim = Rebuild(b->c, ck, ckPath);
-        CheckpointParent parent;
-        parent.checkpoint = fs::absolute(ckPath).lexically_normal().string();
-        parent.stateHash = ck.stateHash;
-        parent.fileHash = ck.checksum;
-        parent.time = static_cast<double>(ck.counters.time);
-        parent.step = ck.counters.step;
-        for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
-        b->parent = parent;
+        b->parent = ParentOf(ck, fs::absolute(ckPath).lexically_normal().string(), changes);
         b->origin = fmt::format("checkpoint {}", ckPath);
     }
     for (const std::string& o : overrides) b->origin += " " + o;
@@ -808,14 +814,7 @@ void Session::BranchCommand(const Args& a) {
     b->name = name;
     b->c = ChangedCase(base, "branch " + name, overrides, "branch", changes);
     b->sim = Rebuild(b->c, ck, fromText);
-    CheckpointParent parent;
-    parent.checkpoint = fromText;
-    parent.stateHash = ck.stateHash;
-    parent.fileHash = ck.checksum;
-    parent.time = static_cast<double>(ck.counters.time);
-    parent.step = ck.counters.step;
-    for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
-    b->parent = parent;
+    b->parent = ParentOf(ck, fromText, changes);
     b->origin = fromText;
     b->log.push_back(fmt::format("{} branch {} from {}", UtcNow(), name, fromText));
     for (const KeyChange& k : changes)
