@@ -812,6 +812,7 @@ Real Simulation::CurrentFrontX(const ProbeSettings& pr, const NeighbourGrid& g) 
     // its position) that lies within the band of a wall and where the concentration, Shepard-
     // averaged over the fluid within r_e, exceeds the threshold. The average keeps a lone
     // particle just above the threshold ahead of the current from being taken for the nose.
+    // Without such a particle the value is NaN (no current).
     const Real band = pr.band > 0 ? pr.band : 3 * d0;
     const Real re = kernel.Support();
     const Vec2 dir = pr.direction.normalized();
@@ -832,20 +833,25 @@ Real Simulation::CurrentFrontX(const ProbeSettings& pr, const NeighbourGrid& g) 
         }
         if (!nearBed) continue;
         Real sw = kernel.W(0), sc = sw * particles.c[i];
+        int fluidNeighbours = 0;  // within r_e, itself not counted
         for (auto k = g.Begin(i); k < g.End(i); ++k) {
             const std::int32_t j = g.Data()[k];
-            if (!IsFluid(particles.type[j])) continue;
+            if (!IsFluid(particles.type[j]) || j == static_cast<std::int32_t>(i)) continue;
             const Real r = (particles.x[j] - particles.x[i]).norm();
             if (r >= re) continue;
             const Real w = kernel.W(r);
             sw += w;
             sc += w * particles.c[j];
+            ++fluidNeighbours;
         }
+        // A lone particle left on a dry slope (no fluid within r_e) is not a current.
+        if (fluidNeighbours == 0) continue;
         if (sc <= pr.threshold * sw) continue;
         reach = along;
         found = true;
     }
-    return pr.position.x() + (found ? reach + Real(0.5) * d0 : Real(0));
+    return found ? pr.position.x() + reach + Real(0.5) * d0
+                 : std::numeric_limits<Real>::quiet_NaN();
 }
 
 void Simulation::TrackFrontPassage() {

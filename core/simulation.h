@@ -110,7 +110,8 @@ class Simulation {
     Real RetiredVolume() const;
     /// m, value of a current_front probe now: the furthest fluid particle within the probe's
     /// band of a wall, along its direction, where the concentration (Shepard-averaged over
-    /// the fluid within r_e, neighbours from g) exceeds its threshold.
+    /// the fluid within r_e, neighbours from g) exceeds its threshold and that is not alone
+    /// (a fluid neighbour within r_e); NaN if there is none (no current).
     Real CurrentFrontX(const ProbeSettings& probe, const NeighbourGrid& g) const;
     /// Whether the state holds sediment (a turbid block, or concentration or deposits set).
     bool HasSediment() const { return sedimentActive; }

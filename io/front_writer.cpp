@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -40,8 +41,9 @@ void FrontWriter::Write(const Simulation& sim, const Diagnostics& d) {
     if (k < 0 || static_cast<std::size_t>(k) >= d.probes.size()) return;
     const Real passed = sim.Counters().frontPassTime;
     const std::string tf = passed >= 0 ? fmt::format("{}", d.time - passed) : std::string();
+    const Real x = d.probes[static_cast<std::size_t>(k)].second;
     const std::string row =
-        fmt::format("{},{},{}\n", d.time, tf, d.probes[static_cast<std::size_t>(k)].second);
+        fmt::format("{},{},{}\n", d.time, tf, std::isnan(x) ? std::string() : fmt::format("{}", x));
     if (std::fputs(row.c_str(), file) < 0 || std::fflush(file) != 0)
         throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
 }

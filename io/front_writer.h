@@ -9,7 +9,8 @@ namespace nigori {
 
 /// Writes `time,t_f,x_front` rows: x_front (m) is the first current_front probe, t_f (s) the
 /// time since that front reached diagnostics.front_reference_x (the end of the first step
-/// at or past it, SimulationCounters::frontPassTime); t_f is empty before that. Flushed
+/// at or past it, SimulationCounters::frontPassTime); t_f is empty before that, x_front
+/// while there is no current (no particle qualifies). Flushed
 /// after every row.
 class FrontWriter {
   public:

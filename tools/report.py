@@ -94,6 +94,8 @@ class Run:
                 self.parent = tomllib.load(f).get("parent")
         passed = [r for r in self.front if r["t_f"] is not None]
         self.t_ref = passed[0]["time"] - passed[0]["t_f"] if passed else None
+        # Rows without a front: no current any more (it has deposited or thinned out).
+        passed = [r for r in passed if r["x_front"] is not None]
         self.tf = [r["t_f"] for r in passed]
         self.xf = [r["x_front"] for r in passed]
 

@@ -41,20 +41,21 @@ std::vector<double> Column(const fs::path& p, const std::string& name) {
         std::string cell;
         for (std::size_t k = 0; k <= col && std::getline(ls, cell, ','); ++k) {
         }
-        out.push_back(std::strtod(cell.c_str(), nullptr));
+        out.push_back(cell.empty() ? std::nan("") : std::strtod(cell.c_str(), nullptr));
     }
     return out;
 }
 
 TEST(McLeodStudySlow, DemoStudyEndToEnd) {
-    const fs::path out = fs::temp_directory_path() / ("nigori_mcleod_slow_" + std::to_string(getpid()));
+    const fs::path out =
+        fs::temp_directory_path() / ("nigori_mcleod_slow_" + std::to_string(getpid()));
     fs::remove_all(out);
     const std::string cmd = std::string("NIGORI=") + NIGORI_BINARY_DIR + "/bin/nigori " +
                             NIGORI_SOURCE_DIR + "/tools/study-mcleod --demo -o " + out.string() +
                             " > " + out.string() + ".log 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << Read(out.string() + ".log");
-    for (const char* f : {"report.md", "front.png", "deposit.png", "panels_model_1.png",
-                          "panels_model_2.png"})
+    for (const char* f :
+         {"report.md", "front.png", "deposit.png", "panels_model_1.png", "panels_model_2.png"})
         EXPECT_TRUE(fs::exists(out / "report" / f)) << f;
     const double released = 0.00667 * (300.0 / 2220.0) * 3220.0;
     for (const char* model : {"model_1", "model_2"}) {
@@ -66,12 +67,16 @@ TEST(McLeodStudySlow, DemoStudyEndToEnd) {
         ASSERT_FALSE(xf.empty());
         double best = -1e9, retreat = 0;
         for (double x : xf) {
+            if (std::isnan(x)) continue;  // no current at that time
             retreat = std::max(retreat, best - x);
             best = std::max(best, x);
         }
-        std::printf("%s: t_f = %.1f s at the end, front %.3f m, largest step back %.4f m\n",
-                    model, tf.back(), xf.back(), retreat);
-        EXPECT_GT(xf.back(), 0.0);
+        std::printf("%s: t_f = %.1f s at the end, front %.3f m, largest step back %.4f m\n", model,
+                    tf.back(), xf.back(), retreat);
+        double furthest = -1e9;
+        for (double x : xf)
+            if (!std::isnan(x)) furthest = std::max(furthest, x);
+        EXPECT_GT(furthest, 0.0);
         EXPECT_LE(retreat, std::sqrt(2.0) * 0.01) << model;  // the probe's resolution at 1 cm
     }
     // A second run reuses everything: no step is taken again.

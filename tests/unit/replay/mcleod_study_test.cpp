@@ -2,11 +2,11 @@
 // arrival, branch Model-1 and Model-2 from that state, check the sediment budget against the
 // released 2.90 kg/m, the front, the deposit and the shared branch point, then the report.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
-#include <unistd.h>
 
 #include "case/case_loader.h"
 #include "io/checkpoint_files.h"
@@ -41,7 +41,7 @@ double Number(const std::string& cell) { return std::strtod(cell.c_str(), nullpt
 
 struct Csv {
     std::vector<std::string> header;
-    std::vector<std::string> lines;             ///< data lines as written
+    std::vector<std::string> lines;              ///< data lines as written
     std::vector<std::vector<std::string>> rows;  ///< their cells
     std::size_t Column(const std::string& name) const {
         for (std::size_t k = 0; k < header.size(); ++k)
@@ -123,7 +123,7 @@ TEST_F(McLeodStudy, ParentStopsWhenTheFrontReachesTheShoreline) {
     const Csv front = ReadCsv(*dir / "shoreline" / "front.csv");
     ASSERT_EQ(front.header, (std::vector<std::string>{"time", "t_f", "x_front"}));
     ASSERT_GE(front.rows.size(), 3u);
-    EXPECT_EQ(front.rows.front()[1], "");  // t_f is empty before the front passes
+    EXPECT_EQ(front.rows.front()[1], "");     // t_f is empty before the front passes
     EXPECT_LT(front.Value(0, "x_front"), 0);  // it starts at the gate, above the shoreline
     EXPECT_EQ(front.Value(front.rows.size() - 1, "t_f"), 0.0);
     EXPECT_GE(front.Value(front.rows.size() - 1, "x_front"), 0.0);
@@ -149,9 +149,9 @@ TEST_F(McLeodStudy, BranchesStartFromTheSharedState) {
         EXPECT_EQ(front.lines.front(), parentFront.lines.back()) << model;
         const Csv deposit = ReadCsv(*dir / model / "deposit.csv");
         ASSERT_GE(deposit.lines.size(), parentLastBlock.size());
-        EXPECT_EQ(std::vector<std::string>(deposit.lines.begin(),
-                                           deposit.lines.begin() +
-                                               static_cast<std::ptrdiff_t>(parentLastBlock.size())),
+        EXPECT_EQ(std::vector<std::string>(
+                      deposit.lines.begin(),
+                      deposit.lines.begin() + static_cast<std::ptrdiff_t>(parentLastBlock.size())),
                   parentLastBlock)
             << model;
         const auto files = ListCheckpoints((*dir / model / "checkpoints").string());
@@ -185,9 +185,10 @@ TEST_F(McLeodStudy, SedimentBudgetIsTheReleasedMass) {
             worstConservation =
                 std::max(worstConservation, std::abs(diag.Value(r, "sediment_mass_error")));
         }
-        std::printf("%s: budget (suspended + slope + floor deposit) vs released 2.90 kg/m: %.2e; "
-                    "sediment_mass_error %.2e\n",
-                    run, worst, worstConservation);
+        std::printf(
+            "%s: budget (suspended + slope + floor deposit) vs released 2.90 kg/m: %.2e; "
+            "sediment_mass_error %.2e\n",
+            run, worst, worstConservation);
         EXPECT_LE(worst, 1e-3) << run;
         EXPECT_LE(worstConservation, 1e-12) << run;
     }
@@ -199,6 +200,7 @@ TEST_F(McLeodStudy, FrontPassesTheShorelineAndAdvances) {
         ASSERT_GE(front.rows.size(), 20u);
         double previous = -1e9, largestRetreat = 0;
         for (std::size_t r = 0; r < front.rows.size(); ++r) {
+            if (front.rows[r][2].empty()) continue;  // no current at that time
             const double x = front.Value(r, "x_front");
             EXPECT_GE(front.Value(r, "t_f"), 0.0);
             largestRetreat = std::max(largestRetreat, previous - x);
