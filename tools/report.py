@@ -177,6 +177,18 @@ def draw_panels(nigori, r, out):
     if not times or not nigori:
         return None
     cmd = [nigori, "render", r.path, "-o", out, "--panels", ",".join("{:.6g}".format(t) for t in times), "-q"]
+    s = r.settings
+    if "slope_tank.slope_angle" in s:
+        # The slope and the floor as far as the current went, not the whole tank; a colour
+        # range that shows the dilute current (the release itself saturates).
+        angle = math.radians(s["slope_tank.slope_angle"])
+        length = s["slope_tank.slope_length_above_water"]
+        x0 = -length * math.cos(angle) - 0.03
+        runout = max(r.xf) if r.xf else 0.0
+        x1 = min(s["slope_tank.tank_length"] + 0.03, max(1.5, runout + 0.5))
+        y0 = -s["slope_tank.water_depth"] - 0.03
+        y1 = length * math.sin(angle) + 0.12
+        cmd += ["--view", "{:.4g},{:.4g},{:.4g},{:.4g}".format(x0, x1, y0, y1), "--range", "0,0.05"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         print("warning: panels of {} not drawn: {}".format(r.path, res.stderr.strip()), file=sys.stderr)
@@ -263,8 +275,10 @@ def write_report(runs, out_dir, panels):
         if times:
             lines.append("### {}".format(r.label))
             lines.append("")
-            lines.append("Times {} s{}.".format(", ".join("{:.3g}".format(t) for t in times),
-                                              " (t_f = 0, 5, 10, 20 s)" if r.t_ref is not None else ""))
+            lines.append("Times {} s{}; the colour bar stops at C = 0.05 so that the dilute "
+                         "current shows (the release itself, C0 = 0.135, saturates).".format(
+                             ", ".join("{:.3g}".format(t) for t in times),
+                             " (t_f = 0, 5, 10, 20 s)" if r.t_ref is not None else ""))
             lines.append("")
             lines.append("![panels](panels_{}.png)".format(r.name))
             lines.append("")
