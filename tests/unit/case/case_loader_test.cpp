@@ -491,3 +491,89 @@ TEST(CaseLoader, NestedSedimentKeys) {
 
 }  // namespace
 }  // namespace nigori
+
+namespace nigori {
+namespace {
+
+const std::string kSlopeTank = R"(schema_version = 1
+name = "tank"
+[particles]
+spacing = 0.01
+[sediment]
+rho_s = 3220.0
+[slope_tank]
+release_volume = 0.00667
+release_density = 1300.0
+[[probe]]
+kind = "current_front"
+)";
+
+TEST(SlopeTank, MakesTheWallsFluidAndDepositProbes) {
+    const Case c = LoadCaseString(kSlopeTank, "tank.toml");
+    ASSERT_TRUE(c.slopeTank.enabled);
+    ASSERT_EQ(c.sim.fluidBlocks.size(), 2u);
+    ASSERT_EQ(c.sim.walls.size(), 1u);
+    const FluidBlock& release = c.sim.fluidBlocks[0];
+    EXPECT_EQ(release.name, "release");
+    EXPECT_EQ(release.limit, 67);  // round(0.00667 / 0.01^2)
+    // release_fill = "mass": the grains are exactly 0.00667 C0 rho_s.
+    const double c0 = 300.0 / 2220.0;
+    EXPECT_NEAR(release.concentration * release.limit * 1e-4 * 3220.0, 0.00667 * c0 * 3220.0,
+                1e-12);
+    // The wall: back wall, slope, toe at water_depth / tan(20 deg), floor, end wall.
+    const auto& pts = c.sim.walls[0].points;
+    ASSERT_EQ(pts.size(), 5u);
+    EXPECT_NEAR(pts[2].x(), 0.25 / std::tan(20 * std::acos(-1.0) / 180), 1e-12);
+    EXPECT_NEAR(pts[2].y(), -0.25, 1e-12);
+    EXPECT_NEAR(pts[1].x(), -0.4 * std::cos(20 * std::acos(-1.0) / 180), 1e-12);
+    ASSERT_EQ(c.sim.probes.size(), 3u);
+    EXPECT_EQ(c.sim.probes[1].name, "slope_deposit_mass");
+    EXPECT_EQ(c.sim.probes[2].name, "floor_deposit_mass");
+    EXPECT_EQ(c.sim.probes[2].xRange.x(), pts[2].x());
+    // "concentration" keeps C0 instead.
+    const Case k =
+        LoadCaseString(kSlopeTank, "tank.toml", {"slope_tank.release_fill=concentration"});
+    EXPECT_NEAR(k.sim.fluidBlocks[0].concentration, c0, 1e-15);
+}
+
+TEST(SlopeTank, ResolvedFormRoundTripsWithoutTheGeneratedBlocks) {
+    const Case c = LoadCaseString(kSlopeTank, "tank.toml", {"slope_tank.slope_angle=26"});
+    const std::string resolved = ResolvedToml(c);
+    EXPECT_TRUE(Contains(resolved, "slope_angle = 26.0"));
+    EXPECT_FALSE(Contains(resolved, "[[fluid]]"));
+    EXPECT_FALSE(Contains(resolved, "[[wall]]"));
+    const Case back = LoadCaseString(resolved, "r.toml");
+    EXPECT_EQ(ResolvedToml(back), resolved);
+    EXPECT_EQ(back.sim.fluidBlocks.size(), 2u);
+    EXPECT_EQ(back.sim.walls[0].points, c.sim.walls[0].points);
+    EXPECT_TRUE(DiffCases(c, back).empty());
+    // A case without the table says so in one line and keeps it off.
+    const std::string plain = ResolvedToml(LoadCaseString(kMinimal, "t.toml"));
+    EXPECT_TRUE(Contains(plain, "# [slope_tank]: not given"));
+    EXPECT_FALSE(LoadCaseString(plain, "p.toml").slopeTank.enabled);
+}
+
+TEST(SlopeTank, GeometryKeysDescribeTheState) {
+    const Case a = LoadCaseString(kSlopeTank, "tank.toml");
+    const Case b = LoadCaseString(kSlopeTank, "tank.toml", {"slope_tank.water_depth=0.3"});
+    const auto changes = DiffCases(a, b);
+    ASSERT_EQ(changes.size(), 1u);
+    EXPECT_EQ(changes[0].path, "slope_tank.water_depth");
+    EXPECT_TRUE(changes[0].describesState);
+}
+
+TEST(SlopeTank, BadGeometrySaysWhatToChange) {
+    std::string m = ErrorOf(kSlopeTank, {"slope_tank.release_length=0.5"});
+    EXPECT_TRUE(Contains(m, "slope_tank: the release box reaches past the shoreline")) << m;
+    m = ErrorOf(kSlopeTank, {"slope_tank.tank_length=0.5"});
+    EXPECT_TRUE(Contains(m, "tank_length 0.5 m leaves no floor")) << m;
+    m = ErrorOf(kSlopeTank, {"slope_tank.release_density=900"});
+    EXPECT_TRUE(Contains(m, "must lie between water.density")) << m;
+    m = ErrorOf(kSlopeTank, {"slope_tank.gate=\"lift\""});
+    EXPECT_TRUE(Contains(m, "instant")) << m;
+    m = ErrorOf(kSlopeTank, {"slope_tank.slope_angle=95"});
+    EXPECT_TRUE(Contains(m, "slope_angle")) << m;
+}
+
+}  // namespace
+}  // namespace nigori
