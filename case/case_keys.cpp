@@ -420,6 +420,16 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.ds_threshold", "", Interval(0, true, 1, false),
                           "dynamic stabilisation distance d_DS / d0; 0: automatic (1 - cfl)",
                           NIGORI_FIELD(c.sim.scheme.dsThreshold)));
+    keys.push_back(Flag("scheme.shifting",
+                        "Fickian particle shifting after the projection (Lind et al. 2012), "
+                        "alongside or instead of DS",
+                        NIGORI_FIELD(c.sim.scheme.shifting)));
+    keys.push_back(Number("scheme.shifting_coefficient", "", AtLeast(0),
+                          "A of the shifting diffusivity D = A h |u| dt (Skillen et al. 2013)",
+                          NIGORI_FIELD(c.sim.scheme.shiftingCoefficient)));
+    keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
+                          "cap on a particle's shift per step, as a fraction of d0",
+                          NIGORI_FIELD(c.sim.scheme.shiftingMax)));
     keys.push_back(Number("scheme.density_relaxation", "", Interval(0, true, 1, true),
                           "gamma of the density-invariance term gamma (n* - n0) / (n0 dt^2) added "
                           "to the HS source of fluid rows; 0: pure HS + ECS",

@@ -99,6 +99,12 @@ struct SchemeSettings {
     HlKappa hlKappa = HlKappa::Consistent;
     Real dsCoefficient = 0;  ///< C_DS; 0 means 1 / n0w (MPS weight reference, §10.3)
     Real dsThreshold = 0;    ///< d_DS / d0; 0 means 1 - cfl (§10.2)
+    /// Fickian particle shifting (Lind et al. 2012) after the projection: an alternative or
+    /// complement to DS that moves particles down the gradient of the kernel sum
+    /// C = sum V W, with velocities Taylor-corrected to the new position.
+    bool shifting = false;
+    Real shiftingCoefficient = 2;  ///< A of D = A h |u_i| dt (Skillen et al. 2013)
+    Real shiftingMax = 0.1;        ///< cap on |dr| as a fraction of d0
     /// gamma of an added density-invariance term gamma (n* - n0) / (n0 dt^2) in the PPE source
     /// of fluid rows (Asai et al. 2012 style relaxation; 0 = off, the paper's pure HS+ECS).
     Real densityRelaxation = 0.05;

@@ -288,6 +288,7 @@ StepStatus Simulation::Step(Real dtCap) {
     {
         StageTimer t(timers, Stage::Stabilise);
         if (settings.scheme.ds) Stabilise(dt);
+        if (settings.scheme.shifting) Shift(dt);
         GuardWalls();
     }
     if (sedimentActive) {
@@ -688,6 +689,79 @@ void Simulation::Stabilise(Real dt) {
         if (!IsFluid(type[i])) continue;
         particles.u[i] += du[i];
         x[i] += dt * du[i];
+    }
+}
+
+/// Fickian particle shifting (Lind et al. 2012): dr_i = -D grad C_i with the tensile factor
+/// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
+/// the wall), D = A h |u_i| dt (Skillen et al. 2013), |dr| <= shifting_max d0. Particles
+/// flagged free-surface, and their fluid neighbours, keep only the part tangential to the
+/// surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
+/// neighbours so that a tangential irregularity does not tilt it). The velocity follows to
+/// first order, u_i += (dr . grad) u_i with the GC gradient; C and rho move with the
+/// particle (exact sediment conservation).
+void Simulation::Shift(Real dt) {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real v0 = d0 * d0, re = kernel.Support();
+    const Real detLimit = Real(0.1) * detM0;
+    const Real a = settings.scheme.shiftingCoefficient * kernel.H() * dt;
+    const Real cap = settings.scheme.shiftingMax * d0;
+    auto& x = particles.x;
+    auto& u = particles.u;
+    const auto& surface = particles.surface;
+    std::vector<Vec2> gradShift(n, Vec2::Zero()), gradC(n, Vec2::Zero());
+    std::vector<Vec2> dr(n, Vec2::Zero()), du(n, Vec2::Zero());
+    std::vector<Real> ux(n), uy(n);
+    const auto present = [&](std::int32_t j) {
+        return type[j] != static_cast<std::uint8_t>(ParticleType::Retired);
+    };
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        ux[i] = u[i].x();
+        uy[i] = u[i].y();
+        if (!IsFluid(type[i])) continue;
+        const ShiftingGradients g = ShiftingGradientAt(
+            kernel, v0, d0, x.data(), i, list + grid.Begin(i), list + grid.End(i), present);
+        gradShift[i] = g.tensile;
+        gradC[i] = g.plain;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(type[i])) continue;
+        bool nearSurface = surface[i] != 0;
+        Vec2 nsum = kernel.W(0) * gradC[i];
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (!IsFluid(type[j])) continue;
+            const Real r = (x[j] - x[i]).norm();
+            if (r >= re) continue;
+            nearSurface = nearSurface || surface[j] != 0;
+            nsum += kernel.W(r) * gradC[j];
+        }
+        const Real diffusion = a * u[i].norm();
+        Vec2 d = Vec2::Zero();
+        if (!nearSurface) {
+            d = ShiftDisplacement(gradShift[i], diffusion, cap);
+        } else if (nsum.norm() > 0) {
+            const Vec2 normal = -nsum.normalized();
+            d = ShiftDisplacement(gradShift[i], diffusion, cap, &normal);
+        }
+        if (d.isZero(0)) continue;
+        const auto use = [&](std::int32_t j) { return IsSolved(type[j]); };
+        const Vec2 gx = GradientAt(kernel, v0, x.data(), ux.data(), i, list + grid.Begin(i),
+                                   list + grid.End(i), use, true, detLimit);
+        const Vec2 gy = GradientAt(kernel, v0, x.data(), uy.data(), i, list + grid.Begin(i),
+                                   list + grid.End(i), use, true, detLimit);
+        dr[i] = d;
+        du[i] = Vec2(gx.dot(d), gy.dot(d));
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluid(type[i])) continue;
+        x[i] += dr[i];
+        u[i] += du[i];
     }
 }
 

@@ -127,6 +127,7 @@ class Simulation {
     void AssembleAndSolve(Real dt);
     void CorrectVelocity(Real dt);
     void Stabilise(Real dt);
+    void Shift(Real dt);
     void GuardWalls();
     void UpdateWallDensity();
     void AddTurbulentStress(Real dt);

@@ -90,4 +90,46 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, 
                       [](std::int32_t) { return Real(1); });
 }
 
+/// Gradients for Fickian particle shifting (Lind et al. 2012) at i.
+struct ShiftingGradients {
+    Vec2 tensile = Vec2::Zero();  ///< sum_j V0 (1 + R (W_ij / W(d0))^n) grad_i W_ij, 1/m
+    Vec2 plain = Vec2::Zero();    ///< grad C_i = sum_j V0 grad_i W_ij, 1/m
+};
+
+/// grad C_i of the kernel sum C_i = sum_j V0 W_ij, plain and with Lind's anti-clumping
+/// factor 1 + R (W_ij / W(d0))^n (R = 0.2, n = 4), which gives close pairs extra weight.
+template <class Use>
+ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, const Vec2* x,
+                                     std::size_t i, const std::int32_t* begin,
+                                     const std::int32_t* end, Use use, Real tensileR = 0.2,
+                                     int tensileN = 4) {
+    ShiftingGradients out;
+    const Real re = k.Support();
+    const Real wd0 = k.W(d0);
+    for (const std::int32_t* p = begin; p != end; ++p) {
+        if (!use(*p)) continue;
+        const Vec2 rji = x[*p] - x[i];
+        const Real r = rji.norm();
+        if (r >= re) continue;
+        const Vec2 gradW = -k.dWOverR(r) * rji;  // grad_i W = W'(r) r_ij / r
+        const Real ratio = k.W(r) / wd0;
+        Real factor = 1;
+        for (int m = 0; m < tensileN; ++m) factor *= ratio;
+        out.plain += v0 * gradW;
+        out.tensile += v0 * (1 + tensileR * factor) * gradW;
+    }
+    return out;
+}
+
+/// Fickian shift dr = -D grad C, its length capped at maxLength; with a (unit) free-surface
+/// normal, only the part tangential to the surface is kept (Lind et al. 2012).
+inline Vec2 ShiftDisplacement(const Vec2& gradC, Real diffusion, Real maxLength,
+                              const Vec2* surfaceNormal = nullptr) {
+    Vec2 dr = -diffusion * gradC;
+    if (surfaceNormal) dr -= dr.dot(*surfaceNormal) * *surfaceNormal;
+    const Real len = dr.norm();
+    if (len > maxLength) dr *= maxLength / len;
+    return dr;
+}
+
 }  // namespace nigori

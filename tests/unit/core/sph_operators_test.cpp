@@ -102,5 +102,99 @@ TEST(SphOperators, HsRateZeroForTranslationAndLatticeDivergence) {
     EXPECT_NEAR(n0 * patch.d0 * patch.d0, 1.0180, 1e-4);
 }
 
+// Fickian shifting (Lind et al. 2012): no shift on a uniform lattice, a displaced particle is
+// moved back toward its site, and a particle on a free surface is not moved off it.
+TEST(SphOperators, ShiftingLeavesUniformLatticeUnchanged) {
+    const Patch patch(0.0);
+    const WendlandKernel k(1.2 * patch.d0);
+    const ShiftingGradients g = ShiftingGradientAt(k, patch.d0 * patch.d0, patch.d0, patch.x.data(),
+                                                   patch.centre, patch.Begin(), patch.End(), All);
+    // Scale: one pair term V0 |grad W| ~ d0^2 / h^3 ~ 1e2 1/m.
+    EXPECT_LT(g.plain.norm(), 1e-10);
+    EXPECT_LT(g.tensile.norm(), 1e-10);
+    const Vec2 dr = ShiftDisplacement(g.tensile, 1e-5, 0.1 * patch.d0);
+    EXPECT_LT(dr.norm(), 1e-14);
+}
+
+TEST(SphOperators, ShiftingMovesPerturbedParticlesTowardUniformity) {
+    const Real d0 = 0.01;
+    const WendlandKernel k(1.2 * d0);
+    const Real v0 = d0 * d0;
+    // Diffusion of the form A h |u| dt with A = 2, |u| = 0.1 m/s, dt = 4 ms.
+    const Real diffusion = 2 * k.H() * 0.1 * 0.004;
+    for (const Vec2& offset : {Vec2(0.1, 0.05), Vec2(-0.2, 0.0), Vec2(0.03, -0.15)}) {
+        Patch patch(0.0);
+        patch.x[patch.centre] = d0 * offset;
+        const ShiftingGradients g = ShiftingGradientAt(k, v0, d0, patch.x.data(), patch.centre,
+                                                       patch.Begin(), patch.End(), All);
+        const Vec2 dr = ShiftDisplacement(g.tensile, diffusion, 0.1 * d0);
+        EXPECT_LT(dr.dot(offset), 0) << offset.transpose();
+        const Vec2 moved = patch.x[patch.centre] + dr;
+        EXPECT_LT(moved.norm(), patch.x[patch.centre].norm()) << offset.transpose();
+        EXPECT_LE(dr.norm(), 0.1 * d0 * (1 + 1e-12));
+    }
+    // A jittered patch: every interior particle's shift lowers the spread of C.
+    const Patch jittered(0.15, 7);
+    std::vector<std::int32_t> all(jittered.x.size());
+    for (std::size_t j = 0; j < all.size(); ++j) all[j] = static_cast<std::int32_t>(j);
+    auto spreadOfC = [&](const std::vector<Vec2>& x) {
+        std::vector<Real> c;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            if (x[i].cwiseAbs().maxCoeff() > 2.5 * d0) continue;  // interior, full support
+            std::vector<std::int32_t> nb;
+            for (std::int32_t j : all)
+                if (static_cast<std::size_t>(j) != i) nb.push_back(j);
+            c.push_back(NumberDensityAt(k, x.data(), i, nb.data(), nb.data() + nb.size(), All));
+        }
+        Real mean = 0, var = 0;
+        for (Real v : c) mean += v / c.size();
+        for (Real v : c) var += (v - mean) * (v - mean) / c.size();
+        return std::sqrt(var) / mean;
+    };
+    std::vector<Vec2> x = jittered.x;
+    const Real before = spreadOfC(x);
+    for (int it = 0; it < 5; ++it) {
+        std::vector<Vec2> dr(x.size(), Vec2::Zero());
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            if (x[i].cwiseAbs().maxCoeff() > 3.5 * d0) continue;  // the outer rows stay put
+            std::vector<std::int32_t> nb;
+            for (std::int32_t j : all)
+                if (static_cast<std::size_t>(j) != i) nb.push_back(j);
+            const ShiftingGradients g =
+                ShiftingGradientAt(k, v0, d0, x.data(), i, nb.data(), nb.data() + nb.size(), All);
+            dr[i] = ShiftDisplacement(g.tensile, diffusion, 0.1 * d0);
+        }
+        for (std::size_t i = 0; i < x.size(); ++i) x[i] += dr[i];
+    }
+    EXPECT_LT(spreadOfC(x), 0.7 * before);
+}
+
+TEST(SphOperators, ShiftingIsTangentialAtAFreeSurface) {
+    const Real d0 = 0.01;
+    const WendlandKernel k(1.2 * d0);
+    const Real v0 = d0 * d0;
+    // The lower half of a lattice, the centre on the top row and displaced along it.
+    std::vector<Vec2> x;
+    std::vector<std::int32_t> others;
+    std::size_t centre = 0;
+    for (int a = -6; a <= 6; ++a)
+        for (int b = -6; b <= 0; ++b) {
+            if (a == 0 && b == 0) centre = x.size();
+            x.emplace_back(a * d0, b * d0);
+        }
+    x[centre] = Vec2(0.2 * d0, 0);
+    for (std::size_t j = 0; j < x.size(); ++j)
+        if (j != centre) others.push_back(static_cast<std::int32_t>(j));
+    const ShiftingGradients g = ShiftingGradientAt(k, v0, d0, x.data(), centre, others.data(),
+                                                   others.data() + others.size(), All);
+    // Without the surface treatment the shift would push the particle out of the fluid.
+    const Vec2 free = ShiftDisplacement(g.tensile, 1e-5, 0.1 * d0);
+    EXPECT_GT(free.y(), 0);
+    const Vec2 normal(0, 1);
+    const Vec2 dr = ShiftDisplacement(g.tensile, 1e-5, 0.1 * d0, &normal);
+    EXPECT_EQ(dr.y(), 0.0);
+    EXPECT_LT(dr.x(), 0);  // back toward its site along the surface
+}
+
 }  // namespace
 }  // namespace nigori
