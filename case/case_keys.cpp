@@ -420,6 +420,12 @@ void AddTableKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.ds_threshold", "", Interval(0, true, 1, false),
                           "dynamic stabilisation distance d_DS / d0; 0: automatic (1 - cfl)",
                           NIGORI_FIELD(c.sim.scheme.dsThreshold)));
+    keys.push_back(Choice<DsZone>(
+        "scheme.ds_zone",
+        "where DS acts: everywhere, or free_surface (flagged particles and the two kernel "
+        "supports below them; use with scheme.shifting for the interior)",
+        {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
+        NIGORI_FIELD(c.sim.scheme.dsZone)));
     keys.push_back(Flag("scheme.shifting",
                         "Fickian particle shifting after the projection (Lind et al. 2012), "
                         "alongside or instead of DS",

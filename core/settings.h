@@ -88,6 +88,12 @@ enum class HlKappa {
     Unnormalised  ///< kappa = 1: raw W'' - W'/r weight
 };
 
+/// Where dynamic stabilisation acts.
+enum class DsZone {
+    Everywhere,  ///< every fluid particle (isph.md §10.2)
+    FreeSurface  ///< only near the free surface (flagged particles and two rings below)
+};
+
 /// The five enhancements of ISPH-HS-HL-ECS-GC-DS; each can be switched off to compare
 /// with the plain scheme.
 struct SchemeSettings {
@@ -99,6 +105,7 @@ struct SchemeSettings {
     HlKappa hlKappa = HlKappa::Consistent;
     Real dsCoefficient = 0;  ///< C_DS; 0 means 1 / n0w (MPS weight reference, §10.3)
     Real dsThreshold = 0;    ///< d_DS / d0; 0 means 1 - cfl (§10.2)
+    DsZone dsZone = DsZone::Everywhere;
     /// Fickian particle shifting (Lind et al. 2012) after the projection: an alternative or
     /// complement to DS that moves particles down the gradient of the kernel sum
     /// C = sum V W, with velocities Taylor-corrected to the new position.

@@ -653,7 +653,9 @@ void Simulation::CorrectVelocity(Real dt) {
 }
 
 /// Dynamic stabilisation (isph.md §10.2): pairs closer than d_DS are pushed apart along the
-/// direction of their pre-correction positions.
+/// direction of their pre-correction positions. With ds_zone = free_surface only particles
+/// within two kernel supports of a free-surface particle are kicked (the free surface is
+/// where the scheme needs DS to stay stable; shifting can then regularise the interior).
 void Simulation::Stabilise(Real dt) {
     const std::size_t n = particles.Size();
     const std::uint8_t* type = particles.type.data();
@@ -662,9 +664,11 @@ void Simulation::Stabilise(Real dt) {
     const Real coef = settings.scheme.dsCoefficient / (2 * dt);
     auto& x = particles.x;
     std::vector<Vec2> du(n, Vec2::Zero());
+    const bool zoned = settings.scheme.dsZone == DsZone::FreeSurface;
+    const std::vector<std::uint8_t> zone = zoned ? NearSurface(2) : std::vector<std::uint8_t>();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        if (!IsFluid(type[i])) continue;
+        if (!IsFluid(type[i]) || (zoned && !zone[i])) continue;
         Vec2 acc = Vec2::Zero();
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
@@ -692,6 +696,29 @@ void Simulation::Stabilise(Real dt) {
     }
 }
 
+std::vector<std::uint8_t> Simulation::NearSurface(int rings) const {
+    const std::size_t n = particles.Size();
+    const std::uint8_t* type = particles.type.data();
+    const std::int32_t* list = grid.Data();
+    const Real re = kernel.Support();
+    const auto& x = particles.x;
+    std::vector<std::uint8_t> mark(n, 0), next(n, 0);
+    for (std::size_t i = 0; i < n; ++i) mark[i] = IsFluid(type[i]) && particles.surface[i];
+    for (int ring = 0; ring < rings; ++ring) {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            next[i] = mark[i];
+            if (!IsFluid(type[i]) || mark[i]) continue;
+            for (auto k = grid.Begin(i); k < grid.End(i) && !next[i]; ++k) {
+                const std::int32_t j = list[k];
+                if (mark[j] && (x[j] - x[i]).norm() < re) next[i] = 1;
+            }
+        }
+        mark.swap(next);
+    }
+    return mark;
+}
+
 /// Fickian particle shifting (Lind et al. 2012): dr_i = -D grad C_i with the tensile factor
 /// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
 /// the wall), D = A h |u_i| dt (Skillen et al. 2013), |dr| <= shifting_max d0. Particles
@@ -710,7 +737,7 @@ void Simulation::Shift(Real dt) {
     const Real cap = settings.scheme.shiftingMax * d0;
     auto& x = particles.x;
     auto& u = particles.u;
-    const auto& surface = particles.surface;
+    const std::vector<std::uint8_t> near = NearSurface(1);
     std::vector<Vec2> gradShift(n, Vec2::Zero()), gradC(n, Vec2::Zero());
     std::vector<Vec2> dr(n, Vec2::Zero()), du(n, Vec2::Zero());
     std::vector<Real> ux(n), uy(n);
@@ -730,15 +757,13 @@ void Simulation::Shift(Real dt) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluid(type[i])) continue;
-        bool nearSurface = surface[i] != 0;
+        const bool nearSurface = near[i] != 0;
         Vec2 nsum = kernel.W(0) * gradC[i];
-        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+        for (auto k = grid.Begin(i); k < grid.End(i) && nearSurface; ++k) {
             const std::int32_t j = list[k];
             if (!IsFluid(type[j])) continue;
             const Real r = (x[j] - x[i]).norm();
-            if (r >= re) continue;
-            nearSurface = nearSurface || surface[j] != 0;
-            nsum += kernel.W(r) * gradC[j];
+            if (r < re) nsum += kernel.W(r) * gradC[j];
         }
         const Real diffusion = a * u[i].norm();
         Vec2 d = Vec2::Zero();

@@ -128,6 +128,8 @@ class Simulation {
     void CorrectVelocity(Real dt);
     void Stabilise(Real dt);
     void Shift(Real dt);
+    /// 1 for fluid particles within `rings` kernel supports of a free-surface particle.
+    std::vector<std::uint8_t> NearSurface(int rings) const;
     void GuardWalls();
     void UpdateWallDensity();
     void AddTurbulentStress(Real dt);
