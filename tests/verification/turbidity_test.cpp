@@ -246,8 +246,11 @@ TEST(SettlingModels, SwitchBetweenSteps) {
     const Real w = SettlingSpeed(s.sediment.d50, s.sediment.rhoS, s.fluid.rho0, s.fluid.nu, 9.81,
                                  DragLaw::Stokes);
     const ParticleArrays& p = sim.Particles();
-    for (std::size_t i = 0; i < p.Size(); ++i)
-        if (p.Type(i) == ParticleType::Fluid) ASSERT_NEAR(p.us[i].y(), -w, 1e-15) << i;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) == ParticleType::Fluid) {
+            ASSERT_NEAR(p.us[i].y(), -w, 1e-15) << i;
+        }
+    }
     EXPECT_NEAR(sim.SuspendedVolume() + sim.DepositedVolume(), before, 1e-12 * before);
 }
 
