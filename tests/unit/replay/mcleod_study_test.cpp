@@ -110,13 +110,21 @@ class McLeodStudy : public ::testing::Test {
         delete dir;
         dir = nullptr;
     }
+    // One test runs all checks: ctest starts every test in a process of its own, and the
+    // runs of the suite's set-up are the expensive part.
+    static void ParentStopsWhenTheFrontReachesTheShoreline();
+    static void BranchesStartFromTheSharedState();
+    static void SedimentBudgetIsTheReleasedMass();
+    static void FrontPassesTheShorelineAndAdvances();
+    static void DepositIsNonNegativeAndIntegratesToTheDepositedVolume();
+    static void ReportHasTheFiguresAndNumbers();
     static SuiteDir* dir;
     static Checkpoint branchPoint;
 };
 SuiteDir* McLeodStudy::dir = nullptr;
 Checkpoint McLeodStudy::branchPoint;
 
-TEST_F(McLeodStudy, ParentStopsWhenTheFrontReachesTheShoreline) {
+void McLeodStudy::ParentStopsWhenTheFrontReachesTheShoreline() {
     const SimulationCounters& k = branchPoint.counters;
     ASSERT_GE(k.frontPassTime, 0) << "the front never reached the shoreline";
     EXPECT_EQ(k.frontPassTime, k.time);  // stopped after the very step that reached it
@@ -131,7 +139,7 @@ TEST_F(McLeodStudy, ParentStopsWhenTheFrontReachesTheShoreline) {
                 static_cast<long long>(k.step));
 }
 
-TEST_F(McLeodStudy, BranchesStartFromTheSharedState) {
+void McLeodStudy::BranchesStartFromTheSharedState() {
     const Csv parentDiag = ReadCsv(*dir / "shoreline" / "diagnostics.csv");
     const Csv parentFront = ReadCsv(*dir / "shoreline" / "front.csv");
     const Csv parentDeposit = ReadCsv(*dir / "shoreline" / "deposit.csv");
@@ -168,7 +176,7 @@ TEST_F(McLeodStudy, BranchesStartFromTheSharedState) {
               ReadCheckpointFile(b.back().path).stateHash);
 }
 
-TEST_F(McLeodStudy, SedimentBudgetIsTheReleasedMass) {
+void McLeodStudy::SedimentBudgetIsTheReleasedMass() {
     // 0.00667 m^3/m of turbid water at 1300 kg/m^3: C0 = 300 / 2220, grains 3220 kg/m^3.
     const double released = 0.00667 * (300.0 / 2220.0) * 3220.0;
     EXPECT_NEAR(released, 2.90, 0.005);
@@ -194,7 +202,7 @@ TEST_F(McLeodStudy, SedimentBudgetIsTheReleasedMass) {
     }
 }
 
-TEST_F(McLeodStudy, FrontPassesTheShorelineAndAdvances) {
+void McLeodStudy::FrontPassesTheShorelineAndAdvances() {
     for (const char* model : {"model_1", "model_2"}) {
         const Csv front = ReadCsv(*dir / model / "front.csv");
         ASSERT_GE(front.rows.size(), 20u);
@@ -218,7 +226,7 @@ TEST_F(McLeodStudy, FrontPassesTheShorelineAndAdvances) {
     }
 }
 
-TEST_F(McLeodStudy, DepositIsNonNegativeAndIntegratesToTheDepositedVolume) {
+void McLeodStudy::DepositIsNonNegativeAndIntegratesToTheDepositedVolume() {
     for (const char* model : {"model_1", "model_2"}) {
         const Csv deposit = ReadCsv(*dir / model / "deposit.csv");
         const Csv diag = ReadCsv(*dir / model / "diagnostics.csv");
@@ -239,7 +247,7 @@ TEST_F(McLeodStudy, DepositIsNonNegativeAndIntegratesToTheDepositedVolume) {
     }
 }
 
-TEST_F(McLeodStudy, ReportHasTheFiguresAndNumbers) {
+void McLeodStudy::ReportHasTheFiguresAndNumbers() {
     const fs::path report = *dir / "report";
     const std::string cmd = std::string(NIGORI_BINARY_DIR) + "/bin/nigori report " +
                             (*dir / "model_1").string() + " " + (*dir / "model_2").string() +
@@ -258,6 +266,33 @@ TEST_F(McLeodStudy, ReportHasTheFiguresAndNumbers) {
     EXPECT_TRUE(Contains(md, "peak deposit")) << md;
     EXPECT_TRUE(Contains(md, "`sediment.model` | `model_1` | `model_2`")) << md;
     EXPECT_TRUE(Contains(md, "2.90235")) << md;  // the released mass in the budget table
+}
+
+TEST_F(McLeodStudy, CoarseStudy) {
+    {
+        SCOPED_TRACE("ParentStopsWhenTheFrontReachesTheShoreline");
+        ParentStopsWhenTheFrontReachesTheShoreline();
+    }
+    {
+        SCOPED_TRACE("BranchesStartFromTheSharedState");
+        BranchesStartFromTheSharedState();
+    }
+    {
+        SCOPED_TRACE("SedimentBudgetIsTheReleasedMass");
+        SedimentBudgetIsTheReleasedMass();
+    }
+    {
+        SCOPED_TRACE("FrontPassesTheShorelineAndAdvances");
+        FrontPassesTheShorelineAndAdvances();
+    }
+    {
+        SCOPED_TRACE("DepositIsNonNegativeAndIntegratesToTheDepositedVolume");
+        DepositIsNonNegativeAndIntegratesToTheDepositedVolume();
+    }
+    {
+        SCOPED_TRACE("ReportHasTheFiguresAndNumbers");
+        ReportHasTheFiguresAndNumbers();
+    }
 }
 
 }  // namespace
