@@ -127,35 +127,39 @@ def fmt(v, digits=3, unit=""):
     return "{:.{}g}{}".format(v, digits, unit)
 
 
-def draw_front(runs, out):
+def plot(out, title, xlabel, ylabel, draw):
+    """One figure: draw(ax) adds the lines; legend by settling model."""
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=150)
-    for r in runs:
-        if r.tf:
-            ax.plot(r.tf, r.xf, label=r.label, lw=1.6)
-    ax.set_xlabel("t_f: time since the front passed the reference point [s]")
-    ax.set_ylabel("front position x_front [m]")
-    ax.set_title("Density-current front")
+    draw(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(title="settling model")
     fig.tight_layout()
     fig.savefig(out)
     plt.close(fig)
+
+
+def draw_front(runs, out):
+    def draw(ax):
+        for r in runs:
+            if r.tf:
+                ax.plot(r.tf, r.xf, label=r.label, lw=1.6)
+
+    plot(out, "Density-current front", "t_f: time since the front passed the reference point [s]",
+         "front position x_front [m]", draw)
 
 
 def draw_deposit(runs, out):
-    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=150)
-    for r in runs:
-        t, xs, ms = r.final_deposit()
-        if xs:
-            ax.step(xs, ms, where="mid", label="{} at t = {:.3g} s".format(r.label, t), lw=1.4)
-    ax.set_xlabel("x from the initial shoreline [m]")
-    ax.set_ylabel("deposited mass per bed area [kg/m²]")
-    ax.set_title("Deposit along the bed")
-    ax.grid(alpha=0.3)
-    ax.legend(title="settling model")
-    fig.tight_layout()
-    fig.savefig(out)
-    plt.close(fig)
+    def draw(ax):
+        for r in runs:
+            t, xs, ms = r.final_deposit()
+            if xs:
+                ax.step(xs, ms, where="mid", label="{} at t = {:.3g} s".format(r.label, t), lw=1.4)
+
+    plot(out, "Deposit along the bed", "x from the initial shoreline [m]",
+         "deposited mass per bed area [kg/m²]", draw)
 
 
 def panel_times(r):
