@@ -1,6 +1,6 @@
-add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp progress.cpp
-                             deposit_writer.cpp front_writer.cpp run.cpp checkpoint_files.cpp lineage.cpp inspect.cpp
-                             frame_writer.cpp render_source.cpp render_command.cpp)
+# File formats: HDF5/XDMF fields, the CSVs, PNG frames, lineage.toml, checkpoint reports.
+add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp deposit_writer.cpp
+                             front_writer.cpp lineage.cpp inspect.cpp frame_writer.cpp)
 target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})
 # FindHDF5 (CMake >= 3.19) defines hdf5::hdf5; older module versions only set variables.
 if(TARGET hdf5::hdf5)
@@ -15,4 +15,3 @@ endif()
 target_link_libraries(nigori_io PUBLIC nigori_core nigori_case nigori_replay nigori_render ${NIGORI_HDF5_TARGET} fmt::fmt
                                        spdlog::spdlog
                                 PRIVATE nigori_warnings)
-target_compile_definitions(nigori_io PRIVATE NIGORI_VERSION="${PROJECT_VERSION}")

@@ -37,9 +37,11 @@ int FrontWriter::ProbeIndex(const SimulationSettings& s) {
 }
 
 void FrontWriter::Write(const Simulation& sim, const Diagnostics& d) {
-    const int k = ProbeIndex(sim.Settings());
+    Write(d, ProbeIndex(sim.Settings()), sim.Counters().frontPassTime);
+}
+
+void FrontWriter::Write(const Diagnostics& d, int k, Real passed) {
     if (k < 0 || static_cast<std::size_t>(k) >= d.probes.size()) return;
-    const Real passed = sim.Counters().frontPassTime;
     const std::string tf = passed >= 0 ? fmt::format("{}", d.time - passed) : std::string();
     const Real x = d.probes[static_cast<std::size_t>(k)].second;
     const std::string row =

@@ -23,6 +23,8 @@ class FrontWriter {
 
     /// The row of d (its first current_front probe is found by the settings' probe order).
     void Write(const Simulation& sim, const Diagnostics& d);
+    /// The row of d with probe k and the front-passage time passed (s; < 0: not yet) it had.
+    void Write(const Diagnostics& d, int k, Real passed);
     const std::string& Path() const { return path; }
 
     /// Index of the first current_front probe in s.probes, or -1.

@@ -2,7 +2,7 @@
 /// OUT/lineage.toml: where a run came from. `nigori run` writes one without a parent, `nigori
 /// branch` one whose [parent] names the checkpoint (path, state hash, file checksum, time,
 /// step) and the settings the branch changed; `nigori resume` appends a [[resume]] entry.
-/// `nigori lineage OUT...` draws the family tree from these files.
+/// `nigori lineage OUT...` draws the family tree from these files (run/lineage_tree.h).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -42,10 +42,5 @@ std::optional<Lineage> ReadLineage(const std::string& runDir);
 
 /// The current time, UTC, ISO 8601 ("2026-12-13T11:45:02Z").
 std::string UtcNow();
-
-/// The family tree of the runs in dirs (and of their ancestors found on disk through the
-/// [parent] records), one run per line, children below their parent with the branch point
-/// and the changed settings. Throws std::runtime_error for a directory without lineage.toml.
-std::string LineageTree(const std::vector<std::string>& dirs);
 
 }  // namespace nigori

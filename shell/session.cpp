@@ -14,17 +14,17 @@
 #include <unordered_map>
 
 #include "case/case_loader.h"
-#include "io/checkpoint_files.h"
-#include "io/deposit_writer.h"
-#include "io/diagnostics_writer.h"
-#include "io/field_writer.h"
 #include "io/lineage.h"
-#include "io/output_schedule.h"
-#include "io/progress.h"
 #include "render/field_values.h"
 #include "render/frame_renderer.h"
 #include "render/png_io.h"
-#include "tools/render_cli.h"
+#include "run/driver.h"
+#include "run/outputs.h"
+#include "run/progress.h"
+#include "run/render_cli.h"
+#include "run/run_directory.h"
+#include "run/schedule.h"
+#include "run/start.h"
 
 namespace nigori::shell {
 
@@ -39,7 +39,7 @@ struct Session::Branch {
     /// Recorded in its checkpoints and in lineage.toml by save: the checkpoint file it was
     /// loaded from, or the in-session state it was branched from.
     std::optional<CheckpointParent> parent;
-    std::vector<Diagnostics> rows;  ///< diagnostics at output times since the branch began
+    std::vector<RecordedRow> rows;  ///< diagnostics at output times since the branch began
     std::vector<std::string> log;   ///< what the session did on it (run.log of save)
 };
 
@@ -163,19 +163,6 @@ std::string WithUnit(double v, const std::string& unit) {
     return unit.empty() ? fmt::format("{:.6g}", v) : fmt::format("{:.6g} {}", v, unit);
 }
 
-/// The parent record of a branch made from checkpoint ck (named `where`) with these changes.
-CheckpointParent ParentOf(const Checkpoint& ck, const std::string& where,
-                          const std::vector<KeyChange>& changes) {
-    CheckpointParent parent;
-    parent.checkpoint = where;
-    parent.stateHash = ck.stateHash;
-    parent.fileHash = ck.checksum;
-    parent.time = static_cast<double>(ck.counters.time);
-    parent.step = ck.counters.step;
-    for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
-    return parent;
-}
-
 /// The front: the case's front probes, else the furthest fluid particle.
 std::vector<std::pair<std::string, double>> Fronts(Simulation& sim) {
     std::vector<std::pair<std::string, double>> out;
@@ -194,13 +181,6 @@ std::vector<std::pair<std::string, double>> Fronts(Simulation& sim) {
         out.emplace_back("furthest fluid x", x);
     }
     return out;
-}
-
-void WriteText(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw CommandError("cannot write " + path.string());
 }
 
 bool IsCheckpointPath(const std::string& path) {
@@ -300,35 +280,24 @@ bool Session::Execute(const std::string& line) {
 
 Case Session::ChangedCase(const Case& base, const std::string& sourceName, const Args& overrides,
                           const std::string& what, std::vector<KeyChange>& changes) const {
-    Case c = LoadCaseString(ResolvedToml(base), sourceName, overrides);
-    c.sourcePath = base.sourcePath;
-    changes = DiffCases(base, c);
-    std::string refused;
-    for (const KeyChange& k : changes) {
-        if (k.describesState) refused += (refused.empty() ? "" : ", ") + k.path;
-    }
-    if (!refused.empty()) {
+    try {
+        nigori::ChangedCase changed = ApplyOverrides(base, overrides, sourceName);
+        changes = std::move(changed.changes);
+        return std::move(changed.c);
+    } catch (const StateKeysRefused& e) {
+        std::string refused;
+        for (const KeyChange& k : e.keys) refused += (refused.empty() ? "" : ", ") + k.path;
         throw CommandError(fmt::format(
             "{}: {} describe(s) the particle set (geometry, spacing, particle count), which a "
             "live simulation cannot change; load the case again instead (load CASE.toml "
             "KEY=VALUE)",
             what, refused));
     }
-    return c;
-}
-
-std::unique_ptr<Simulation> Session::Rebuild(const Case& c, const Checkpoint& ck,
-                                             const std::string& from) const {
-    auto sim = std::make_unique<Simulation>(c.sim);
-    RestoreCheckpoint(ck, *sim, from);
-    return sim;
 }
 
 void Session::Record(Branch& b) {
-    Diagnostics d = b.sim->Diagnose();
-    d.time = b.sim->Time();
-    d.step = b.sim->StepCount();
-    b.rows.push_back(std::move(d));
+    RunContext run(*b.sim, b.c);
+    RowRecorder::Record(run, b.rows);
 }
 
 void Session::Load(const Args& a) {
@@ -366,8 +335,8 @@ void Session::Load(const Args& a) {
         const Case base = LoadCaseString(ck.caseText, ckPath);
         std::vector<KeyChange> changes;
         b->c = ChangedCase(base, ckPath, overrides, "load", changes);
-        b->sim = Rebuild(b->c, ck, ckPath);
-        b->parent = ParentOf(ck, fs::absolute(ckPath).lexically_normal().string(), changes);
+        b->sim = RestoreSimulation(b->c, ck, ckPath);
+        b->parent = ParentRecord(ck, fs::absolute(ckPath).lexically_normal().string(), changes);
         b->origin = fmt::format("checkpoint {}", ckPath);
     }
     for (const std::string& o : overrides) b->origin += " " + o;
@@ -384,46 +353,31 @@ void Session::Load(const Args& a) {
 Session::RunResult Session::Advance(double tEnd, std::int64_t maxSteps, bool showBar) {
     Branch& b = Current();
     Simulation& sim = *b.sim;
-    const Case& c = b.c;
-    RunResult r;
-    r.t0 = sim.Time();
     const auto started = Clock::now();
-    const Tolerance tol(c);
-    OutputClock fieldClock(c.output.fieldEvery, r.t0, tol);
-    OutputClock diagClock(c.output.diagnosticsEvery, r.t0, tol);
-    OutputClock frameClock(c.output.frameEvery, r.t0, tol);
+    RunContext run(sim, b.c);
+    StepSchedule schedule(b.c, sim.Time());
+    std::vector<std::unique_ptr<Output>> outputs;
+    outputs.push_back(std::make_unique<RowRecorder>(b.rows, b.c, sim.Time()));
     std::unique_ptr<ProgressBar> bar;
     if (showBar && opt.progress && std::isfinite(tEnd))
-        bar = std::make_unique<ProgressBar>(std::make_shared<ConsoleLine>(), r.t0, tEnd);
-    const auto interrupted = [&] { return opt.interrupted && opt.interrupted(); };
-    while (!interrupted()) {
-        const double t = sim.Time();
-        if (maxSteps >= 0 && r.steps >= maxSteps) break;
-        if (std::isfinite(tEnd) && tol.Reached(t, tEnd)) break;
-        const double target =
-            std::min({tEnd, fieldClock.Next(), diagClock.Next(), frameClock.Next()});
-        const std::int64_t before = sim.StepCount();
-        const StepStatus status =
-            sim.Step(std::isfinite(target) ? static_cast<Real>(target - t) : 0);
-        if (sim.StepCount() > before) ++r.steps;
-        if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
-            r.stopped = true;
-            r.problem = DescribeStepStatus(status);
-            break;
-        }
-        if ((status & PressureNotConverged) != 0) ++r.notConverged;
-        const double tn = sim.Time();
-        if (diagClock.Due(tn)) {
-            Record(b);
-            diagClock.Advance(tn);
-        }
-        if (fieldClock.Due(tn)) fieldClock.Advance(tn);
-        if (frameClock.Due(tn)) frameClock.Advance(tn);
-        if (bar) bar->Update(sim);
-    }
-    r.interrupted = !r.stopped && interrupted();
+        bar = std::make_unique<ProgressBar>(std::make_shared<ConsoleLine>(), sim.Time(), tEnd);
+    DriveLimits limits;
+    limits.tEnd = tEnd;
+    limits.maxSteps = maxSteps;
+    limits.interrupted = [&] { return opt.interrupted && opt.interrupted(); };
+    const DriveResult d =
+        Drive(run, schedule, outputs, limits, [&](const Simulation& s, StepStatus) {
+            if (bar) bar->Update(s);
+        });
     if (bar) bar->Finish(sim);
-    r.t1 = sim.Time();
+    RunResult r;
+    r.steps = d.steps;
+    r.t0 = d.t0;
+    r.t1 = d.t1;
+    r.interrupted = d.interrupted;
+    r.stopped = d.failed;
+    if (d.failed) r.problem = DescribeStepStatus(d.failure);
+    r.notConverged = d.notConverged;
     r.wall = Since(started);
     lastInterrupted = r.interrupted;
     b.log.push_back(fmt::format("{} {} step(s), t = {} .. {} s{}", UtcNow(), r.steps, r.t0, r.t1,
@@ -585,7 +539,7 @@ void Session::Set(const Args& a) {
         return;
     }
     const Checkpoint ck = CaptureCheckpoint(*b.sim, ResolvedToml(b.c), b.parent);
-    b.sim = Rebuild(c, ck, "set");
+    b.sim = RestoreSimulation(c, ck, "set");
     b.c = c;
     for (const KeyChange& k : changes) {
         Print("{}: {} -> {}\n", k.path, ValueText(k.before), ValueText(k.after));
@@ -750,11 +704,11 @@ void Session::Restore(const Args& a) {
             "cannot help either: load it instead",
             s.name, b.name, s.name));
     }
-    b.sim = Rebuild(c, s.ck, s.name);
+    b.sim = RestoreSimulation(c, s.ck, s.name);
     b.c = c;
     b.parent = s.ck.parent;
     const double t = b.sim->Time();
-    std::erase_if(b.rows, [t](const Diagnostics& d) { return d.time > t; });
+    std::erase_if(b.rows, [t](const RecordedRow& r) { return r.d.time > t; });
     b.log.push_back(
         fmt::format("{} restore {} (t = {} s, step {})", UtcNow(), s.name, t, b.sim->StepCount()));
     Print("{}: restored {} (t = {:.6g} s, step {})\n", b.name, s.name, t, b.sim->StepCount());
@@ -813,8 +767,8 @@ void Session::BranchCommand(const Args& a) {
     auto b = std::make_unique<Branch>();
     b->name = name;
     b->c = ChangedCase(base, "branch " + name, overrides, "branch", changes);
-    b->sim = Rebuild(b->c, ck, fromText);
-    b->parent = ParentOf(ck, fromText, changes);
+    b->sim = RestoreSimulation(b->c, ck, fromText);
+    b->parent = ParentRecord(ck, fromText, changes);
     b->origin = fromText;
     b->log.push_back(fmt::format("{} branch {} from {}", UtcNow(), name, fromText));
     for (const KeyChange& k : changes)
@@ -928,59 +882,21 @@ void Session::Save(const Args& a) {
     NeedArgs(a, 1, 1, "save");
     Branch& b = Current();
     Simulation& sim = *b.sim;
-    const fs::path out(a[0]);
-    std::error_code ec;
-    if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
+    const RunDirectory dir(a[0]);
+    if (!RunDirectory::IsNewOrEmpty(dir.Root())) {
         throw CommandError(fmt::format(
-            "save: {} exists and is not an empty directory; give a new directory", out.string()));
+            "save: {} exists and is not an empty directory; give a new directory", a[0]));
     }
-    fs::create_directories(out / "checkpoints");
-    const std::string caseText = ResolvedToml(b.c);
-    WriteText(out / "case.resolved.toml", caseText);
-    Lineage lineage;
-    lineage.run = out.string();
-    lineage.caseName = b.c.name;
-    lineage.created = UtcNow();
-    lineage.parent = b.parent;
-    if (b.parent) lineage.parentRun = RunDirectoryOf(b.parent->checkpoint);
-    WriteLineage(out.string(), lineage);
-
-    // Diagnostics rows with the probe columns of the newest (a set may have changed them).
-    std::vector<Diagnostics> rows = b.rows;
-    if (rows.empty() || rows.back().step != sim.StepCount()) {
-        Diagnostics d = sim.Diagnose();
-        d.time = sim.Time();
-        d.step = sim.StepCount();
-        rows.push_back(std::move(d));
-    }
-    const auto sameProbes = [&](const Diagnostics& d) {
-        if (d.probes.size() != rows.back().probes.size()) return false;
-        for (std::size_t k = 0; k < d.probes.size(); ++k)
-            if (d.probes[k].first != rows.back().probes[k].first) return false;
-        return true;
-    };
-    std::size_t first = rows.size() - 1;
-    while (first > 0 && sameProbes(rows[first - 1])) --first;
-    {
-        DiagnosticsWriter writer((out / "diagnostics.csv").string());
-        for (std::size_t k = first; k < rows.size(); ++k) writer.Write(rows[k]);
-    }
-    FieldWriter fields((out / "fields").string());
-    fields.Write(sim.Particles(), sim.Time(), sim.StepCount());
-    if (sim.HasSediment()) DepositWriter((out / "deposit.csv").string()).Write(sim);
-    const fs::path ckPath = out / "checkpoints" / CheckpointFileName(sim.StepCount());
-    const Checkpoint ck = CaptureCheckpoint(sim, caseText, b.parent);
-    WriteCheckpointFile(ck, ckPath.string());
     std::string log = fmt::format("nigori shell: branch {} of case '{}'\n", b.name, b.c.name);
     for (const std::string& line : b.log) log += line + "\n";
-    log += fmt::format("{} save {} (t = {} s, step {}, state {})\n", UtcNow(), out.string(),
-                       sim.Time(), sim.StepCount(), HashText(ck.stateHash));
-    WriteText(out / "run.log", log);
+    RunContext run(sim, b.c);
+    const SavedRun saved = WriteRunDirectory(dir, run, b.rows, b.parent, log);
     Print("saved {} to {}: t = {:.6g} s, step {}, {} diagnostics row(s), checkpoint {}\n", b.name,
-          out.string(), sim.Time(), sim.StepCount(), rows.size() - first,
-          ckPath.filename().string());
-    if (first > 0)
-        Print("note: {} earlier diagnostics row(s) with other probes were left out\n", first);
+          a[0], sim.Time(), sim.StepCount(), saved.rows,
+          fs::path(saved.checkpoint).filename().string());
+    if (saved.leftOut > 0)
+        Print("note: {} earlier diagnostics row(s) with other probes were left out\n",
+              saved.leftOut);
 }
 
 }  // namespace nigori::shell

@@ -6,7 +6,7 @@
 /// session as it was.
 ///
 /// Determinism: `run` and `step` cap their steps at the output times of the case (fields,
-/// diagnostics, frames) and at the end time, as `nigori run` does (io/output_schedule.h), and
+/// diagnostics, frames) and at the end time, as `nigori run` does (run/driver.h), and
 /// a branch is made by checkpoint and restore, as `nigori branch` does. So a branch run in
 /// the shell to time T has the state hash of `nigori branch CKPT --set ... --until T`, and
 /// Ctrl-C, which stops between steps, never changes the trajectory. Stopping a run at a time
@@ -121,9 +121,6 @@ class Session {
     /// The case text with overrides applied; state-describing changes refused.
     Case ChangedCase(const Case& base, const std::string& sourceName, const Args& overrides,
                      const std::string& what, std::vector<KeyChange>& changes) const;
-    /// A new simulation with settings c and the state of ck (as nigori branch makes one).
-    std::unique_ptr<Simulation> Rebuild(const Case& c, const Checkpoint& ck,
-                                        const std::string& from) const;
     void Record(Branch& b);  ///< appends a diagnostics row of b's current state
     template <typename... T>
     void Print(const char* format, const T&... args) const;

@@ -3,14 +3,9 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report.py NIGORI_REPORT_PY)
 configure_file(report_script.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/report_script.h @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report.py)
 
-# The option definitions shared by nigori render and the shell's render command.
-add_library(nigori_cli STATIC render_cli.cpp)
-target_include_directories(nigori_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(nigori_cli PUBLIC nigori_io nigori_render CLI11::CLI11 PRIVATE nigori_options
-                                        nigori_warnings)
 add_executable(nigori nigori.cpp shell_cli.cpp report_cli.cpp)
 target_include_directories(nigori PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(nigori PRIVATE nigori_cli nigori_shell nigori_io nigori_case nigori_render
+target_link_libraries(nigori PRIVATE nigori_cli nigori_shell nigori_run nigori_io nigori_case nigori_render
                                      CLI11::CLI11 nigori_options nigori_warnings)
 target_compile_definitions(nigori PRIVATE NIGORI_VERSION="${PROJECT_VERSION}")
 set_target_properties(nigori PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,7 +1,7 @@
 // Frames from runs: the field reader, `nigori render` on a short run (PNG frames, a 10-frame
 // movie checked with ffprobe, panels, errors) and in-run frames (output.frame_every). DISPLAY
 // is unset for the whole binary.
-#include "io/render_command.h"
+#include "run/render_command.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -12,8 +12,8 @@
 #include "case/case_loader.h"
 #include "io/field_reader.h"
 #include "io/field_writer.h"
-#include "io/render_source.h"
-#include "io/run.h"
+#include "run/render_source.h"
+#include "run/run.h"
 #include "render/png_io.h"
 #include "tests/unit/render/render_test_support.h"
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/checkpoint_files.h"
+#include "run/run_directory.h"
 #include "io/diagnostics_writer.h"
 #include "io/field_writer.h"
 

@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "case/case_loader.h"
-#include "io/checkpoint_files.h"
-#include "io/run.h"
+#include "run/run_directory.h"
+#include "run/run.h"
 #include "replay/checkpoint.h"
 #include "replay_test_support.h"
 

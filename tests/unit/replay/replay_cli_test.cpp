@@ -15,9 +15,10 @@
 #include <thread>
 
 #include "case/case_loader.h"
-#include "io/checkpoint_files.h"
+#include "run/run_directory.h"
 #include "io/lineage.h"
-#include "io/run.h"
+#include "run/lineage_tree.h"
+#include "run/run.h"
 #include "replay/checkpoint.h"
 #include "replay/checkpoint_format.h"
 #include "replay_test_support.h"

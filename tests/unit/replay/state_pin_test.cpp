@@ -12,10 +12,11 @@
 #include <sys/wait.h>
 
 #include <regex>
+#include <set>
 
-#include "io/checkpoint_files.h"
 #include "replay/checkpoint.h"
 #include "replay_test_support.h"
+#include "run/run_directory.h"
 
 extern char** environ;
 
@@ -96,6 +97,18 @@ std::string CheckpointAt(const fs::path& run, double t) {
     return "";
 }
 
+/// The names in a run directory and in its fields/ and checkpoints/ folders, without the
+/// step numbers ("fields/fields_*.h5").
+std::set<std::string> Entries(const fs::path& run) {
+    static const std::regex digits(R"(_\d+\.)");
+    std::set<std::string> names;
+    for (const auto& e : fs::recursive_directory_iterator(run)) {
+        const std::string rel = fs::relative(e.path(), run).string();
+        names.insert(std::regex_replace(rel, digits, "_*."));
+    }
+    return names;
+}
+
 /// Every "state hash H" the shell printed, in order.
 std::vector<std::string> ShellHashes(const std::string& output) {
     static const std::regex pattern(R"(state hash ([0-9a-f]+))");
@@ -160,6 +173,8 @@ TEST(StatePins, TurbidLockRunResumeBranchAndShell) {
     EXPECT_EQ(hashes[0], Pins::turbidRun) << "shell: run";
     EXPECT_EQ(hashes[1], Pins::turbidBranch) << "shell: branch";
     EXPECT_EQ(NewestHash(saved), Pins::turbidBranch) << "shell: save";
+    // save writes the files of a run directory, as nigori run does.
+    EXPECT_EQ(Entries(saved), Entries(run));
 }
 
 TEST(StatePins, LockExchangeRun) {

@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "../replay/replay_test_support.h"
-#include "io/checkpoint_files.h"
+#include "run/run_directory.h"
 #include "render/png_io.h"
 #include "replay/checkpoint.h"
 #include "shell/console.h"

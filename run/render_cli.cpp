@@ -1,12 +1,12 @@
-#include "render_cli.h"
+#include "run/render_cli.h"
 
 #include <fmt/format.h>
 
 #include <stdexcept>
 
-#include "io/render_command.h"
 #include "render/colormap.h"
 #include "render/field_values.h"
+#include "run/render_command.h"
 
 namespace nigori::cli {
 

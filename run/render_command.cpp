@@ -1,4 +1,4 @@
-#include "render_command.h"
+#include "run/render_command.h"
 
 #include <fmt/format.h>
 
@@ -13,10 +13,10 @@
 #include <stdexcept>
 
 #include "case/case.h"
-#include "frame_writer.h"
+#include "io/frame_writer.h"
 #include "render/movie_writer.h"
 #include "render/png_io.h"
-#include "render_source.h"
+#include "run/render_source.h"
 
 namespace nigori {
 

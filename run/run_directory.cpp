@@ -1,10 +1,13 @@
-#include "io/checkpoint_files.h"
+#include "run/run_directory.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <optional>
+#include <regex>
+#include <stdexcept>
 
 namespace nigori {
 
@@ -80,6 +83,42 @@ std::string RunDirectoryOf(const std::string& checkpointPath) {
     if (folder.filename() != "checkpoints") return "";
     const fs::path run = folder.parent_path();
     return run.empty() ? "." : run.string();
+}
+
+std::vector<CheckpointFile> RunDirectory::ListCheckpoints() const {
+    return nigori::ListCheckpoints(Checkpoints().string());
+}
+
+void RunDirectory::Create() const {
+    fs::create_directories(Fields());
+    fs::create_directories(Checkpoints());
+}
+
+int RunDirectory::RemoveStaleFields() const {
+    static const std::regex pattern(R"(fields_\d{8,}\.h5(\.tmp)?|fields\.xmf(\.tmp)?)");
+    int removed = 0;
+    std::error_code ec;
+    if (!fs::is_directory(Fields(), ec)) return 0;
+    for (const auto& entry : fs::directory_iterator(Fields())) {
+        if (entry.is_regular_file() &&
+            std::regex_match(entry.path().filename().string(), pattern)) {
+            fs::remove(entry.path());
+            ++removed;
+        }
+    }
+    return removed;
+}
+
+bool RunDirectory::IsNewOrEmpty(const fs::path& path) {
+    std::error_code ec;
+    return !fs::exists(path, ec) || (fs::is_directory(path, ec) && fs::is_empty(path, ec));
+}
+
+void WriteTextFile(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
 }  // namespace nigori

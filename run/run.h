@@ -1,7 +1,7 @@
 #pragma once
-/// The run driver behind `nigori run`, `nigori resume` and `nigori branch`: output directory,
-/// logging, the stepping loop with field, diagnostics and checkpoint output, progress and the
-/// final summary. It only calls the Simulation API (no physics here).
+/// The commands behind `nigori run`, `nigori resume` and `nigori branch`: output directory,
+/// logging, progress and the final summary, over the run layer (start.h, outputs.h,
+/// driver.h). It only calls the Simulation API (no physics here).
 #include <string>
 #include <vector>
 

@@ -1,4 +1,4 @@
-#include "render_source.h"
+#include "run/render_source.h"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -8,9 +8,9 @@
 #include <stdexcept>
 
 #include "case/case_loader.h"
-#include "core/simulation.h"
-#include "field_reader.h"
+#include "io/field_reader.h"
 #include "replay/checkpoint.h"
+#include "run/start.h"
 
 namespace nigori {
 
@@ -68,11 +68,7 @@ void ListCheckpoints(const fs::path& path, RenderSource& s) {
 }
 
 ParticleArrays LoadCheckpoint(const std::string& path) {
-    const Checkpoint ck = ReadCheckpointFile(path);
-    const Case c = LoadCaseString(ck.caseText, path);
-    Simulation sim(c.sim);
-    RestoreCheckpoint(ck, sim, path);
-    return sim.Particles();
+    return StartFromCheckpoint(ReadCheckpointFile(path), path).sim->Particles();
 }
 
 /// Spacing and h / d0 from the case.resolved.toml of a run directory, if there is one.

@@ -1,8 +1,8 @@
 #pragma once
-/// The times a run's steps land on: every output time of fields, diagnostics and frames (and
-/// the end). Steps are capped to reach them exactly; the schedule is a function of the
-/// simulated time and the settings alone, so a resumed run, a branch and a run driven from
-/// `nigori shell` step exactly as an uninterrupted `nigori run`.
+/// The step schedule of a run: the times its steps land on (every output time of fields,
+/// diagnostics and frames, and the end). Steps are capped to reach them exactly; the schedule
+/// is a function of the simulated time and the settings alone, so a resumed run, a branch and
+/// a run driven from `nigori shell` step exactly as an uninterrupted `nigori run`.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -44,6 +44,7 @@ class OutputClock {
     OutputClock(double every_, double t, const Tolerance& tol_) : every(every_), tol(tol_) {
         Advance(t);
     }
+    double Every() const { return every; }
     double Next() const {
         return every > 0 ? static_cast<double>(k) * every : std::numeric_limits<double>::infinity();
     }
@@ -57,11 +58,44 @@ class OutputClock {
         while (tol.Reached(t, static_cast<double>(m) * every)) ++m;
         k = m;
     }
+    /// Advance(t) if t reached the next time; returns whether it did.
+    bool Tick(double t) {
+        if (!Due(t)) return false;
+        Advance(t);
+        return true;
+    }
 
   private:
     double every;
     Tolerance tol;
     std::int64_t k = 1;
+};
+
+/// The landing times of a case from time t on: output.field_every, output.diagnostics_every,
+/// output.frame_every. Checkpoints never shorten a step (they are taken after the step that
+/// reaches their time), so their settings do not change the trajectory.
+class StepSchedule {
+  public:
+    StepSchedule(const Case& c, double t)
+        : tol(c),
+          fields(c.output.fieldEvery, t, tol),
+          diagnostics(c.output.diagnosticsEvery, t, tol),
+          frames(c.output.frameEvery, t, tol) {}
+    const Tolerance& Tol() const { return tol; }
+    /// The next landing time, or tEnd if that comes first (s; infinite: none).
+    double Next(double tEnd) const {
+        return std::min({tEnd, fields.Next(), diagnostics.Next(), frames.Next()});
+    }
+    /// After a step ending at t.
+    void Advance(double t) {
+        fields.Tick(t);
+        diagnostics.Tick(t);
+        frames.Tick(t);
+    }
+
+  private:
+    Tolerance tol;
+    OutputClock fields, diagnostics, frames;
 };
 
 }  // namespace nigori

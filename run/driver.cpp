@@ -1,0 +1,50 @@
+#include "run/driver.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace nigori {
+
+DriveResult Drive(RunContext& run, StepSchedule& schedule,
+                  std::vector<std::unique_ptr<Output>>& outputs, const DriveLimits& limits,
+                  const StepObserver& observe) {
+    using Clock = std::chrono::steady_clock;
+    Simulation& sim = run.sim;
+    DriveResult r;
+    r.t0 = sim.Time();
+    const auto interrupted = [&] { return limits.interrupted && limits.interrupted(); };
+    while (!interrupted()) {
+        const double t = sim.Time();
+        if (limits.maxSteps >= 0 && r.steps >= limits.maxSteps) break;
+        if (std::isfinite(limits.tEnd) && schedule.Tol().Reached(t, limits.tEnd)) break;
+        if (limits.stopHere && limits.stopHere()) break;
+        const double target = schedule.Next(limits.tEnd);
+        const std::int64_t before = sim.StepCount();
+        const auto started = Clock::now();
+        const StepStatus status =
+            sim.Step(std::isfinite(target) ? static_cast<Real>(target - t) : 0);
+        r.stepSeconds += std::chrono::duration<double>(Clock::now() - started).count();
+        if (sim.StepCount() > before) {
+            ++r.steps;
+            r.fluidParticleSteps += sim.NumFluid();
+        }
+        if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
+            r.failed = true;
+            r.failure = status;
+            if (observe) observe(sim, status);
+            for (auto& o : outputs) o->Failed(run);
+            break;
+        }
+        if ((status & PressureNotConverged) != 0) ++r.notConverged;
+        for (auto& o : outputs) o->AfterStep(run);
+        schedule.Advance(sim.Time());
+        if (observe) observe(sim, status);
+    }
+    r.interrupted = !r.failed && interrupted();
+    if (!r.failed)
+        for (auto& o : outputs) o->Finish(run, r.interrupted);
+    r.t1 = sim.Time();
+    return r;
+}
+
+}  // namespace nigori

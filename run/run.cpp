@@ -1,0 +1,515 @@
+#include "run/run.h"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string_view>
+
+#include "case/case_loader.h"
+#include "io/lineage.h"
+#include "replay/checkpoint.h"
+#include "run/driver.h"
+#include "run/interrupt.h"
+#include "run/progress.h"
+#include "run/run_directory.h"
+#include "run/run_log.h"
+#include "run/start.h"
+
+#ifndef NIGORI_VERSION
+#define NIGORI_VERSION "unknown"
+#endif
+
+namespace nigori {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Seconds(Clock::time_point since) {
+    return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+/// Everything a run command starts from.
+struct Launch {
+    StartMode mode = StartMode::Fresh;
+    RunStart start;                          ///< settings and simulation
+    std::string from;                        ///< the checkpoint it starts from (Resume, Branch)
+    std::optional<CheckpointParent> parent;  ///< the run's parent, stored in its checkpoints
+    std::string parentRun;                   ///< the parent's run directory ("" if unknown)
+    std::vector<std::string> damaged;        ///< Resume: damaged newer checkpoints, set aside
+    double setupSeconds = 0;                 ///< s spent before the run (building, restoring)
+};
+
+/// What Execute did to the directory before the log existed.
+struct Prepared {
+    int staleFields = 0;
+    int staleCheckpoints = 0;
+    std::vector<std::string> movedAside;
+    std::string lineageWarning;
+};
+
+void LogStart(spdlog::logger& log, const Launch& l, const RunDirectory& dir, const Prepared& prep) {
+    const Case& c = l.start.c;
+    log.info("nigori {}: case '{}' from {}", NIGORI_VERSION, c.name, c.sourcePath);
+    log.info("output directory {}", dir.Root().string());
+    if (prep.staleFields > 0)
+        log.info("removed {} field file(s) of an earlier run from {}", prep.staleFields,
+                 dir.Fields().string());
+    if (prep.staleCheckpoints > 0)
+        log.info("removed {} checkpoint(s) of an earlier run from {}", prep.staleCheckpoints,
+                 dir.Checkpoints().string());
+    for (const std::string& moved : prep.movedAside)
+        log.warn("damaged checkpoint set aside as {}", moved);
+    if (!prep.lineageWarning.empty()) log.warn("{}", prep.lineageWarning);
+    log.info("OpenMP threads: {}", omp_get_max_threads());
+    const Simulation& sim = *l.start.sim;
+    if (l.mode == StartMode::Fresh) return;
+    log.info("{} from {} (t = {} s, step {}, state {})",
+             l.mode == StartMode::Resume ? "resuming" : "branching", l.from, sim.Time(),
+             sim.StepCount(), HashText(sim.StateHash()));
+    if (l.mode == StartMode::Branch && l.parent) {
+        for (const KeyChangeRecord& k : l.parent->changes)
+            log.info("  changed {}: {} -> {}", k.key, k.from.empty() ? "(unset)" : k.from,
+                     k.to.empty() ? "(unset)" : k.to);
+        if (l.parent->changes.empty()) log.info("  settings unchanged");
+    }
+}
+
+/// Progress on the console (a bar on a terminal, a line per tenth otherwise) and the
+/// pressure-convergence warnings, summarised.
+class RunObserver {
+  public:
+    RunObserver(spdlog::logger& log_, const RunOptions& opt, std::shared_ptr<ConsoleLine> line_,
+                double tStart_, double tEnd_)
+        : log(log_),
+          line(std::move(line_)),
+          plain(!opt.quiet && isatty(STDOUT_FILENO) != 1),
+          tStart(tStart_),
+          tEnd(tEnd_),
+          started(Clock::now()) {
+        if (!opt.quiet && !plain) bar = std::make_unique<ProgressBar>(line, tStart, tEnd);
+    }
+    void operator()(const Simulation& sim, StepStatus status) {
+        if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
+            if (bar) bar->Finish(sim);
+            bar.reset();
+            log.error("stopped at step {}, t = {} s: {}", sim.StepCount(), sim.Time(),
+                      DescribeStepStatus(status));
+            return;
+        }
+        if ((status & PressureNotConverged) != 0) WarnNotConverged(sim, status);
+        if (bar) bar->Update(sim);
+        ReportProgress(sim);
+    }
+    void Finish(const Simulation& sim) {
+        if (bar) bar->Finish(sim);
+    }
+
+  private:
+    void WarnNotConverged(const Simulation& sim, StepStatus status) {
+        ++notConverged;
+        ++pending;
+        if (Clock::now() - lastWarning <= std::chrono::seconds(10)) return;
+        if (notConverged == 1) {
+            log.warn("step {}, t = {} s: {} (residual {:.3e}); repeats are summarised",
+                     sim.StepCount(), sim.Time(), DescribeStepStatus(status),
+                     static_cast<double>(sim.LastPpeResidual()));
+        } else {
+            log.warn(
+                "pressure not converged in {} more step(s), last at step {}, t = {} s "
+                "(residual {:.3e})",
+                pending, sim.StepCount(), sim.Time(), static_cast<double>(sim.LastPpeResidual()));
+        }
+        pending = 0;
+        lastWarning = Clock::now();
+    }
+    /// A line at every tenth of the run: run.log always, stdout when it is not a terminal.
+    void ReportProgress(const Simulation& sim) {
+        const double span = tEnd - tStart;
+        const int now =
+            span > 0 ? static_cast<int>(std::floor(10 * (sim.Time() - tStart) / span + 1e-9)) : 10;
+        if (now <= decile) return;
+        decile = std::min(now, 10);
+        const double wall = Seconds(started);
+        const double done = sim.Time() - tStart;
+        const double eta = done > 0 ? (tEnd - sim.Time()) * wall / done : 0.0;
+        const std::string msg = fmt::format(
+            "{:3d}%  t {:.6g}/{:.6g} s  step {}  dt {:.3e} s  ppe {}  wall {}  ETA {}", 10 * decile,
+            sim.Time(), tEnd, sim.StepCount(), static_cast<double>(sim.LastDt()),
+            sim.LastPpeIterations(), FormatDuration(wall), FormatDuration(eta));
+        log.debug("progress {}", msg);
+        if (plain) {
+            std::lock_guard lock(line->mutex);
+            fmt::print(stdout, "{}\n", msg);
+            std::fflush(stdout);
+        }
+    }
+
+    spdlog::logger& log;
+    std::shared_ptr<ConsoleLine> line;
+    std::unique_ptr<ProgressBar> bar;
+    bool plain;
+    double tStart, tEnd;
+    Clock::time_point started;
+    int decile = 0;
+    std::int64_t notConverged = 0, pending = 0;
+    Clock::time_point lastWarning{};
+};
+
+void LogSummary(spdlog::logger& log, const Simulation& sim, const DriveResult& r,
+                const RunOutputs& outputs, const RunDirectory& dir, double totalSeconds,
+                double setupSeconds) {
+    log.info(
+        "{} steps, t = {} .. {} s, wall {:.2f} s (setup {:.2f} s, stepping {:.2f} s, "
+        "output {:.2f} s)",
+        r.steps, r.t0, r.t1, totalSeconds, setupSeconds, r.stepSeconds, outputs.Seconds());
+    if (r.stepSeconds > 0 && r.steps > 0)
+        log.info("{:.4g} fluid-particle-steps per second, {:.3g} ms per step",
+                 r.fluidParticleSteps / r.stepSeconds,
+                 1e3 * r.stepSeconds / static_cast<double>(r.steps));
+    const StageTimers& timers = sim.Timers();
+    double stageTotal = 0;
+    for (const double s : timers.seconds) stageTotal += s;
+    std::string stages;
+    for (int s = 0; s < static_cast<int>(Stage::Count); ++s) {
+        const double sec = timers.seconds[static_cast<std::size_t>(s)];
+        stages += fmt::format("{}{} {:.3f} s ({:.1f}%)", s == 0 ? "" : ", ",
+                              StageName(static_cast<Stage>(s)), sec,
+                              stageTotal > 0 ? 100 * sec / stageTotal : 0.0);
+    }
+    log.info("stages: {}", stages);
+    if (r.notConverged > 0)
+        log.warn("pressure did not converge in {} of {} steps", r.notConverged, r.steps);
+    std::string files;
+    for (const auto& o : outputs.all) {
+        const std::string s = o->Summary();
+        if (!s.empty()) files += s + ", ";
+    }
+    log.info("results in {}: {}run.log, case.resolved.toml, lineage.toml", dir.Root().string(),
+             files);
+}
+
+/// The run: outputs, the driver loop, the last messages. Returns the exit code.
+int Drive(Launch& l, const RunOptions& opt, const RunDirectory& dir, spdlog::logger& log,
+          const std::shared_ptr<ConsoleLine>& line, const Prepared& prepared) {
+    const auto started = Clock::now();
+    const Case& c = l.start.c;
+    Simulation& sim = *l.start.sim;
+    LogStart(log, l, dir, prepared);
+    const double setupSeconds = l.setupSeconds + Seconds(started);
+    const double tStart = sim.Time();
+    const double tEnd = opt.until >= 0 ? opt.until : static_cast<double>(c.sim.time.end);
+    log.info("{} particles ({} fluid), spacing {} m; simulating t = {} .. {} s (setup {:.2f} s)",
+             sim.Particles().Size(), sim.NumFluid(), static_cast<double>(c.sim.particles.spacing),
+             tStart, tEnd, setupSeconds);
+    RunContext run(sim, c, &log);
+    if (run.tol.Reached(tStart, tEnd) && l.mode != StartMode::Fresh) {
+        log.warn(
+            "the run is already at t = {} s, not before the end time {} s; pass --until T to "
+            "go on",
+            tStart, tEnd);
+    } else if (tEnd < tStart) {
+        log.warn("end time {} s is before the start time {} s", tEnd, tStart);
+    }
+
+    RunOutputs outputs = MakeRunOutputs(dir, run, l.mode, l.parent, l.from);
+    if (l.mode != StartMode::Resume)
+        for (auto& o : outputs.all) o->Start(run);
+    StepSchedule schedule(c, tStart);
+    RunObserver observer(log, opt, line, tStart, tEnd);
+    InterruptGuard interrupt;
+    DriveLimits limits;
+    limits.tEnd = tEnd;
+    limits.interrupted = [] { return InterruptGuard::Requested(); };
+    if (opt.stopAtFront) {
+        limits.stopHere = [&] {
+            if (sim.Counters().frontPassTime < 0) return false;
+            log.info(
+                "the front reached diagnostics.front_reference_x = {} m at t = {} s; stopping "
+                "there (--stop-at-front)",
+                c.sim.diagnostics.frontReferenceX, sim.Counters().frontPassTime);
+            return true;
+        };
+    }
+    const DriveResult r =
+        Drive(run, schedule, outputs.all, limits,
+              [&](const Simulation& s, StepStatus status) { observer(s, status); });
+    if (!r.failed) observer.Finish(sim);
+    const CheckpointOutput& ck = *outputs.checkpoints;
+    if (r.interrupted) {
+        log.warn(
+            "interrupted by {} at step {}, t = {} s; the current state was written to {}. "
+            "Continue with: nigori resume {}",
+            InterruptGuard::SignalName(), sim.StepCount(), sim.Time(), ck.Newest(),
+            ShellQuote(dir.Root().string()));
+    } else if (r.failed && !ck.Newest().empty()) {
+        log.warn(
+            "no checkpoint is written of a failed state; the newest is {} (t = {} s). To try "
+            "again from there with a smaller time step: nigori branch {} -o OUT2 --set "
+            "time.cfl={:g}",
+            ck.Newest(), ck.NewestTime(), ShellQuote(ck.Newest()),
+            static_cast<double>(c.sim.time.cfl) / 2);
+    }
+    LogSummary(log, sim, r, outputs, dir, Seconds(started), setupSeconds);
+    if (r.failed) return ExitStopped;
+    return r.interrupted ? ExitInterrupted : ExitOk;
+}
+
+/// Prepares the directory (stale files, damaged checkpoints, lineage, resolved case).
+Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir) {
+    Prepared prepared;
+    dir.Create();
+    if (l.mode == StartMode::Fresh) {
+        prepared.staleFields = dir.RemoveStaleFields();
+        prepared.staleCheckpoints = dir.RemoveStaleCheckpoints();
+    }
+    for (const std::string& damaged : l.damaged) {
+        const std::string aside = damaged + ".damaged";
+        fs::rename(damaged, aside);
+        prepared.movedAside.push_back(aside);
+    }
+    Lineage lineage;
+    lineage.run = opt.outDir;
+    lineage.caseName = l.start.c.name;
+    lineage.created = UtcNow();
+    lineage.parent = l.parent;
+    lineage.parentRun = l.parentRun;
+    if (l.mode == StartMode::Resume) {
+        try {
+            if (auto earlier = ReadLineage(dir.Root().string())) lineage = std::move(*earlier);
+        } catch (const std::exception& e) {
+            prepared.lineageWarning = fmt::format("{}; writing it anew", e.what());
+        }
+        lineage.resumes.push_back({fs::path(l.from).filename().string(),
+                                   static_cast<double>(l.start.sim->Time()),
+                                   l.start.sim->StepCount(), UtcNow()});
+    } else {
+        WriteTextFile(dir.Resolved(), ResolvedToml(l.start.c));
+    }
+    WriteLineage(dir.Root().string(), lineage);
+    return prepared;
+}
+
+/// Prepares the directory, opens the log and drives the run.
+int Execute(Launch& l, const RunOptions& opt) {
+    if (opt.outDir.empty()) {
+        fmt::print(stderr, "error: no output directory given\n");
+        return ExitError;
+    }
+    const RunDirectory dir(opt.outDir);
+    Prepared prepared;
+    try {
+        prepared = Prepare(l, opt, dir);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return ExitError;
+    }
+    auto line = std::make_shared<ConsoleLine>();
+    std::shared_ptr<spdlog::logger> logger;
+    try {
+        logger = OpenRunLog(dir.Log().string(), l.mode == StartMode::Resume, opt.quiet, line);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: cannot open {}: {}\n", dir.Log().string(), e.what());
+        return ExitError;
+    }
+    DefaultLoggerGuard defaultLogger(logger);
+    try {
+        return Drive(l, opt, dir, *logger, line, prepared);
+    } catch (const std::exception& e) {
+        {
+            std::lock_guard lock(line->mutex);
+            line->EraseLocked();
+        }
+        logger->error("{}", e.what());
+        return ExitError;
+    }
+}
+
+void SetThreads(const RunOptions& opt) {
+    if (opt.threads > 0) omp_set_num_threads(opt.threads);
+}
+
+/// The newest checkpoint of dir that reads; the damaged newer ones are added to damaged.
+std::optional<Checkpoint> NewestValidCheckpoint(const RunDirectory& dir, std::string& from,
+                                                std::vector<std::string>& damaged) {
+    const auto files = dir.ListCheckpoints();
+    for (auto it = files.rbegin(); it != files.rend(); ++it) {
+        try {
+            Checkpoint ck = ReadCheckpointFile(it->path);
+            from = it->path;
+            return ck;
+        } catch (const CheckpointError& e) {
+            fmt::print(stderr, "warning: {}; {}\n", e.what(),
+                       std::next(it) != files.rend() ? "using the checkpoint before it"
+                                                     : "no older checkpoint is left");
+            damaged.push_back(it->path);
+        }
+    }
+    return std::nullopt;
+}
+
+/// Whether the checkpoint's case c is the case of the run directory (its own
+/// case.resolved.toml); prints why not. A missing or unreadable resolved case is a warning.
+bool BelongsTo(const RunDirectory& dir, const Case& c, const std::string& from) {
+    std::error_code ec;
+    if (!fs::exists(dir.Resolved(), ec)) return true;
+    try {
+        const Case own = LoadCaseFile(dir.Resolved().string());
+        const auto changes = DiffCases(own, c);
+        const auto state = StateChanges(changes);
+        if (own.name != c.name || !state.empty()) {
+            fmt::print(stderr,
+                       "error: {}: the checkpoint is from another case ('{}'): it differs from "
+                       "{} ('{}') in {}; nothing was changed\n",
+                       from, c.name, dir.Resolved().string(), own.name,
+                       state.empty() ? std::string("name") : ListKeys(state));
+            return false;
+        }
+        if (!changes.empty())
+            fmt::print(stderr,
+                       "warning: {} differs from the settings of {} in {}; the checkpoint's "
+                       "settings are used\n",
+                       dir.Resolved().string(), from, ListKeys(changes));
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "warning: {}; the checkpoint's settings are used\n", e.what());
+    }
+    return true;
+}
+
+}  // namespace
+
+std::string ShellQuote(const std::string& s) {
+    const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) != 0 ||
+               std::string_view("_./-+=:,@%").find(ch) != std::string_view::npos;
+    });
+    if (plain) return s;
+    std::string out = "'";
+    for (const char ch : s) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return out + "'";
+}
+
+int RunCase(const Case& c, const RunOptions& opt) {
+    Launch l;
+    l.mode = StartMode::Fresh;
+    SetThreads(opt);
+    const auto started = Clock::now();
+    try {
+        l.start = StartFromCase(c);
+    } catch (const std::exception& e) {  // e.g. std::bad_alloc for a huge case
+        fmt::print(stderr, "error: case '{}': {}; nothing was changed\n", c.name, e.what());
+        return ExitError;
+    }
+    l.setupSeconds = Seconds(started);
+    return Execute(l, opt);
+}
+
+int ResumeRun(const std::string& outDir, const RunOptions& options) {
+    RunOptions opt = options;
+    opt.outDir = outDir;
+    const auto started = Clock::now();
+    const RunDirectory dir(outDir);
+    std::error_code ec;
+    if (!fs::is_directory(dir.Root(), ec)) {
+        fmt::print(stderr, "error: {}: not a directory (expected the OUT of an earlier run)\n",
+                   outDir);
+        return ExitError;
+    }
+    const auto files = dir.ListCheckpoints();
+    if (files.empty()) {
+        fmt::print(stderr,
+                   "error: {}: no checkpoints (checkpoint_<step>.ckpt) to resume from; start the "
+                   "run again with nigori run\n",
+                   dir.Checkpoints().string());
+        return ExitError;
+    }
+    Launch l;
+    l.mode = StartMode::Resume;
+    const std::optional<Checkpoint> ck = NewestValidCheckpoint(dir, l.from, l.damaged);
+    if (!ck) {
+        fmt::print(stderr, "error: {}: no valid checkpoint to resume from ({} damaged)\n",
+                   dir.Checkpoints().string(), files.size());
+        return ExitError;
+    }
+    Case c;
+    try {
+        c = LoadCaseString(ck->caseText, l.from);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}: its settings do not load: {}\n", l.from, e.what());
+        return ExitError;
+    }
+    if (!BelongsTo(dir, c, l.from)) return ExitError;
+    SetThreads(opt);
+    try {
+        l.start = StartFromCheckpoint(*ck, l.from);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}; nothing was changed\n", e.what());
+        return ExitError;
+    }
+    l.parent = l.start.inherited;
+    if (l.parent) l.parentRun = RunDirectoryOf(l.parent->checkpoint);
+    l.setupSeconds = Seconds(started);
+    return Execute(l, opt);
+}
+
+int BranchRun(const std::string& checkpointPath, const std::vector<std::string>& overrides,
+              const RunOptions& opt) {
+    const auto started = Clock::now();
+    if (opt.outDir.empty()) {
+        fmt::print(stderr, "error: no output directory: pass -o OUT2\n");
+        return ExitError;
+    }
+    if (!RunDirectory::IsNewOrEmpty(opt.outDir)) {
+        fmt::print(stderr,
+                   "error: {}: exists and is not an empty directory; a branch starts a new run "
+                   "directory (nothing was changed)\n",
+                   opt.outDir);
+        return ExitError;
+    }
+    Checkpoint ck;
+    try {
+        ck = ReadCheckpointFile(checkpointPath);
+    } catch (const CheckpointError& e) {
+        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        return ExitError;
+    }
+    const std::string absolute = fs::absolute(checkpointPath).lexically_normal().string();
+    Launch l;
+    l.mode = StartMode::Branch;
+    l.from = checkpointPath;
+    SetThreads(opt);
+    try {
+        l.start = StartFromCheckpoint(ck, absolute, overrides);
+    } catch (const StateKeysRefused& e) {
+        for (const KeyChange& k : e.keys) {
+            fmt::print(stderr,
+                       "error: --set {}: describes the particle set of the checkpoint "
+                       "(geometry, spacing, particle count), so a branch cannot change it (it "
+                       "is {} in {}); change it in a new run (nigori run CASE --set ...)\n",
+                       k.path, k.before.empty() ? "unset" : k.before, checkpointPath);
+        }
+        fmt::print(stderr, "error: refused: {}; {} was not created\n", ListKeys(e.keys),
+                   opt.outDir);
+        return ExitError;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        return ExitError;
+    }
+    l.start.c.sourcePath = checkpointPath;
+    l.parent = l.start.asParent;
+    l.parentRun = RunDirectoryOf(absolute);
+    l.setupSeconds = Seconds(started);
+    return Execute(l, opt);
+}
+
+}  // namespace nigori

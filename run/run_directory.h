@@ -1,0 +1,74 @@
+#pragma once
+/// The layout of a run directory, the OUT of `nigori run`, `resume`, `branch` and of the
+/// shell's `save`: every path of it is named here and nowhere else.
+///
+///   case.resolved.toml   lineage.toml   run.log   diagnostics.csv   front.csv   deposit.csv
+///   fields/fields_<step, 8 digits>.h5 + fields/fields.xmf
+///   checkpoints/checkpoint_<step, 10 digits>.ckpt   (file names sort in step = time order)
+///   frames/frame_NNNNN.png
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace nigori {
+
+struct CheckpointFile {
+    std::int64_t step = 0;
+    std::string path;  ///< dir/name
+};
+
+/// "checkpoint_0000001234.ckpt".
+std::string CheckpointFileName(std::int64_t step);
+
+/// The checkpoint files in dir, oldest (lowest step) first; none if dir does not exist.
+/// Other files (temporaries, *.damaged) are ignored.
+std::vector<CheckpointFile> ListCheckpoints(const std::string& dir);
+
+/// Removes every checkpoint file and leftover temporary in dir; returns how many.
+int RemoveCheckpoints(const std::string& dir);
+
+/// Removes the oldest checkpoint files until at most keep remain (keep 0: keep all); returns
+/// how many were removed.
+int PruneCheckpoints(const std::string& dir, int keep);
+
+/// The directory of a run that holds this checkpoint (OUT for OUT/checkpoints/x.ckpt), or ""
+/// if the file is not in a checkpoints/ folder.
+std::string RunDirectoryOf(const std::string& checkpointPath);
+
+/// The paths of one run directory.
+class RunDirectory {
+  public:
+    explicit RunDirectory(std::filesystem::path root_) : root(std::move(root_)) {}
+    const std::filesystem::path& Root() const { return root; }
+    std::filesystem::path Fields() const { return root / "fields"; }
+    std::filesystem::path Checkpoints() const { return root / "checkpoints"; }
+    std::filesystem::path Frames() const { return root / "frames"; }
+    std::filesystem::path Log() const { return root / "run.log"; }
+    std::filesystem::path Diagnostics() const { return root / "diagnostics.csv"; }
+    std::filesystem::path Front() const { return root / "front.csv"; }
+    std::filesystem::path Deposit() const { return root / "deposit.csv"; }
+    std::filesystem::path Resolved() const { return root / "case.resolved.toml"; }
+    std::filesystem::path CheckpointPath(std::int64_t step) const {
+        return Checkpoints() / CheckpointFileName(step);
+    }
+    std::vector<CheckpointFile> ListCheckpoints() const;
+
+    /// Creates the directory with fields/ and checkpoints/. Throws on an I/O error.
+    void Create() const;
+    /// Removes the field files (and temporaries) of an earlier run; returns how many.
+    int RemoveStaleFields() const;
+    /// Removes the checkpoints (and temporaries) of an earlier run; returns how many.
+    int RemoveStaleCheckpoints() const { return RemoveCheckpoints(Checkpoints().string()); }
+
+    /// Whether path does not exist or is an empty directory (a new run directory).
+    static bool IsNewOrEmpty(const std::filesystem::path& path);
+
+  private:
+    std::filesystem::path root;
+};
+
+/// Writes a whole text file (truncating). Throws std::runtime_error if it cannot.
+void WriteTextFile(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace nigori

@@ -1,0 +1,93 @@
+#include "run/start.h"
+
+#include <fmt/format.h>
+
+namespace nigori {
+
+namespace {
+
+std::string RefusedMessage(const std::vector<KeyChange>& keys) {
+    return fmt::format(
+        "{}: describe(s) the particle set (geometry, spacing, particle count), which a "
+        "checkpoint's state cannot change",
+        ListKeys(keys));
+}
+
+}  // namespace
+
+StateKeysRefused::StateKeysRefused(std::vector<KeyChange> keys_)
+    : std::runtime_error(RefusedMessage(keys_)), keys(std::move(keys_)) {}
+
+std::string ListKeys(const std::vector<KeyChange>& changes) {
+    std::vector<std::string> keys;
+    for (const KeyChange& k : changes) keys.push_back(k.path);
+    if (keys.size() > 6) {
+        const std::size_t more = keys.size() - 5;
+        keys.resize(5);
+        keys.push_back(fmt::format("{} more", more));
+    }
+    return fmt::format("{}", fmt::join(keys, ", "));
+}
+
+std::vector<KeyChange> StateChanges(const std::vector<KeyChange>& changes) {
+    std::vector<KeyChange> state;
+    for (const KeyChange& k : changes)
+        if (k.describesState) state.push_back(k);
+    return state;
+}
+
+ChangedCase ApplyOverrides(const Case& base, const std::vector<std::string>& overrides,
+                           const std::string& sourceName) {
+    ChangedCase out;
+    out.c = LoadCaseString(ResolvedToml(base), sourceName, overrides);
+    out.c.sourcePath = base.sourcePath;
+    out.changes = DiffCases(base, out.c);
+    if (auto state = StateChanges(out.changes); !state.empty())
+        throw StateKeysRefused(std::move(state));
+    return out;
+}
+
+RunStart StartFromCase(const Case& c) {
+    RunStart s;
+    s.c = c;
+    s.sim = std::make_unique<Simulation>(c.sim);
+    return s;
+}
+
+RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
+                             const std::vector<std::string>& overrides) {
+    RunStart s;
+    const Case base = LoadCaseString(ck.caseText, where);
+    if (overrides.empty()) {
+        s.c = base;
+    } else {
+        ChangedCase changed = ApplyOverrides(base, overrides, where);
+        s.c = std::move(changed.c);
+        s.changes = std::move(changed.changes);
+    }
+    s.sim = RestoreSimulation(s.c, ck, where);
+    s.asParent = ParentRecord(ck, where, s.changes);
+    s.inherited = ck.parent;
+    return s;
+}
+
+std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
+                                              const std::string& where) {
+    auto sim = std::make_unique<Simulation>(c.sim);
+    RestoreCheckpoint(ck, *sim, where);
+    return sim;
+}
+
+CheckpointParent ParentRecord(const Checkpoint& ck, const std::string& where,
+                              const std::vector<KeyChange>& changes) {
+    CheckpointParent parent;
+    parent.checkpoint = where;
+    parent.stateHash = ck.stateHash;
+    parent.fileHash = ck.checksum;
+    parent.time = static_cast<double>(ck.counters.time);
+    parent.step = ck.counters.step;
+    for (const KeyChange& k : changes) parent.changes.push_back({k.path, k.before, k.after});
+    return parent;
+}
+
+}  // namespace nigori
