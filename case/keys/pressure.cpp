@@ -1,0 +1,43 @@
+/// [pressure]: the pressure Poisson solve and the wall pressure.
+#include "case/keys/builders.h"
+#include "case/keys/tables.h"
+
+namespace nigori::casekeys {
+
+void AddPressureKeys(std::vector<KeyDef>& keys) {
+    keys.push_back(Choice<Preconditioner>(
+        "pressure.preconditioner",
+        "preconditioner of the pressure solve: jacobi, ic (incomplete Cholesky for CG, "
+        "incomplete LU for BiCGSTAB), amg (smoothed-aggregation multigrid V-cycle) or auto "
+        "(amg from 6000 unknowns up, jacobi below)",
+        {{"auto", Preconditioner::Auto},
+         {"jacobi", Preconditioner::Jacobi},
+         {"ic", Preconditioner::IncompleteCholesky},
+         {"amg", Preconditioner::Amg}},
+        NIGORI_FIELD(c.sim.pressure.preconditioner)));
+    keys.push_back(Number("pressure.tolerance", "", Interval(0, false, 1, false),
+                          "relative residual |b - Ap| / |b| at which CG stops",
+                          NIGORI_FIELD(c.sim.pressure.tolerance)));
+    keys.push_back(Integer("pressure.max_iterations", AtLeast(1), "CG iteration cap per step",
+                           NIGORI_FIELD(c.sim.pressure.maxIterations)));
+    keys.push_back(Flag("pressure.warm_start", "start CG from the previous pressure",
+                        NIGORI_FIELD(c.sim.pressure.warmStart)));
+    keys.push_back(Flag("pressure.clamp_negative", "set negative pressure to 0 after the solve",
+                        NIGORI_FIELD(c.sim.pressure.clampNegative)));
+    keys.push_back(Choice<WallPressure>(
+        "pressure.wall",
+        "wall pressure: extrapolated from the fluid (Neumann, BiCGSTAB) or ppe_rows (wall "
+        "particles are PPE unknowns, Gotoh-group practice, CG)",
+        {{"extrapolated", WallPressure::Extrapolated}, {"ppe_rows", WallPressure::PpeRows}},
+        NIGORI_FIELD(c.sim.pressure.wall)));
+    keys.push_back(Choice<PressureSettings::WallAcceleration>(
+        "pressure.wall_acceleration",
+        "extrapolated walls: acceleration in p_b = <p_f + rho a . (r_b - r_f)>; full: (u*_f - "
+        "u_b)/dt (Adami's form with the projection acceleration); normal: its wall-normal part "
+        "plus the tangential part of gravity",
+        {{"full", PressureSettings::WallAcceleration::Full},
+         {"normal", PressureSettings::WallAcceleration::Normal}},
+        NIGORI_FIELD(c.sim.pressure.wallAcceleration)));
+}
+
+}  // namespace nigori::casekeys

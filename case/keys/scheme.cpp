@@ -1,0 +1,50 @@
+/// [scheme]: the enhancements of ISPH-HS-HL-ECS-GC-DS, dynamic stabilisation, particle shifting
+/// and the density relaxation of the pressure source.
+#include "case/keys/builders.h"
+#include "case/keys/tables.h"
+
+namespace nigori::casekeys {
+
+void AddSchemeKeys(std::vector<KeyDef>& keys) {
+    keys.push_back(Flag("scheme.hs", "higher-order source (false: density-invariant Shao-Lo)",
+                        NIGORI_FIELD(c.sim.scheme.hs)));
+    keys.push_back(
+        Flag("scheme.ecs", "error-compensating source terms", NIGORI_FIELD(c.sim.scheme.ecs)));
+    keys.push_back(Flag("scheme.hl", "higher-order Laplacian (false: Shao-Lo Laplacian)",
+                        NIGORI_FIELD(c.sim.scheme.hl)));
+    keys.push_back(Flag("scheme.gc", "gradient correction of the pressure gradient",
+                        NIGORI_FIELD(c.sim.scheme.gc)));
+    keys.push_back(Flag("scheme.ds", "dynamic stabilisation", NIGORI_FIELD(c.sim.scheme.ds)));
+    keys.push_back(Choice<HlKappa>(
+        "scheme.hl_kappa", "HL normalisation: consistent (kappa = 1/2) or unnormalised (kappa = 1)",
+        {{"consistent", HlKappa::Consistent}, {"unnormalised", HlKappa::Unnormalised}},
+        NIGORI_FIELD(c.sim.scheme.hlKappa)));
+    keys.push_back(Number("scheme.ds_coefficient", "", AtLeast(0),
+                          "dynamic stabilisation coefficient C_DS; 0: automatic (1 / n0w)",
+                          NIGORI_FIELD(c.sim.scheme.dsCoefficient)));
+    keys.push_back(Number("scheme.ds_threshold", "", Interval(0, true, 1, false),
+                          "dynamic stabilisation distance d_DS / d0; 0: automatic (1 - cfl)",
+                          NIGORI_FIELD(c.sim.scheme.dsThreshold)));
+    keys.push_back(Choice<DsZone>(
+        "scheme.ds_zone",
+        "where DS acts: everywhere, or free_surface (flagged particles and the two kernel "
+        "supports below them; use with scheme.shifting for the interior)",
+        {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
+        NIGORI_FIELD(c.sim.scheme.dsZone)));
+    keys.push_back(Flag("scheme.shifting",
+                        "Fickian particle shifting after the projection (Lind et al. 2012), "
+                        "alongside or instead of DS",
+                        NIGORI_FIELD(c.sim.scheme.shifting)));
+    keys.push_back(Number("scheme.shifting_coefficient", "", AtLeast(0),
+                          "A of the shifting diffusivity D = A h |u| dt (Skillen et al. 2013)",
+                          NIGORI_FIELD(c.sim.scheme.shiftingCoefficient)));
+    keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
+                          "cap on a particle's shift per step, as a fraction of d0",
+                          NIGORI_FIELD(c.sim.scheme.shiftingMax)));
+    keys.push_back(Number("scheme.density_relaxation", "", Interval(0, true, 1, true),
+                          "gamma of the density-invariance term gamma (n* - n0) / (n0 dt^2) added "
+                          "to the HS source of fluid rows; 0: pure HS + ECS",
+                          NIGORI_FIELD(c.sim.scheme.densityRelaxation)));
+}
+
+}  // namespace nigori::casekeys

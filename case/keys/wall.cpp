@@ -1,0 +1,65 @@
+/// [[wall]]: polylines along the fluid-facing wall surface (a state table: see StateTables()).
+#include <fmt/format.h>
+
+#include "case/keys/builders.h"
+#include "case/keys/tables.h"
+
+namespace nigori::casekeys {
+
+namespace {
+
+/// wall[].points: at least two vertices, no two consecutive ones equal.
+KeyDef PointsKey() {
+    KeyDef points = Base("wall[].points", KeyType::Points, "m",
+                         "vertices of the fluid-facing wall surface, in order");
+    points.required = true;
+    points.defaultText = "required";
+    points.allowedText = "at least 2 points; consecutive points differ";
+    points.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
+        const auto& p = std::get<std::vector<Vec2>>(v);
+        if (p.size() < 2) {
+            return fmt::format("needs at least 2 points, got {}", p.size());
+        }
+        for (std::size_t k = 1; k < p.size(); ++k) {
+            if (p[k] == p[k - 1]) {
+                return fmt::format("points {} and {} are both {}; consecutive points must differ",
+                                   k - 1, k, Vec2Text(p[k]));
+            }
+        }
+        return "";
+    };
+    points.set = [](Case& c, std::size_t i, const KeyValue& v) {
+        c.sim.walls[i].points = std::get<std::vector<Vec2>>(v);
+    };
+    points.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
+        return Some<std::vector<Vec2>>(c.sim.walls[i].points);
+    };
+    return points;
+}
+
+}  // namespace
+
+void AddWallBlockKeys(std::vector<KeyDef>& keys) {
+    KeyDef name = Text("wall[].name", "label used in messages", NIGORI_FIELD(c.sim.walls[i].name));
+    name.defaultText = "\"wall<index>\" (index from 0)";  // WallBlockDef().finish
+    keys.push_back(name);
+    keys.push_back(PointsKey());
+    keys.push_back(Choice<bool>(
+        "wall[].solid_side", "side of the polyline the solid lies on, seen along the points",
+        {{"right", true}, {"left", false}}, NIGORI_FIELD(c.sim.walls[i].solidOnRight)));
+}
+
+BlockDef WallBlockDef() {
+    BlockDef wall;
+    wall.table = "wall";
+    wall.count = [](const Case& c) { return c.sim.walls.size() - c.generated.walls; };
+    wall.append = [](Case& c) { c.sim.walls.emplace_back(); };
+    wall.finish = [](Case& c, std::size_t i, const KeyContext& ctx) {
+        if (!ctx.Given(ValuePath("wall", true, i, "name"))) {
+            c.sim.walls[i].name = fmt::format("wall{}", i);
+        }
+    };
+    return wall;
+}
+
+}  // namespace nigori::casekeys
