@@ -9,7 +9,13 @@
 namespace nigori::casekeys {
 
 std::string Vec2Text(const Vec2& p) {
-    return "[" + FormatReal(p.x()) + ", " + FormatReal(p.y()) + "]";
+    // Appended piece by piece: "literal" + std::string&& trips GCC 12's -Wrestrict.
+    std::string text = "[";
+    text += FormatReal(p.x());
+    text += ", ";
+    text += FormatReal(p.y());
+    text += "]";
+    return text;
 }
 
 std::string Quote(const std::string& s) {

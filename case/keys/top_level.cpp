@@ -14,7 +14,7 @@ KeyDef SchemaVersion() {
     schema.required = true;
     schema.requiredHint = "add `schema_version = 1` as the first line of the case file";
     schema.defaultText = "required";
-    schema.allowedText = "1";
+    schema.allowedText = std::string("1");  // a 1-char assign trips GCC 12's -Wrestrict
     schema.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
         const auto version = std::get<std::int64_t>(v);
         if (version == 1) {
