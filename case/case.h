@@ -1,5 +1,7 @@
 #pragma once
-/// A loaded case: the simulation settings plus what the run driver needs (output).
+/// A loaded case: the simulation settings plus what the run driver needs (output). As in
+/// core/settings.h, a field set by a case key names the key and its unit; the key registry
+/// (case/keys/, cases/README.md) holds its description.
 #include <string>
 
 #include "core/settings.h"
@@ -7,24 +9,21 @@
 namespace nigori {
 
 struct OutputSettings {
-    std::string dir;               ///< output directory; empty means "from -o"
-    Real fieldEvery = 0.05;        ///< s, HDF5 field output interval (0 = only first and last)
-    Real diagnosticsEvery = 0.01;  ///< s, diagnostics.csv row interval
-    /// s of simulated time between checkpoints (OUT/checkpoints); 0 = only at the end and on
-    /// SIGINT/SIGTERM. Checkpoints are taken after the step that reaches the time (they never
-    /// shorten a step, so this setting does not change the trajectory).
+    std::string dir;               ///< case key output.dir
+    Real fieldEvery = 0.05;        ///< s; case key output.field_every
+    Real diagnosticsEvery = 0.01;  ///< s; case key output.diagnostics_every
+    /// s; case key output.checkpoint_every. Checkpoints never shorten a step, so this setting
+    /// does not change the trajectory.
     Real checkpointEvery = 0.5;
-    Real checkpointWallMinutes = 0;  ///< min of wall time between checkpoints; 0 = off
-    int checkpointKeep = 0;          ///< keep only the newest this many checkpoints; 0 = all
-    Real frameEvery = 0;             ///< s, PNG frame interval (OUT/frames); 0 = no frames
-    std::string frameField = "concentration";  ///< registry field the frames show
-    int frameWidth = 1600;                     ///< px, frame size (key output.frame_size "WxH")
-    int frameHeight = 600;                     ///< px
-    bool frameRangeAutomatic = true;  ///< colour range chosen by the renderer (see cases/README)
-    Vec2 frameRange{0, 1};            ///< colour-bar range [lo, hi] unless automatic
-    /// m, OUT/deposit.csv: the deposit summed over bins of this width along x (bin centres
-    /// at (k + 1/2) width); 0: one row per wall particle.
-    Real depositBinWidth = 0;
+    Real checkpointWallMinutes = 0;            ///< min; case key output.checkpoint_wall_minutes
+    int checkpointKeep = 0;                    ///< case key output.checkpoint_keep
+    Real frameEvery = 0;                       ///< s; case key output.frame_every
+    std::string frameField = "concentration";  ///< case key output.frame_field
+    int frameWidth = 1600;                     ///< px; case key output.frame_size ("WxH")
+    int frameHeight = 600;                     ///< px; case key output.frame_size
+    bool frameRangeAutomatic = true;           ///< output.frame_range not given
+    Vec2 frameRange{0, 1};                     ///< case key output.frame_range, unless automatic
+    Real depositBinWidth = 0;                  ///< m; case key diagnostics.deposit_bin_width
 };
 
 /// How the release box of a slope tank is filled.
@@ -42,16 +41,16 @@ enum class ReleaseFill {
 /// still-water surface y = 0), x > 0 offshore; the floor is at y = -water_depth.
 struct SlopeTankSettings {
     bool enabled = false;              ///< a [slope_tank] key was given
-    Real slopeAngle = 20;              ///< deg, slope to the horizontal
-    Real slopeLengthAboveWater = 0.4;  ///< m, along the slope, shoreline to the back wall
-    Real releaseLength = 0.1;          ///< m, horizontal length of the release box
-    Real releaseVolume = 0.00667;      ///< m^3 per metre width of turbid water
-    Real releaseDensity = 1300;        ///< kg/m^3, turbid-water (mixture) density
-    ReleaseFill releaseFill = ReleaseFill::Mass;
-    Real waterDepth = 0.25;        ///< m, still-water depth over the floor
-    Real tankLength = 3.2;         ///< m, shoreline to the end wall
-    Real freeboard = 0.15;         ///< m, end wall above the still-water surface
-    std::string gate = "instant";  ///< gate removal: "instant" (at t = 0)
+    Real slopeAngle = 20;              ///< deg; case key slope_tank.slope_angle
+    Real slopeLengthAboveWater = 0.4;  ///< m; case key slope_tank.slope_length_above_water
+    Real releaseLength = 0.1;          ///< m; case key slope_tank.release_length
+    Real releaseVolume = 0.00667;      ///< m^3/m; case key slope_tank.release_volume
+    Real releaseDensity = 1300;        ///< kg/m^3; case key slope_tank.release_density
+    ReleaseFill releaseFill = ReleaseFill::Mass;  ///< case key slope_tank.release_fill
+    Real waterDepth = 0.25;                       ///< m; case key slope_tank.water_depth
+    Real tankLength = 3.2;                        ///< m; case key slope_tank.tank_length
+    Real freeboard = 0.15;                        ///< m; case key slope_tank.freeboard
+    std::string gate = "instant";                 ///< case key slope_tank.gate
 
     Real Tan() const;
     /// m, x of the slope toe (where the slope meets the floor).
@@ -73,7 +72,7 @@ constexpr int MinFrameSize = 16, MaxFrameSize = 16384;
 bool ParseFrameSize(const std::string& text, int& width, int& height);
 
 struct Case {
-    std::string name;        ///< case name (default: file stem)
+    std::string name;        ///< case key name
     std::string sourcePath;  ///< file it came from ("<string>" when parsed from text)
     SimulationSettings sim;
     OutputSettings output;

@@ -1,6 +1,7 @@
 #pragma once
 /// The key registry of the case format (internal to nigori_case): one definition per key, read
-/// by the parser, by ResolvedToml and by CaseKeys, so the three cannot drift apart.
+/// by the parser, by ResolvedToml and by CaseKeys, so the three cannot drift apart. The keys are
+/// defined one table a file in case/keys/ (keys/tables.h), put together in case_keys.cpp.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -63,7 +64,7 @@ struct KeyDef {
     std::string key;       ///< name inside its table
     KeyType type = KeyType::Real;
     std::string unit;                  ///< SI unit; empty if dimensionless
-    std::string description;           ///< one line for the docs
+    std::string description;           ///< one line for the docs; the one full text of the key
     std::string defaultText;           ///< docs default when it is not the value of a default Case
     std::vector<std::string> choices;  ///< allowed strings of an enum key
     Range range;                       ///< allowed range of a numeric key
