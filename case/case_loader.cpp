@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "case/case_keys.h"
 
@@ -299,6 +300,16 @@ class Loader final : public casekeys::KeyContext {
         const std::string keyText = Trim(text.substr(0, eq));
         const std::string valueText = text.substr(eq + 1);
 
+        const auto [def, index] = OverriddenKey(keyText, where);
+        const std::string path = casekeys::ValuePath(def->table, def->inBlock, index, def->key);
+        InsertValue(OverrideTable(root, *def, index, where, path), def->key, valueText, where);
+        overridden_[path] = where;
+    }
+
+    /// The key and block index an override names ("fluid[0].density" or "fluid.0.density");
+    /// throws for a table, an unknown key or a block key without an index.
+    static std::pair<const KeyDef*, std::size_t> OverriddenKey(const std::string& keyText,
+                                                               const std::string& where) {
         // "fluid[0].density" and "fluid.0.density" are the same key.
         std::vector<std::string> parts;
         {
@@ -349,35 +360,44 @@ class Loader final : public casekeys::KeyContext {
                 indexed ? fmt::format("{}[{}].{}", parts[0], parts[1], parts[2]) : keyText;
             throw CaseError(where, 0, 0, keyText, "unknown key" + Suggestion(path));
         }
-        const std::string path = casekeys::ValuePath(def->table, def->inBlock, index, def->key);
+        return {def, index};
+    }
 
+    /// The table an override of d (block element index) goes into, made if it is missing.
+    toml::table* OverrideTable(toml::table& root, const KeyDef& d, std::size_t index,
+                               const std::string& where, const std::string& path) const {
         toml::table* target = &root;
-        if (def->inBlock) {
-            toml::node* node = root.get(def->table);
+        if (d.inBlock) {
+            toml::node* node = root.get(d.table);
             toml::array* elements = node != nullptr ? node->as_array() : nullptr;
             const std::size_t count = elements != nullptr ? elements->size() : 0;
             if (index >= count) {
                 throw CaseError(where, 0, 0, path,
                                 fmt::format("block index {} is out of range: the case has {} "
                                             "[[{}]] block(s)",
-                                            index, count, def->table));
+                                            index, count, d.table));
             }
             target = (*elements)[index].as_table();
             if (target == nullptr) {
-                FailType((*elements)[index], fmt::format("{}[{}]", def->table, index), "a table");
+                FailType((*elements)[index], fmt::format("{}[{}]", d.table, index), "a table");
             }
-        } else if (!def->table.empty()) {
-            if (root.get(def->table) == nullptr) {
-                root.insert(def->table, toml::table{});
+        } else if (!d.table.empty()) {
+            if (root.get(d.table) == nullptr) {
+                root.insert(d.table, toml::table{});
             }
-            toml::node* node = root.get(def->table);
+            toml::node* node = root.get(d.table);
             target = node->as_table();
             if (target == nullptr) {
-                FailType(*node, def->table, fmt::format("a table [{}]", def->table));
+                FailType(*node, d.table, fmt::format("a table [{}]", d.table));
             }
         }
+        return target;
+    }
 
-        // VALUE is TOML if it parses as one value, else a bare string.
+    /// Sets key (dotted for a subtable, "pickup.tau_c") in target to valueText: TOML if it
+    /// parses as one value, else a bare string.
+    static void InsertValue(toml::table* target, const std::string& key,
+                            const std::string& valueText, const std::string& where) {
         toml::table parsed;
         try {
             parsed = toml::parse("v = " + valueText, where);
@@ -385,7 +405,7 @@ class Loader final : public casekeys::KeyContext {
             parsed = toml::table{};
         }
         toml::node* value = parsed.size() == 1 ? parsed.get("v") : nullptr;
-        std::string leaf = def->key;
+        std::string leaf = key;
         for (auto dot = leaf.find('.'); dot != std::string::npos; dot = leaf.find('.')) {
             const std::string head = leaf.substr(0, dot);
             if (target->get(head) == nullptr || target->get(head)->as_table() == nullptr) {
@@ -399,7 +419,6 @@ class Loader final : public casekeys::KeyContext {
         } else {
             target->insert_or_assign(leaf, valueText);
         }
-        overridden_[path] = where;
     }
 
     /// Every key in the file must be one the registry reads, in a table of the right shape.
