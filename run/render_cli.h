@@ -1,5 +1,5 @@
 #pragma once
-/// The `nigori render` subcommand: its options, help text and the call into io/render_command.h.
+/// The `nigori render` subcommand: its options, help text and the call into run/render_command.h.
 #include <CLI/CLI.hpp>
 #include <string>
 

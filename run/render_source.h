@@ -1,7 +1,7 @@
 #pragma once
 /// What `nigori render SRC` renders: SRC resolved into a time-ordered list of snapshots and
 /// the case's particle spacing. All kinds of SRC are told apart here, so a checkpoint loader
-/// plugs in at one place (LoadCheckpoint in render_source.cpp).
+/// is loaded at one place (LoadCheckpoint in render_source.cpp, through StartFromCheckpoint).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,7 +12,7 @@ namespace nigori {
 
 enum class SnapshotKind {
     FieldFile,  ///< fields_<step>.h5 (field_writer.h)
-    Checkpoint  ///< a checkpoint of the replay module (not supported yet)
+    Checkpoint  ///< a checkpoint (replay/): the state of its case, restored (run/start.h)
 };
 
 struct SnapshotRef {
