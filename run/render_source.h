@@ -1,6 +1,6 @@
 #pragma once
 /// What `nigori render SRC` renders: SRC resolved into a time-ordered list of snapshots and
-/// the case's particle spacing. All kinds of SRC are told apart here, so a checkpoint loader
+/// the case's particle spacing. All kinds of SRC are told apart here; a checkpoint
 /// is loaded at one place (LoadCheckpoint in render_source.cpp, through StartFromCheckpoint).
 #include <cstdint>
 #include <string>
