@@ -1,40 +1,26 @@
 #pragma once
-/// A Simulation value owns settings, particle state, neighbour structures and solver
-/// workspace; no globals, so several can run side by side.
+/// A Simulation value owns settings, particle state, the step's neighbour lists and the
+/// stages (each with its own scratch); no globals, so several can run side by side. Step()
+/// is the recipe of isph.md §14: the stages live in lattice.h, neighbours.h, projection.h,
+/// stabilisation.h, sediment_stage.h, turbulence.h and probes.h.
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "kernel.h"
+#include "lattice.h"
 #include "neighbour_grid.h"
+#include "neighbours.h"
 #include "particles.h"
-#include "sediment.h"
+#include "probes.h"
+#include "projection.h"
+#include "sediment_stage.h"
 #include "settings.h"
+#include "stabilisation.h"
 #include "stage_timer.h"
 #include "step_status.h"
 
 namespace nigori {
-
-/// One row of diagnostics.csv.
-struct Diagnostics {
-    Real time = 0;  ///< s
-    std::int64_t step = 0;
-    Real dt = 0;               ///< s, last step size
-    int nFluid = 0;            ///< active fluid particles
-    int ppeIterations = 0;     ///< CG iterations of the last step
-    Real ppeResidual = 0;      ///< relative residual of the last step
-    Real maxDensityError = 0;  ///< max |n - n0| / n0 over interior fluid particles
-    Real kineticEnergy = 0;    ///< J/m (per metre width)
-    Real fluidVolume = 0;      ///< m^2 (per metre width), n_fluid * d0^2
-    Real suspendedVolume = 0;  ///< m^3/m, sum over fluid particles of V C
-    Real depositedVolume = 0;  ///< m^3/m, sum over wall particles of the deposit
-    /// (suspended + deposited + carried out of the domain - initial) / initial; 0 without
-    /// sediment.
-    Real sedimentMassError = 0;
-    Real sedimentMass = 0;         ///< kg/m, rho_s (suspended + deposited + carried out)
-    Real sedimentMassInitial = 0;  ///< kg/m, rho_s times the budget reference
-    std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
-};
 
 /// The scalar state of a simulation besides the particle arrays' State fields: with those,
 /// everything the next step reads (what a checkpoint stores; derived data is rebuilt).
@@ -54,7 +40,6 @@ struct SimulationCounters {
     Real frontPassTime = -1;
 };
 
-class PressureSolver;   // pressure_projection.h
 class TurbulenceModel;  // turbulence.h
 
 class Simulation {
@@ -95,7 +80,11 @@ class Simulation {
     const StageTimers& Timers() const { return timers; }
     StageTimers& Timers() { return timers; }
     const WendlandKernel& Kernel() const { return kernel; }
-    Real N0() const { return n0; }  ///< 1/m^2, lattice reference number density
+    Real N0() const { return ref.n0; }  ///< 1/m^2, lattice reference number density
+    /// Lattice references (n0, n0w, det M0, ...) of the initial spacing.
+    const LatticeReference& Lattice() const { return ref; }
+    /// m, the computational domain (fluid particles that leave it are retired).
+    const DomainBox& Domain() const { return domain; }
     int NumFluid() const;
 
     /// FNV-1a hash over the raw bits of every State field and of the counters.
@@ -114,62 +103,32 @@ class Simulation {
     /// (a fluid neighbour within r_e); NaN if there is none (no current).
     Real CurrentFrontX(const ProbeSettings& probe, const NeighbourGrid& g) const;
     /// Whether the state holds sediment (a turbid block, or concentration or deposits set).
-    bool HasSediment() const { return sedimentActive; }
+    bool HasSediment() const { return sediment.Active(); }
 
   private:
-    /// Bin every particle that is not retired and list its neighbours within radius.
-    void BuildNeighbours(NeighbourGrid& g, const std::vector<Vec2>& pos, Real radius) const;
-    void ComputeNumberDensity(const std::vector<Vec2>& pos, std::vector<Real>& out) const;
-    void ComputeRate(const std::vector<Vec2>& pos, const std::vector<Vec2>& vel,
-                     std::vector<Real>& out, bool fluidOnly) const;
-    void BuildBoundaryExtrapolation(Real dt);
-    void PredictVelocity(Real dt);
-    void DetectFreeSurface();
-    void AssembleAndSolve(Real dt);
-    void CorrectVelocity(Real dt);
-    void Stabilise(Real dt);
-    void Shift(Real dt);
-    /// 1 for fluid particles within `rings` kernel supports of a free-surface particle.
-    std::vector<std::uint8_t> NearSurface(int rings) const;
-    void ResolveAutomatic();
-    void GuardWalls();
-    void UpdateWallDensity();
-    void AddTurbulentStress(Real dt);
     void SelectModels();
+    /// The step's neighbour lists: radius r_e + skin at r^n (m).
+    void BuildStepNeighbours(Real dt);
     /// Sets ctr.frontPassTime at the first step end where the front reaches the reference.
     void TrackFrontPassage();
-    StageContext Context() const { return StageContext{settings, kernel, grid, d0, detM0}; }
+    /// Step status from the PPE verdict and the state's finiteness.
+    StepStatus Verdict() const;
+    StageContext Context() const { return StageContext{settings, kernel, grid, ref.d0, ref.detM0}; }
+    ProbeContext ProbeCtx() const { return ProbeContext{settings, kernel, ref, domain}; }
 
     SimulationSettings settings;
     WendlandKernel kernel;
+    LatticeReference ref;  ///< lattice references of the initial spacing
     ParticleArrays particles;
-    NeighbourGrid grid;
-    std::unique_ptr<PressureSolver> solver;
-    std::unique_ptr<SettlingModel> settling;
+    DomainBox domain;
+    NeighbourGrid grid;  ///< the step's lists (radius r_e + skin at r^n)
     std::unique_ptr<TurbulenceModel> turbulence;
-    SedimentWork sedimentWork;
-    LatticeFactors lattice;
-    bool sedimentActive = false;  ///< any concentration or deposit in the case
+    Projection projection;
+    Stabilisation stabilisation;
+    SedimentStage sediment;
     StageTimers timers;
 
     SimulationCounters ctr;
-
-    Real d0 = 0, n0 = 0, n0w = 0, detM0 = 0;
-    Real nSecondRow = 0;  ///< lattice kernel sum one row below a flat free surface
-    Vec2 domainLower{0, 0}, domainUpper{0, 0};
-
-    // Scratch for one step (derived).
-    std::vector<Vec2> xStar, uStar, xPre;
-    std::vector<Real> nStar, rateN, rateStar, rhoMix;
-    std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
-    std::vector<std::int32_t> rowParticle;  ///< particle of each PPE row
-    std::vector<std::vector<std::pair<int, Real>>> rowEntries;
-    std::vector<Real> rowRhs;
-    std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)
-    std::vector<std::int32_t> bndFluid;
-    std::vector<Real> bndWeight, bndConst;
-    std::vector<Vec2> uOld;    ///< velocities at level n (Du/Dt for Model-2)
-    std::vector<Real> nuWall;  ///< m^2/s, wall-function viscosity of wall-adjacent fluid
 };
 
 }  // namespace nigori

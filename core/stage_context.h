@@ -19,6 +19,8 @@ inline bool IsWallType(std::uint8_t t) {
 inline bool IsDummyType(std::uint8_t t) {
     return t == static_cast<std::uint8_t>(ParticleType::Dummy);
 }
+/// Fluid or wall: takes part in the PPE, gradients, viscosity and DS.
+inline bool IsSolvedType(std::uint8_t t) { return IsFluidType(t) || IsWallType(t); }
 
 struct StageContext {
     const SimulationSettings& settings;

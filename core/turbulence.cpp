@@ -122,6 +122,14 @@ class KEpsilon final : public TurbulenceModel {
         }
     }
 
+    Real MaxEddyViscosity(const TurbulenceSettings& t, const ParticleArrays& p) const override {
+        Real nutMax = 0;
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (IsFluidType(p.type[i]))
+                nutMax = std::max(nutMax, EddyViscosity(t, p.k[i], p.eps[i]));
+        return nutMax;
+    }
+
   private:
     std::vector<Real> kNew, epsNew;
 };

@@ -19,6 +19,12 @@ class TurbulenceModel {
     /// wall function does not apply), then advance k and epsilon to level n + 1.
     virtual void Advance(const StageContext& ctx, ParticleArrays& p, Real dt,
                          std::vector<Real>& nuWall) = 0;
+    /// m^2/s, the largest eddy viscosity nu_t over the fluid particles from the state (k,
+    /// epsilon), so that a restart takes the same step: the model's part of the viscous
+    /// time-step limit (isph.md §13). 0 without a turbulence model.
+    virtual Real MaxEddyViscosity(const TurbulenceSettings&, const ParticleArrays&) const {
+        return 0;
+    }
 };
 
 std::unique_ptr<TurbulenceModel> MakeTurbulenceModel(TurbulenceModelKind kind);

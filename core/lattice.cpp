@@ -1,0 +1,39 @@
+#include "lattice.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nigori {
+
+LatticeReference ComputeLatticeReference(const WendlandKernel& kernel, Real d0) {
+    // n0 with the self term, the MPS weight sum n0w for the DS coefficient, and det M0 of
+    // the GC moment matrix, summed in lattice order.
+    LatticeReference lat;
+    lat.d0 = d0;
+    const Real re = kernel.Support();
+    const int reach = static_cast<int>(std::ceil(re / d0)) + 1;
+    Mat2 m0 = Mat2::Zero();
+    for (int a = -reach; a <= reach; ++a) {
+        for (int c = -reach; c <= reach; ++c) {
+            const Vec2 rji(a * d0, c * d0);
+            const Real r = rji.norm();
+            if (r >= re) continue;
+            lat.n0 += kernel.W(r);
+            if (c <= 1) lat.nSecondRow += kernel.W(r);  // one row below a flat surface
+            if (a == 0 && c == 0) continue;
+            lat.n0w += re / r - 1;
+            m0 -= d0 * d0 * kernel.dWOverR(r) * rji * rji.transpose();
+        }
+    }
+    lat.detM0 = m0.determinant();
+    return lat;
+}
+
+void ResolveAutomatic(const LatticeReference& lat, SimulationSettings& s) {
+    if (s.scheme.dsThreshold <= 0) s.scheme.dsThreshold = 1 - s.time.cfl;
+    if (s.scheme.dsCoefficient <= 0) s.scheme.dsCoefficient = 1 / lat.n0w;
+    if (s.freeSurface.beta <= 0)
+        s.freeSurface.beta = std::min(Real(0.97), lat.nSecondRow / lat.n0 - Real(0.025));
+}
+
+}  // namespace nigori

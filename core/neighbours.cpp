@@ -1,0 +1,67 @@
+#include "neighbours.h"
+
+#include <limits>
+
+#include "sph_operators.h"
+#include "stage_context.h"
+
+namespace nigori {
+
+DomainBox ResolveDomain(const SimulationSettings& s, const ParticleArrays& p, Real re) {
+    if (!s.domain.automatic) return DomainBox{s.domain.lower, s.domain.upper};
+    Vec2 lo = Vec2::Constant(std::numeric_limits<Real>::max());
+    Vec2 hi = Vec2::Constant(std::numeric_limits<Real>::lowest());
+    for (const Vec2& x : p.x) {
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+    }
+    // Splashes rise and fall back: leave the height of the geometry free above it.
+    const Vec2 margin = Vec2::Constant(Real(0.1) * (hi - lo).maxCoeff() + 4 * re);
+    return DomainBox{lo - margin, hi + margin + Vec2(0, hi.y() - lo.y())};
+}
+
+Real NeighbourSkin(const SimulationSettings& s, Real d0, Real dt) {
+    const Real g = s.fluid.gravity.norm();
+    return 2 * (s.time.cfl * d0 + g * dt * dt) + Real(0.1) * d0;
+}
+
+void BuildNeighbours(const ParticleArrays& p, const DomainBox& domain, const std::vector<Vec2>& pos,
+                     Real radius, NeighbourGrid& g) {
+    const std::size_t n = p.Size();
+    std::vector<std::uint8_t> binned(n);
+    for (std::size_t i = 0; i < n; ++i)
+        binned[i] = p.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
+    g.Bin(pos, binned, domain.lower, domain.upper, radius);
+    g.BuildLists(pos, binned, radius);
+}
+
+void ComputeNumberDensity(const WendlandKernel& kernel, const NeighbourGrid& g,
+                          const ParticleArrays& p, const std::vector<Vec2>& pos,
+                          std::vector<Real>& out) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const std::int32_t* list = g.Data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolvedType(type[i])) continue;
+        out[i] = NumberDensityAt(kernel, pos.data(), i, list + g.Begin(i), list + g.End(i),
+                                 [](std::int32_t) { return true; });
+    }
+}
+
+void ComputeRate(const WendlandKernel& kernel, const NeighbourGrid& g, const ParticleArrays& p,
+                 const std::vector<Vec2>& pos, const std::vector<Vec2>& vel, std::vector<Real>& out,
+                 bool fluidOnly) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const std::int32_t* list = g.Data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolvedType(type[i])) continue;
+        out[i] = NumberDensityRateAt(
+            kernel, pos.data(), vel.data(), i, list + g.Begin(i), list + g.End(i),
+            [&](std::int32_t j) { return !fluidOnly || IsFluidType(type[j]); });
+    }
+}
+
+}  // namespace nigori

@@ -1,0 +1,102 @@
+#pragma once
+/// The projection of the ISPH-HS-HL-ECS-GC step (isph.md §14 steps 3-9): level-n number
+/// density and HS rate, prediction u*, r* (viscosity, gravity, eddy stress), wall density,
+/// free surface at r*, PPE assembly and solve, wall-pressure extrapolation and the GC
+/// velocity correction. Owns its scratch; writes only particle i's own entries.
+///
+/// Walls (pressure.wall): "extrapolated" (default) gives wall and dummy particles a pressure
+/// that is an affine function of the fluid pressures (Adami et al. 2012 with the projection
+/// acceleration); it is folded into the fluid PPE rows (non-symmetric, BiCGSTAB), wall and
+/// dummy particles then take part in the Laplacian and the gradient, and the HS source counts
+/// fluid neighbours only. "ppe_rows" makes wall particles PPE unknowns with their own HS rows
+/// and leaves dummies in n and dn/dt only (isph.md §3.1; symmetric, CG). Viscosity (no-slip)
+/// sees fluid and wall particles only.
+///
+/// Variable density: the PPE is div(1/rho grad p) = div(u*)/dt with 2/(rho_i + rho_j) in the
+/// pair weight (isph.md §7.3); number density, not rho, drives HS/ECS/free surface.
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "lattice.h"
+#include "stage_context.h"
+
+namespace nigori {
+
+class PressureSolver;  // pressure_solver.h
+
+/// The Krylov solver's verdict on one PPE solve.
+struct PpeReport {
+    int iterations = 0;
+    Real residual = 0;  ///< relative residual |b - Ap| / |b|
+    bool converged = true;
+};
+
+class Projection {
+  public:
+    Projection();
+    ~Projection();
+    Projection(const Projection&) = delete;
+    Projection& operator=(const Projection&) = delete;
+
+    /// Level n: number density into p.n and the HS rate (Dn/Dt)^n for the ECS terms.
+    void MeasureLevelN(const StageContext& ctx, ParticleArrays& p);
+    /// u* = u^n + dt (g + nu lap u) (+ the k-epsilon stress when turbulent), r* = r^n + dt u*;
+    /// wall density; free surface at r* (into p.surface).
+    void Predict(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p, Real dt,
+                 bool turbulent);
+    /// PPE rows of the non-surface fluid (and, ppe_rows, wall) particles: HL matrix and
+    /// HS + ECS source (isph.md §6.2, §7.4); Dirichlet particles get p = 0.
+    void Assemble(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p, Real dt);
+    /// Solve the assembled PPE (warm start from p.p), write p.p (clamped if asked) and the
+    /// extrapolated wall and dummy pressures.
+    PpeReport Solve(const SimulationSettings& s, ParticleArrays& p);
+    /// u^{n+1} = u* - dt <(1/rho) grad p> (GC, isph.md §9.3), r^{n+1} = r* + dt (u^{n+1} - u*).
+    void Correct(const StageContext& ctx, ParticleArrays& p, Real dt);
+
+    /// m^2/s, wall-function viscosity of wall-adjacent fluid particles (0 where it does not
+    /// apply): the turbulence model writes it, the eddy stress of Predict reads it.
+    std::vector<Real>& WallViscosity() { return nuWall; }
+    /// m, r* of the last Predict (the pre-correction positions DS pushes pairs along).
+    const std::vector<Vec2>& PredictedPositions() const { return xStar; }
+    /// 1/m^2, n* at r* of the last Predict (fluid and wall particles).
+    const std::vector<Real>& PredictedNumberDensity() const { return nStar; }
+    /// kg/m^3, the PPE's density: fluid rho, walls and dummies the Shepard average of theirs.
+    const std::vector<Real>& MixtureDensity() const { return rhoMix; }
+    /// Number of PPE rows of the last Assemble; particle of each row.
+    const std::vector<std::int32_t>& RowParticles() const { return rowParticle; }
+
+  private:
+    /// Constants of one assembly.
+    struct PpeConstants {
+        Real v0, kappa, re, invN0, n0, relax;
+        bool hl, extrapolate, hs, ecs;
+    };
+    void PredictVelocity(const StageContext& ctx, const ParticleArrays& p, Real dt);
+    void AddTurbulentStress(const StageContext& ctx, const ParticleArrays& p, Real dt);
+    void UpdateWallDensity(const StageContext& ctx, const ParticleArrays& p);
+    void DetectFreeSurface(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p);
+    void NumberRows(bool extrapolate, ParticleArrays& p);
+    void BuildBoundaryExtrapolation(const StageContext& ctx, const ParticleArrays& p, Real dt);
+    /// Matrix row r (sorted, repeated columns merged) and its right-hand side.
+    void AssembleRow(const StageContext& ctx, const PpeConstants& k, const ParticleArrays& p,
+                     Real dt, int r);
+    void FillSolver(const ParticleArrays& p);
+    void ExtrapolateWallPressure(ParticleArrays& p) const;
+
+    std::unique_ptr<PressureSolver> solver;
+    std::vector<Vec2> xStar, uStar;         ///< m, m/s: predicted positions and velocities
+    std::vector<Real> nStar;                ///< 1/m^2, number density at r*
+    std::vector<Real> rateN, rateStar;      ///< 1/(m^2 s), HS rate at level n and at r*
+    std::vector<Real> rhoMix;               ///< kg/m^3, PPE pair density
+    std::vector<Real> nuWall;               ///< m^2/s, see WallViscosity()
+    std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
+    std::vector<std::int32_t> rowParticle;  ///< particle of each PPE row
+    std::vector<std::vector<std::pair<int, Real>>> rowEntries;
+    std::vector<Real> rowRhs;
+    std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)
+    std::vector<std::int32_t> bndFluid;
+    std::vector<Real> bndWeight, bndConst;
+};
+
+}  // namespace nigori

@@ -1,0 +1,195 @@
+#include "stabilisation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry.h"
+#include "sph_operators.h"
+
+namespace nigori {
+
+void NearSurface(const StageContext& ctx, const ParticleArrays& p, int rings,
+                 std::vector<std::uint8_t>& mark, std::vector<std::uint8_t>& next) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const Real re = ctx.kernel.Support();
+    const auto& x = p.x;
+    mark.assign(n, 0);
+    next.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) mark[i] = IsFluidType(type[i]) && p.surface[i];
+    for (int ring = 0; ring < rings; ++ring) {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            next[i] = mark[i];
+            if (!IsFluidType(type[i]) || mark[i]) continue;
+            for (auto k = grid.Begin(i); k < grid.End(i) && !next[i]; ++k) {
+                const std::int32_t j = list[k];
+                if (mark[j] && (x[j] - x[i]).norm() < re) next[i] = 1;
+            }
+        }
+        mark.swap(next);
+    }
+}
+
+void Stabilisation::Apply(const StageContext& ctx, const DomainBox& domain,
+                          const std::vector<Vec2>& xPre, ParticleArrays& p, Real dt) {
+    if (ctx.settings.scheme.ds) Stabilise(ctx, xPre, p, dt);
+    if (ctx.settings.scheme.shifting) Shift(ctx, p, dt);
+    GuardWalls(ctx, domain, p);
+}
+
+/// With ds_zone = free_surface only particles within two kernel supports of a free-surface
+/// particle are kicked (the free surface is where the scheme needs DS to stay stable;
+/// shifting can then regularise the interior).
+void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre,
+                              ParticleArrays& p, Real dt) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const Real dds = ctx.settings.scheme.dsThreshold * ctx.d0;
+    const Real coef = ctx.settings.scheme.dsCoefficient / (2 * dt);
+    auto& x = p.x;
+    du.assign(n, Vec2::Zero());
+    const bool zoned = ctx.settings.scheme.dsZone == DsZone::FreeSurface;
+    if (zoned) NearSurface(ctx, p, 2, zone, zoneNext);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i]) || (zoned && !zone[i])) continue;
+        Vec2 acc = Vec2::Zero();
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (!IsSolvedType(type[j])) continue;
+            const Vec2 rji = x[j] - x[i];
+            const Real r2 = rji.squaredNorm();
+            if (r2 >= dds * dds) continue;
+            Vec2 e = xPre[j] - xPre[i];
+            const Real el = e.norm();
+            if (el <= 0) continue;
+            e /= el;
+            const Real rpar = rji.dot(e);
+            const Real rperp2 = std::max(Real(0), r2 - rpar * rpar);
+            const Real delta = std::sqrt(std::max(Real(0), dds * dds - rperp2)) - rpar;
+            if (delta <= 0) continue;
+            acc -= delta * e;
+        }
+        du[i] = coef * acc;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        p.u[i] += du[i];
+        x[i] += dt * du[i];
+    }
+}
+
+/// Fickian particle shifting (Lind et al. 2012): dr_i = -D grad C_i with the tensile factor
+/// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
+/// the wall), D = A h |u_i| dt (Skillen et al. 2013), |dr| <= shifting_max d0. Particles
+/// flagged free-surface, and their fluid neighbours, keep only the part tangential to the
+/// surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
+/// neighbours so that a tangential irregularity does not tilt it). The velocity follows to
+/// first order, u_i += (dr . grad) u_i with the GC gradient; C and rho move with the
+/// particle (exact sediment conservation).
+void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const WendlandKernel& kernel = ctx.kernel;
+    const Real d0 = ctx.d0;
+    const Real v0 = d0 * d0, re = kernel.Support();
+    const Real detLimit = Real(0.1) * ctx.detM0;
+    const Real a = ctx.settings.scheme.shiftingCoefficient * kernel.H() * dt;
+    const Real cap = ctx.settings.scheme.shiftingMax * d0;
+    auto& x = p.x;
+    auto& u = p.u;
+    NearSurface(ctx, p, 1, zone, zoneNext);
+    const std::vector<std::uint8_t>& near = zone;
+    gradShift.assign(n, Vec2::Zero());
+    gradC.assign(n, Vec2::Zero());
+    dr.assign(n, Vec2::Zero());
+    du.assign(n, Vec2::Zero());
+    ux.resize(n);
+    uy.resize(n);
+    const auto present = [&](std::int32_t j) {
+        return type[j] != static_cast<std::uint8_t>(ParticleType::Retired);
+    };
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        ux[i] = u[i].x();
+        uy[i] = u[i].y();
+        if (!IsFluidType(type[i])) continue;
+        const ShiftingGradients g = ShiftingGradientAt(
+            kernel, v0, d0, x.data(), i, list + grid.Begin(i), list + grid.End(i), present);
+        gradShift[i] = g.tensile;
+        gradC[i] = g.plain;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        const bool nearSurface = near[i] != 0;
+        Vec2 nsum = kernel.W(0) * gradC[i];
+        for (auto k = grid.Begin(i); k < grid.End(i) && nearSurface; ++k) {
+            const std::int32_t j = list[k];
+            if (!IsFluidType(type[j])) continue;
+            const Real r = (x[j] - x[i]).norm();
+            if (r < re) nsum += kernel.W(r) * gradC[j];
+        }
+        const Real diffusion = a * u[i].norm();
+        Vec2 d = Vec2::Zero();
+        if (!nearSurface) {
+            d = ShiftDisplacement(gradShift[i], diffusion, cap);
+        } else if (nsum.norm() > 0) {
+            const Vec2 normal = -nsum.normalized();
+            d = ShiftDisplacement(gradShift[i], diffusion, cap, &normal);
+        }
+        if (d.isZero(0)) continue;
+        const auto use = [&](std::int32_t j) { return IsSolvedType(type[j]); };
+        const Vec2 gx = GradientAt(kernel, v0, x.data(), ux.data(), i, list + grid.Begin(i),
+                                   list + grid.End(i), use, true, detLimit);
+        const Vec2 gy = GradientAt(kernel, v0, x.data(), uy.data(), i, list + grid.Begin(i),
+                                   list + grid.End(i), use, true, detLimit);
+        dr[i] = d;
+        du[i] = Vec2(gx.dot(d), gy.dot(d));
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        x[i] += dr[i];
+        u[i] += du[i];
+    }
+}
+
+void Stabilisation::GuardWalls(const StageContext& ctx, const DomainBox& domain,
+                               ParticleArrays& p) {
+    const std::size_t n = p.Size();
+    const Real d0 = ctx.d0;
+    auto& x = p.x;
+    auto& u = p.u;
+    const auto& walls = ctx.settings.walls;
+    const Real band = (DummyLayers(ctx.kernel.Support(), d0) + 1) * d0;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(p.type[i])) continue;
+        for (const WallPolyline& w : walls) {
+            Vec2 q, nrm;
+            NearestOnWall(w, x[i], q, nrm);
+            const Vec2 dq = x[i] - q;
+            const Real dist = dq.norm();
+            if (dist > band || dq.dot(nrm) >= 0) continue;
+            x[i] = q + Real(0.25) * d0 * nrm;
+            const Real un = u[i].dot(nrm);
+            if (un < 0) u[i] -= un * nrm;
+        }
+        if (!domain.Contains(x[i])) {
+            p.type[i] = static_cast<std::uint8_t>(ParticleType::Retired);
+            u[i].setZero();
+            p.p[i] = 0;
+        }
+    }
+}
+
+}  // namespace nigori

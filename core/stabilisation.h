@@ -1,0 +1,45 @@
+#pragma once
+/// Stabilisation after the projection (isph.md §14 step 10): dynamic stabilisation (DS,
+/// §10.2), Fickian particle shifting (Lind et al. 2012) and the last-resort wall and domain
+/// guards. Owns its scratch; writes only particle i's own entries.
+#include <cstdint>
+#include <vector>
+
+#include "neighbours.h"
+#include "stage_context.h"
+
+namespace nigori {
+
+/// mark[i] = 1 for fluid particles flagged free-surface (p.surface) or within `rings`
+/// kernel supports of one (ring by ring over the neighbour lists of ctx.grid at p.x); next is
+/// scratch of the same size.
+void NearSurface(const StageContext& ctx, const ParticleArrays& p, int rings,
+                 std::vector<std::uint8_t>& mark, std::vector<std::uint8_t>& next);
+
+class Stabilisation {
+  public:
+    /// DS (scheme.ds), shifting (scheme.shifting), then the guards. xPre (m) are the
+    /// pre-correction positions r* along which DS pushes close pairs apart.
+    void Apply(const StageContext& ctx, const DomainBox& domain, const std::vector<Vec2>& xPre,
+               ParticleArrays& p, Real dt);
+
+    /// Dynamic stabilisation (isph.md §10.2): pairs closer than d_DS are pushed apart along
+    /// the direction of their pre-correction positions, du_i = C_DS / (2 dt) sum_j -delta e;
+    /// with ds_zone = free_surface only within two kernel supports of the free surface.
+    void Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre, ParticleArrays& p,
+                   Real dt);
+    /// Fickian shifting dr_i = -D grad C_i, D = A h |u_i| dt, |dr| <= shifting_max d0, only
+    /// tangential near the free surface; u_i += (dr . grad) u_i (GC gradient).
+    void Shift(const StageContext& ctx, ParticleArrays& p, Real dt);
+    /// A fluid particle that crossed a wall surface is put back d0/4 in front of it with its
+    /// wall-normal velocity removed; one that left the domain is retired.
+    static void GuardWalls(const StageContext& ctx, const DomainBox& domain, ParticleArrays& p);
+
+  private:
+    std::vector<Vec2> du;                      ///< m/s, velocity change (DS, shifting)
+    std::vector<Vec2> gradShift, gradC, dr;    ///< shifting: tensile and plain grad C, 1/m; m
+    std::vector<Real> ux, uy;                  ///< m/s, velocity components (their gradients)
+    std::vector<std::uint8_t> zone, zoneNext;  ///< near-surface marks
+};
+
+}  // namespace nigori
