@@ -1,0 +1,126 @@
+// The projection stage alone (isph.md §14 steps 3-9) on a still water column.
+#include "core/projection.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/neighbours.h"
+#include "tests/support/stage_setup.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+constexpr Real kH = 0.2, kD0 = 0.01, kG = 9.81, kRho = 1000;
+
+/// One projection step of water at rest (depth kH, tank 0.2 m wide).
+struct Column {
+    testing::StageSetup setup{testing::Hydrostatic(kD0, kH, 0.2)};
+    Projection proj;
+    Real dt = 1e-3;
+    std::vector<Vec2> x0;
+
+    explicit Column(WallPressure wall) {
+        setup.settings.pressure.wall = wall;
+        setup.settings.pressure.preconditioner = Preconditioner::Jacobi;
+        x0 = setup.p.x;
+        setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+        const StageContext ctx = setup.Context();
+        proj.MeasureLevelN(ctx, setup.p);
+        proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+        proj.Assemble(ctx, setup.lattice, setup.p, dt);
+        const PpeReport r = proj.Solve(setup.settings, setup.p);
+        EXPECT_TRUE(r.converged);
+        EXPECT_LT(r.residual, setup.settings.pressure.tolerance);
+        proj.Correct(ctx, setup.p, dt);
+    }
+};
+
+/// p ~ rho g depth within pTol rho g H and |u^{n+1}| within uTol dt g (the correction cancels
+/// the gravity prediction u* = dt g) over the fluid at least `margin` (m) from the walls and
+/// below the first two rows (the row under the Dirichlet one is the least accurate).
+void ExpectHydrostatic(const Column& c, Real pTol, Real uTol, Real margin) {
+    const ParticleArrays& p = c.setup.p;
+    int checked = 0, surface = 0;
+    Real maxError = 0, maxSpeed = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        const Real x = c.x0[i].x(), y = c.x0[i].y();
+        if (p.surface[i]) {
+            ++surface;
+            EXPECT_GT(y, kH - kD0) << "surface flag inside the column at y = " << y;
+            EXPECT_EQ(p.p[i], 0);  // Dirichlet
+            continue;
+        }
+        if (x < margin || x > 0.2 - margin || y < margin || y > kH - 2 * kD0) continue;
+        // The depth from the Dirichlet row half a spacing below the top.
+        const Real depth = kH - 0.5 * kD0 - y;
+        maxError = std::max(maxError, std::abs(p.p[i] - kRho * kG * depth));
+        maxSpeed = std::max(maxSpeed, p.u[i].norm());
+        ++checked;
+    }
+    EXPECT_EQ(surface, 20);  // exactly the top row of 0.2 / d0 particles
+    EXPECT_GT(checked, 200);
+    EXPECT_LT(maxError, pTol * kRho * kG * kH) << "max |p - rho g depth| " << maxError;
+    EXPECT_LT(maxSpeed, uTol * c.dt * kG) << "max|u^{n+1}| " << maxSpeed;
+}
+
+TEST(Projection, HydrostaticColumnExtrapolatedWalls) {
+    const Column c(WallPressure::Extrapolated);
+    ExpectHydrostatic(c, 0.03, 0.05, 0);
+    // Wall pressure behind the floor continues the hydrostatic profile.
+    const ParticleArrays& p = c.setup.p;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Wall || p.x[i].x() < 0.05 || p.x[i].x() > 0.15 ||
+            p.x[i].y() > 0)
+            continue;
+        const Real depth = kH - 0.5 * kD0 - p.x[i].y();
+        EXPECT_NEAR(p.p[i], kRho * kG * depth, 0.03 * kRho * kG * kH);
+    }
+}
+
+TEST(Projection, HydrostaticColumnWallRows) {
+    // Wall rows from rest are rougher in one step next to the walls and corners.
+    const Column c(WallPressure::PpeRows);
+    ExpectHydrostatic(c, 0.08, 0.15, 2 * kD0);
+}
+
+TEST(Projection, CorrectedVelocityIsDivergenceFree) {
+    // A divergent start without gravity: the column expands radially about its centre. After
+    // one projection the HS rate Dn/Dt (the discrete -n div u) of the fluid interior is a
+    // few per cent of that of the start.
+    testing::StageSetup setup(testing::Hydrostatic(kD0, kH, 0.2));
+    setup.settings.fluid.gravity = Vec2::Zero();
+    setup.settings.scheme.densityRelaxation = 0;
+    ParticleArrays& p = setup.p;
+    const Real dt = 1e-3, a = 0.5;  // 1/s
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Fluid) p.u[i] = a * (p.x[i] - Vec2(0.1, 0.1));
+    setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+    std::vector<Real> before(p.Size()), after(p.Size());
+    ComputeRate(setup.kernel, setup.grid, p, p.x, p.u, before, true);
+    Projection proj;
+    const StageContext ctx = setup.Context();
+    proj.MeasureLevelN(ctx, p);
+    proj.Predict(ctx, setup.lattice, p, dt, false);
+    proj.Assemble(ctx, setup.lattice, p, dt);
+    proj.Solve(setup.settings, p);
+    proj.Correct(ctx, p, dt);
+    ComputeRate(setup.kernel, setup.grid, p, p.x, p.u, after, true);
+    Real maxBefore = 0, maxAfter = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid || p.n[i] < 0.999 * setup.lattice.n0) continue;
+        // Away from the free surface and from the walls (the fluid-only rate there misses
+        // the wall's share).
+        if (p.x[i].y() > kH - 4 * kD0 || p.x[i].y() < 3 * kD0) continue;
+        if (p.x[i].x() < 3 * kD0 || p.x[i].x() > 0.2 - 3 * kD0) continue;
+        maxBefore = std::max(maxBefore, std::abs(before[i]));
+        maxAfter = std::max(maxAfter, std::abs(after[i]));
+    }
+    EXPECT_GT(maxBefore, 0);
+    EXPECT_LT(maxAfter, 0.03 * maxBefore) << "before " << maxBefore << ", after " << maxAfter;
+}
+
+}  // namespace
+}  // namespace nigori

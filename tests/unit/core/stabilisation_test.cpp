@@ -1,0 +1,132 @@
+// DS, particle shifting and the guards alone (isph.md §10.2; Lind et al. 2012).
+#include "core/stabilisation.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/support/stage_setup.h"
+
+namespace nigori {
+namespace {
+
+constexpr Real kD0 = 0.01;
+
+/// A closed box (lid at 0.2 m) filled with water on the lattice: every fluid particle has the
+/// lattice n0, and every fluid particle moves at u0.
+testing::StageSetup FilledBox(bool ds, bool shifting, const Vec2& u0 = Vec2(0.1, 0.05)) {
+    SimulationSettings s;
+    s.particles.spacing = kD0;
+    s.fluidBlocks.push_back({"water", Vec2(0, 0), Vec2(0.2, 0.2), 1000.0});
+    s.walls.push_back(
+        {"box", {Vec2(0, 0.2), Vec2(0, 0), Vec2(0.2, 0), Vec2(0.2, 0.2), Vec2(0, 0.2)}, true});
+    s.scheme.ds = ds;
+    s.scheme.shifting = shifting;
+    testing::StageSetup setup(s);
+    for (std::size_t i = 0; i < setup.p.Size(); ++i)
+        if (setup.p.Type(i) == ParticleType::Fluid) setup.p.u[i] = u0;
+    return setup;
+}
+
+Real MaxFluidMove(const ParticleArrays& before, const ParticleArrays& after) {
+    Real m = 0;
+    for (std::size_t i = 0; i < before.Size(); ++i)
+        if (before.Type(i) == ParticleType::Fluid)
+            m = std::max(m, (after.x[i] - before.x[i]).norm());
+    return m;
+}
+
+TEST(Stabilisation, UniformLatticeStaysPut) {
+    const Real dt = 1e-3;
+    for (const bool shifting : {false, true}) {
+        testing::StageSetup setup = FilledBox(!shifting, shifting);
+        const ParticleArrays before = setup.p;
+        Stabilisation st;
+        st.Apply(setup.Context(), setup.domain, setup.p.x, setup.p, dt);
+        EXPECT_LT(MaxFluidMove(before, setup.p), 1e-12 * kD0) << "shifting " << shifting;
+        for (std::size_t i = 0; i < before.Size(); ++i) {
+            EXPECT_EQ(setup.p.type[i], before.type[i]);
+            if (before.Type(i) == ParticleType::Fluid) {
+                EXPECT_LT((setup.p.u[i] - before.u[i]).norm(), 1e-9);
+            }
+        }
+    }
+}
+
+TEST(Stabilisation, DsPushesACloseParticleBack) {
+    testing::StageSetup setup = FilledBox(true, false, Vec2::Zero());
+    ParticleArrays& p = setup.p;
+    const std::size_t i = setup.FluidNearest(Vec2(0.105, 0.105));
+    const std::size_t j = setup.FluidNearest(Vec2(0.115, 0.105));  // right neighbour
+    const Vec2 site = p.x[i];
+    p.x[i] += Vec2(0.3 * kD0, 0);  // 0.7 d0 from j, inside d_DS = 0.9 d0
+    setup.Rebuild();
+    const Vec2 xi = p.x[i], xj = p.x[j];
+    Stabilisation st;
+    const Real dt = 1e-3;
+    st.Stabilise(setup.Context(), p.x, p, dt);
+    EXPECT_LT((p.x[i] - site).norm(), (xi - site).norm());  // i moves back to its site
+    EXPECT_GT((p.x[j] - p.x[i]).norm(), (xj - xi).norm());  // the pair is pushed apart
+    EXPECT_LT(p.u[i].x(), 0);                               // along -x, with a velocity
+    EXPECT_NEAR(p.u[i].y(), 0, 1e-12);
+    // Momentum: equal and opposite kicks (both fluid, same C_DS).
+    EXPECT_NEAR(p.u[i].x() + p.u[j].x(), 0, 1e-9 * std::abs(p.u[i].x()));
+}
+
+TEST(Stabilisation, ShiftingMovesAPerturbedParticleBack) {
+    testing::StageSetup setup = FilledBox(false, true);
+    ParticleArrays& p = setup.p;
+    const std::size_t i = setup.FluidNearest(Vec2(0.105, 0.105));
+    const Vec2 site = p.x[i];
+    p.x[i] += Vec2(0.2 * kD0, 0.1 * kD0);
+    setup.Rebuild();
+    const Vec2 xi = p.x[i];
+    Stabilisation st;
+    st.Shift(setup.Context(), p, 1e-2);
+    EXPECT_LT((p.x[i] - site).norm(), (xi - site).norm());
+    // The shift is capped at shifting_max d0.
+    EXPECT_LE((p.x[i] - xi).norm(), setup.settings.scheme.shiftingMax * kD0 * (1 + 1e-12));
+}
+
+TEST(Stabilisation, GuardsPutBackAndRetire) {
+    testing::StageSetup setup = FilledBox(false, false);
+    ParticleArrays& p = setup.p;
+    const std::size_t a = setup.FluidNearest(Vec2(0.105, 0.005));
+    const std::size_t b = setup.FluidNearest(Vec2(0.155, 0.105));
+    p.x[a] = Vec2(0.105, -0.004);  // crossed the floor
+    p.u[a] = Vec2(0.2, -0.3);
+    p.x[b] = setup.domain.upper + Vec2(0.1, 0);  // left the domain
+    p.p[b] = 5;
+    Stabilisation::GuardWalls(setup.Context(), setup.domain, p);
+    EXPECT_NEAR(p.x[a].y(), 0.25 * kD0, 1e-12);
+    EXPECT_NEAR(p.x[a].x(), 0.105, 1e-12);
+    EXPECT_NEAR((p.u[a] - Vec2(0.2, 0)).norm(), 0, 1e-12);  // wall-normal velocity removed
+    EXPECT_EQ(p.Type(a), ParticleType::Fluid);
+    EXPECT_EQ(p.Type(b), ParticleType::Retired);
+    EXPECT_EQ(p.u[b], Vec2::Zero());
+    EXPECT_EQ(p.p[b], 0);
+}
+
+TEST(Stabilisation, NearSurfaceRings) {
+    testing::StageSetup setup = FilledBox(false, false);
+    ParticleArrays& p = setup.p;
+    const Real re = setup.kernel.Support();
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        p.surface[i] = p.Type(i) == ParticleType::Fluid && p.x[i].y() > 0.19;
+    std::vector<std::uint8_t> mark, next;
+    for (int rings = 0; rings <= 2; ++rings) {
+        NearSurface(setup.Context(), p, rings, mark, next);
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid) {
+                EXPECT_EQ(mark[i], 0);
+                continue;
+            }
+            // Within `rings` supports of the top row (y = 0.195): here rows d0 apart and
+            // r_e = 2.4 d0, so ring k reaches the rows less than k r_e below it.
+            const Real below = 0.195 - p.x[i].y();
+            const bool expected = below < 1e-9 || below < rings * re - 1e-9;
+            EXPECT_EQ(mark[i] != 0, expected) << "rings " << rings << " y " << p.x[i].y();
+        }
+    }
+}
+
+}  // namespace
+}  // namespace nigori

@@ -1,0 +1,113 @@
+// Each model's time-step limit (isph.md §13) and the step evened out towards a stop.
+#include "core/time_step.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/sediment_stage.h"
+#include "core/simulation.h"
+#include "core/turbulence.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+TEST(TimeStep, EvenOutTowardsAStop) {
+    EXPECT_EQ(EvenOut(1e-3, 0), 1e-3);         // no stop
+    EXPECT_EQ(EvenOut(1e-3, 0.7e-3), 0.7e-3);  // the stop within one step
+    EXPECT_EQ(EvenOut(1e-3, 1e-3), 1e-3);
+    EXPECT_EQ(EvenOut(1e-3, 1.5e-3), 0.75e-3);  // two equal steps instead of a sliver
+    EXPECT_EQ(EvenOut(1e-3, 2e-3), 1e-3);
+    const WendlandKernel k(0.012);
+    TimeSettings t;
+    EXPECT_EQ(DiffusionTimeStep(t, k, 1e-6), t.viscousNumber * k.H() * k.H() / 1e-6);
+    EXPECT_EQ(DiffusionTimeStep(t, k, 0), std::numeric_limits<Real>::infinity());
+}
+
+TEST(TimeStep, KEpsilonReportsItsLargestEddyViscosity) {
+    TurbulenceSettings t;
+    ParticleArrays p;
+    p.Add(Vec2(0, 0), ParticleType::Fluid, 1000, 0);
+    p.Add(Vec2(1, 0), ParticleType::Fluid, 1000, 0);
+    p.Add(Vec2(2, 0), ParticleType::Wall, 1000, 1);
+    p.k = {1e-4, 4e-4, 1};
+    p.eps = {1e-5, 2e-5, 1e-9};  // the wall's k and epsilon do not count
+    EXPECT_EQ(MakeTurbulenceModel(TurbulenceModelKind::KEpsilon)->MaxEddyViscosity(t, p),
+              EddyViscosity(t, 4e-4, 2e-5));
+    EXPECT_EQ(MakeTurbulenceModel(TurbulenceModelKind::None)->MaxEddyViscosity(t, p), 0);
+}
+
+/// The limit as it was computed inline: one diffusivity, the larger of the fluid's and the
+/// sediment's.
+Real InlineLimit(const Simulation& sim) {
+    const SimulationSettings& s = sim.Settings();
+    const ParticleArrays& p = sim.Particles();
+    const Real d0 = s.particles.spacing;
+    Real umax = 0, nutMax = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        umax = std::max(umax, p.u[i].squaredNorm());
+        if (s.turbulence.model == TurbulenceModelKind::KEpsilon)
+            nutMax = std::max(nutMax, EddyViscosity(s.turbulence, p.k[i], p.eps[i]));
+    }
+    umax = std::sqrt(umax);
+    Real dt = s.time.maxDt;
+    if (umax > 0) dt = std::min(dt, s.time.cfl * d0 / umax);
+    const Real g = s.fluid.gravity.norm();
+    if (g > 0) dt = std::min(dt, std::sqrt(2 * s.time.cfl * d0 / g));
+    Real diffusivity = s.fluid.nu + nutMax;
+    if (sim.HasSediment())
+        diffusivity = std::max(diffusivity, nutMax / s.turbulence.sigmaK + s.sediment.diffusivity);
+    const Real h = sim.Kernel().H();
+    if (diffusivity > 0) dt = std::min(dt, s.time.viscousNumber * h * h / diffusivity);
+    return dt;
+}
+
+TEST(TimeStep, ModelLimitsGiveTheSameBitsAsOneDiffusivity) {
+    struct Case {
+        Real nu, diffusivity, concentration, k;
+        bool turbulent;
+    };
+    // Fluid-limited, sediment-limited, inviscid with sediment, nothing diffusing, k-epsilon.
+    const Case cases[] = {{1e-6, 0, 0.01, 0, false},   {1e-6, 1e-3, 0.01, 0, false},
+                          {0, 1e-4, 0.01, 0, false},   {0, 0, 0, 0, false},
+                          {1e-6, 0, 0.01, 1e-3, true}, {1e-6, 2e-2, 0.01, 1e-2, true},
+                          {1e-6, 0, 0, 1e-2, true}};
+    for (const Case& c : cases) {
+        SimulationSettings s = testing::Hydrostatic(0.02, 0.2, 0.2);
+        s.fluid.nu = c.nu;
+        s.time.maxDt = 1;
+        s.fluid.gravity = Vec2::Zero();
+        s.sediment.diffusivity = c.diffusivity;
+        s.fluidBlocks[0].concentration = c.concentration;
+        if (c.turbulent) {
+            s.turbulence.model = TurbulenceModelKind::KEpsilon;
+            s.turbulence.kInitial = c.k;
+            s.turbulence.sigmaK = 0.7;
+        }
+        Simulation sim(s);
+        EXPECT_EQ(sim.HasSediment(), c.concentration > 0);
+        EXPECT_EQ(sim.StableTimeStep(), InlineLimit(sim)) << c.nu << " " << c.diffusivity;
+    }
+}
+
+TEST(TimeStep, SedimentStageLimit) {
+    SimulationSettings s;
+    s.sediment.diffusivity = 1e-4;
+    s.turbulence.sigmaK = 0.5;
+    const WendlandKernel k(0.012);
+    SedimentStage st;
+    EXPECT_EQ(st.TimeStepLimit(s, k, 1e-3), std::numeric_limits<Real>::infinity());  // inactive
+    ParticleArrays p;
+    p.Add(Vec2(0, 0), ParticleType::Fluid, 1000, 0);
+    p.c[0] = 0.1;
+    st.BeginStep(p);
+    EXPECT_TRUE(st.Active());
+    EXPECT_EQ(st.TimeStepLimit(s, k, 1e-3),
+              s.time.viscousNumber * k.H() * k.H() / (1e-3 / 0.5 + 1e-4));
+}
+
+}  // namespace
+}  // namespace nigori
