@@ -5,15 +5,15 @@
 //   the kernel at its own positions (r^n, r*, r^{n+1}) and ignores pairs beyond r_e.
 // - Every stage writes only particle i's own entries, so results do not depend on the
 //   OpenMP schedule; global reductions are serial in index order.
-// - Each stage owns its scratch: Projection (projection.h: prediction, free surface, PPE,
-//   correction), Stabilisation (stabilisation.h: DS, shifting, guards), SedimentStage
-//   (sediment_stage.h), the turbulence model (turbulence.h); probes.h measures without
-//   rewriting state. Simulation keeps the state, the step's lists and the counters.
+// - Each stage owns its scratch: Projection (projection.h; projection.cpp: prediction, free
+//   surface, correction; projection_ppe.cpp: PPE), Stabilisation (stabilisation.h: DS, shifting,
+//   guards), SedimentStage (sediment_stage.h), the turbulence model (turbulence.h); probes.h
+//   measures without rewriting state. Simulation keeps the state, the step's lists and the
+//   counters.
 #include "simulation.h"
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "geometry.h"
 #include "time_step.h"

@@ -1,0 +1,239 @@
+// Projection, PPE part (isph.md §6-8, §14 steps 6-8): row numbering, boundary-pressure
+// extrapolation, row assembly (HL matrix, HS + ECS source), CSR fill, solve and the wall
+// pressures.
+#include <algorithm>
+#include <cmath>
+
+#include "neighbours.h"
+#include "pressure_solver.h"
+#include "projection.h"
+#include "sph_operators.h"
+
+namespace nigori {
+namespace {
+
+/// Sort a row's entries by column and merge repeated columns (a fluid particle reached
+/// directly and via walls), summing in the sorted order.
+void SortAndMerge(std::vector<std::pair<int, Real>>& e) {
+    std::sort(e.begin(), e.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+    std::size_t w = 0;
+    for (std::size_t q = 0; q < e.size(); ++q) {
+        if (w > 0 && e[w - 1].first == e[q].first) {
+            e[w - 1].second += e[q].second;
+        } else {
+            e[w++] = e[q];
+        }
+    }
+    e.resize(w);
+}
+
+}  // namespace
+
+void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p,
+                          Real dt) {
+    const SimulationSettings& settings = ctx.settings;
+    PpeConstants k;
+    k.v0 = ctx.d0 * ctx.d0;
+    k.hl = settings.scheme.hl;
+    k.kappa = settings.scheme.hlKappa == HlKappa::Consistent ? Real(0.5) : Real(1);
+    k.re = ctx.kernel.Support();
+    k.extrapolate = settings.pressure.wall == WallPressure::Extrapolated;
+    k.hs = settings.scheme.hs;
+    k.ecs = settings.scheme.ecs;
+    k.n0 = lat.n0;
+    k.invN0 = 1 / lat.n0;
+    k.relax = settings.scheme.densityRelaxation;
+    // HS rate at r*: with extrapolated wall pressure the wall enters through the boundary
+    // pressures, so fluid rows count fluid neighbours only.
+    rateStar.resize(p.Size());
+    ComputeRate(ctx.kernel, ctx.grid, p, xStar, uStar, rateStar, k.extrapolate);
+    NumberRows(k.extrapolate, p);
+    if (k.extrapolate) BuildBoundaryExtrapolation(ctx, p, dt);
+    const int rows = static_cast<int>(rowParticle.size());
+    rowEntries.resize(static_cast<std::size_t>(rows));
+    rowRhs.resize(static_cast<std::size_t>(rows));
+#pragma omp parallel for schedule(static)
+    for (int r = 0; r < rows; ++r) AssembleRow(ctx, k, p, dt, r);
+    FillSolver(p);
+}
+
+/// A PPE row for each non-surface fluid particle (extrapolated walls) or fluid and wall
+/// particle (ppe_rows), in index order; the others that carry a pressure get p = 0 (Dirichlet,
+/// isph.md §4.3, or not yet extrapolated).
+void Projection::NumberRows(bool extrapolate, ParticleArrays& p) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    unknownIndex.assign(n, -1);
+    rowParticle.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool candidate = extrapolate ? IsFluidType(type[i]) : IsSolvedType(type[i]);
+        if (candidate && !p.surface[i]) {
+            unknownIndex[i] = static_cast<int>(rowParticle.size());
+            rowParticle.push_back(static_cast<std::int32_t>(i));
+        } else if (IsSolvedType(type[i]) || IsDummyType(type[i])) {
+            p.p[i] = 0;
+        }
+    }
+}
+
+void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
+                             const ParticleArrays& p, Real dt, int r) {
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const std::vector<int>& unknown = unknownIndex;
+    const std::int32_t i = rowParticle[static_cast<std::size_t>(r)];
+    auto& e = rowEntries[static_cast<std::size_t>(r)];
+    e.clear();
+    Real diag = 0, rhsExtra = 0;
+    for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
+        const std::int32_t j = list[q];
+        const bool boundary = IsWallType(type[j]) || IsDummyType(type[j]);
+        if (!(IsFluidType(type[j]) || (k.extrapolate ? boundary : IsWallType(type[j])))) continue;
+        const Real rr = (xStar[j] - xStar[i]).norm();
+        if (rr >= k.re) continue;
+        const Real a =
+            LaplacianWeight(ctx.kernel, k.hl, k.kappa, k.v0, rr) * 2 / (rhoMix[i] + rhoMix[j]);
+        diag += a;
+        if (k.extrapolate && boundary) {
+            // p_j = sum_f w_jf p_f + c_j: fold into the fluid columns and the RHS.
+            for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m) {
+                const int col = unknown[bndFluid[static_cast<std::size_t>(m)]];
+                if (col >= 0) e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
+            }
+            rhsExtra += a * bndConst[j];
+        } else if (unknown[j] >= 0) {
+            e.emplace_back(unknown[j], -a);
+        }
+    }
+    e.emplace_back(r, diag);
+    SortAndMerge(e);
+    // Source (isph.md §6.2 boxed, §7.4), in the 1/rho form.
+    Real src;
+    if (k.hs) {
+        src = rateStar[i];
+        if (k.ecs && IsFluidType(type[i])) {
+            const Real eps = (p.n[i] - k.n0) * k.invN0;
+            src += std::abs(eps) * rateN[i] + std::abs(rateN[i]) * eps;
+        }
+        src *= k.invN0 / dt;
+        if (IsFluidType(type[i])) src += k.relax * (nStar[i] - k.n0) * k.invN0 / (dt * dt);
+    } else {
+        src = (nStar[i] - k.n0) * k.invN0 / (dt * dt);  // Shao & Lo density invariance
+    }
+    rowRhs[static_cast<std::size_t>(r)] = src + rhsExtra;
+}
+
+/// Copy the rows into the solver's CSR arrays, the source into b and the warm start p^n
+/// into x.
+void Projection::FillSolver(const ParticleArrays& p) {
+    const int rows = static_cast<int>(rowParticle.size());
+    std::vector<int> counts(static_cast<std::size_t>(rows));
+    for (int r = 0; r < rows; ++r)
+        counts[static_cast<std::size_t>(r)] =
+            static_cast<int>(rowEntries[static_cast<std::size_t>(r)].size());
+    solver->Reserve(rows, counts);
+    int* outer = solver->OuterIndex();
+    int* inner = solver->InnerIndex();
+    Real* val = solver->Values();
+#pragma omp parallel for schedule(static)
+    for (int r = 0; r < rows; ++r) {
+        int at = outer[r];
+        for (const auto& [c, v] : rowEntries[static_cast<std::size_t>(r)]) {
+            inner[at] = c;
+            val[at] = v;
+            ++at;
+        }
+        solver->b[r] = rowRhs[static_cast<std::size_t>(r)];
+        solver->x[r] = p.p[rowParticle[static_cast<std::size_t>(r)]];
+    }
+}
+
+PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p) {
+    const bool extrapolate = s.pressure.wall == WallPressure::Extrapolated;
+    const PressureSolver::Result res = solver->Solve(s.pressure, !extrapolate);
+    const int rows = static_cast<int>(rowParticle.size());
+    const bool clamp = s.pressure.clampNegative;
+    for (int r = 0; r < rows; ++r) {
+        Real pv = solver->x[r];
+        if (clamp && pv < 0) pv = 0;
+        p.p[rowParticle[static_cast<std::size_t>(r)]] = pv;
+    }
+    if (extrapolate) ExtrapolateWallPressure(p);
+    return PpeReport{res.iterations, res.residual, res.converged};
+}
+
+/// p_b = sum_f w_bf p_f + c_b for every wall and dummy particle (isph.md §3.3).
+void Projection::ExtrapolateWallPressure(ParticleArrays& p) const {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t j = 0; j < n; ++j) {
+        if (!(IsWallType(type[j]) || IsDummyType(type[j]))) continue;
+        Real pv = bndConst[j];
+        for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
+            pv +=
+                bndWeight[static_cast<std::size_t>(m)] * p.p[bndFluid[static_cast<std::size_t>(m)]];
+        p.p[j] = pv;
+    }
+}
+
+/// Boundary pressure as an affine function of the fluid pressures (Adami, Hu & Adams 2012,
+/// isph.md §3.3, with g - a_w replaced by the predicted acceleration u*_f / dt of the
+/// projection): p_b = sum_f W_bf [p_f + rho_f a_f . (r_b - r_f)] / sum_f W_bf, where a_f is
+/// (u*_f - u_b)/dt, or (pressure.wall_acceleration = "normal") its wall-normal part plus
+/// the tangential part of g.
+void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const ParticleArrays& p,
+                                            Real dt) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const bool hs = ctx.settings.scheme.hs;
+    const Vec2 g = ctx.settings.fluid.gravity;
+    const bool normalOnly =
+        ctx.settings.pressure.wallAcceleration == PressureSettings::WallAcceleration::Normal;
+    bndOffset.assign(n + 1, 0);
+    for (std::size_t j = 0; j < n; ++j) {
+        std::int64_t c = 0;
+        if (IsWallType(type[j]) || IsDummyType(type[j])) {
+            for (auto k = grid.Begin(j); k < grid.End(j); ++k)
+                if (IsFluidType(type[list[k]])) ++c;
+        }
+        bndOffset[j + 1] = bndOffset[j] + c;
+    }
+    bndFluid.resize(static_cast<std::size_t>(bndOffset[n]));
+    bndWeight.resize(bndFluid.size());
+    bndConst.assign(n, 0);
+#pragma omp parallel for schedule(static)
+    for (std::size_t j = 0; j < n; ++j) {
+        if (!(IsWallType(type[j]) || IsDummyType(type[j]))) continue;
+        Real sw = 0, sc = 0;
+        std::int64_t at = bndOffset[j];
+        for (auto k = grid.Begin(j); k < grid.End(j); ++k) {
+            const std::int32_t f = list[k];
+            if (!IsFluidType(type[f])) continue;
+            const Vec2 rbf = xStar[j] - xStar[f];
+            const Real w = ctx.kernel.W(rbf.norm());
+            // Wall-normal part from the prediction (no penetration), tangential part from
+            // gravity (hydrostatics along side walls).
+            const Vec2 nb = p.normal[j];
+            const Vec2 accP = (uStar[f] - uStar[j]) / dt;
+            const Vec2 acc = !hs          ? g
+                             : normalOnly ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb))
+                                          : accP;
+            bndFluid[static_cast<std::size_t>(at)] = f;
+            bndWeight[static_cast<std::size_t>(at)] = w;
+            ++at;
+            sw += w;
+            sc += w * p.rho[f] * acc.dot(rbf);
+        }
+        if (sw > 0) {
+            for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
+                bndWeight[static_cast<std::size_t>(m)] /= sw;
+            bndConst[j] = sc / sw;
+        }
+    }
+}
+
+}  // namespace nigori
