@@ -1,0 +1,190 @@
+// Projection, first and last part (isph.md §14 steps 3-5, 9): level-n density and rate,
+// prediction, wall density, free surface, velocity correction. The PPE is in
+// projection_ppe.cpp.
+#include "projection.h"
+
+#include "neighbours.h"
+#include "pressure_solver.h"
+#include "sph_operators.h"
+
+namespace nigori {
+
+Projection::Projection() : solver(std::make_unique<PressureSolver>()) {}
+Projection::~Projection() = default;
+
+void Projection::MeasureLevelN(const StageContext& ctx, ParticleArrays& p) {
+    rateN.resize(p.Size());
+    ComputeNumberDensity(ctx.kernel, ctx.grid, p, p.x, p.n);
+    ComputeRate(ctx.kernel, ctx.grid, p, p.x, p.u, rateN,
+                ctx.settings.pressure.wall == WallPressure::Extrapolated);
+}
+
+void Projection::Predict(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p,
+                         Real dt, bool turbulent) {
+    const std::size_t n = p.Size();
+    xStar.resize(n);
+    uStar.resize(n);
+    nStar.resize(n);
+    rhoMix.resize(n);
+    PredictVelocity(ctx, p, dt);
+    if (turbulent) AddTurbulentStress(ctx, p, dt);
+    UpdateWallDensity(ctx, p);
+    DetectFreeSurface(ctx, lat, p);
+}
+
+void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& p, Real dt) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const SimulationSettings& settings = ctx.settings;
+    const Real v0 = ctx.d0 * ctx.d0, nu = settings.fluid.nu;
+    const bool hl = settings.scheme.hl;
+    const Real kappa = settings.scheme.hlKappa == HlKappa::Consistent ? Real(0.5) : Real(1);
+    const Vec2 g = settings.fluid.gravity;
+    const auto& x = p.x;
+    const auto& u = p.u;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) {
+            xStar[i] = x[i];
+            uStar[i] = u[i];
+            continue;
+        }
+        const Vec2 lap = nu > 0 ? LaplacianAt(ctx.kernel, hl, kappa, v0, x.data(), u.data(), i,
+                                              list + grid.Begin(i), list + grid.End(i),
+                                              [&](std::int32_t j) { return IsSolvedType(type[j]); })
+                                : Vec2(Vec2::Zero());
+        uStar[i] = u[i] + dt * (g + nu * lap);
+        xStar[i] = x[i] + dt * uStar[i];
+    }
+}
+
+/// Eddy-viscosity stress of k-epsilon (isph.md §11, §12.2) added to u*: Morris form
+/// sum_j V0 (nu_t,i + nu_t,j) u_ij (r_ij . grad W)/(r^2 + eta^2) over fluid neighbours; against
+/// a wall the pair viscosity is the wall function's 2 (nu_w - nu), so that the wall shear is
+/// rho u_tau^2 (the laminar part is already in u*).
+void Projection::AddTurbulentStress(const StageContext& ctx, const ParticleArrays& p, Real dt) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const WendlandKernel& kernel = ctx.kernel;
+    const Real v0 = ctx.d0 * ctx.d0, re = kernel.Support(), nu = ctx.settings.fluid.nu;
+    const Real eta2 = Real(0.01) * kernel.H() * kernel.H();
+    const auto& x = p.x;
+    const auto& u = p.u;
+    const auto& nut = p.nut;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        Vec2 acc = Vec2::Zero();
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            const bool wall = IsWallType(type[j]);
+            if (!IsFluidType(type[j]) && !wall) continue;
+            const Vec2 rij = x[i] - x[j];
+            const Real r = rij.norm();
+            if (r >= re) continue;
+            const Real pair = !wall           ? nut[i] + nut[j]
+                              : nuWall[i] > 0 ? 2 * (nuWall[i] - nu)
+                                              : nut[i];
+            acc += v0 * pair * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);
+        }
+        uStar[i] += dt * acc;
+        xStar[i] += dt * dt * acc;
+    }
+}
+
+/// Wall and dummy particles take the Shepard average of their fluid neighbours' density, so the
+/// PPE pair weight 2/(rho_i + rho_j) sees the local fluid (variable density).
+void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays& p) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (IsFluidType(type[i])) {
+            rhoMix[i] = p.rho[i];
+        } else if (IsWallType(type[i]) || IsDummyType(type[i])) {
+            Real sw = 0, srho = 0;
+            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                const std::int32_t j = list[k];
+                if (!IsFluidType(type[j])) continue;
+                const Real w = ctx.kernel.W((xStar[j] - xStar[i]).norm());
+                sw += w;
+                srho += w * p.rho[j];
+            }
+            rhoMix[i] = sw > 0 ? srho / sw : ctx.settings.fluid.rho0;
+        } else {
+            rhoMix[i] = ctx.settings.fluid.rho0;
+        }
+    }
+}
+
+/// Free surface at r*: n* < beta n0, or too few neighbours (isph.md §4.1, §3.4).
+void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReference& lat,
+                                   ParticleArrays& p) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const WendlandKernel& kernel = ctx.kernel;
+    const Real re = kernel.Support();
+    const Real limit = ctx.settings.freeSurface.beta * lat.n0;
+    const int minN = ctx.settings.freeSurface.minNeighbours;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolvedType(type[i])) {
+            p.surface[i] = 0;
+            continue;
+        }
+        // One pass: n* (all neighbours, isph.md §2.3) and the non-dummy neighbour count.
+        Real sum = kernel.W(0);
+        int count = 0;
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            const Real r = (xStar[j] - xStar[i]).norm();
+            sum += kernel.W(r);
+            if (IsSolvedType(type[j]) && r < re) ++count;
+        }
+        nStar[i] = sum;
+        p.surface[i] = (sum < limit || count < minN) ? 1 : 0;
+    }
+}
+
+/// GC gradient L_i sum_j V0 2/(rho_i + rho_j) (p_j - p_i) grad W over fluid, wall (and, with
+/// extrapolated wall pressure, dummy) neighbours (isph.md §9.3).
+void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const Real v0 = ctx.d0 * ctx.d0;
+    const bool gc = ctx.settings.scheme.gc;
+    const bool withDummies = ctx.settings.pressure.wall == WallPressure::Extrapolated;
+    const Real detLimit = Real(0.1) * ctx.detM0;
+    const auto& pres = p.p;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) {
+            p.x[i] = xStar[i];
+            p.u[i] = uStar[i];
+            continue;
+        }
+        // (1/rho) grad p with the pair density 2 / (rho_i + rho_j) of the PPE (isph.md §7.3),
+        // so a layered fluid at rest is balanced across a density jump.
+        const Vec2 gradOverRho = GradientAt(
+            ctx.kernel, v0, xStar.data(), pres.data(), i, list + grid.Begin(i), list + grid.End(i),
+            [&](std::int32_t j) {
+                return IsSolvedType(type[j]) || (withDummies && IsDummyType(type[j]));
+            },
+            gc, detLimit, [&](std::int32_t j) { return 2 / (rhoMix[i] + rhoMix[j]); });
+        const Vec2 du = -dt * gradOverRho;
+        p.u[i] = uStar[i] + du;
+        p.x[i] = xStar[i] + dt * du;
+    }
+}
+
+}  // namespace nigori
