@@ -184,6 +184,235 @@ bool Near(const Vec2& x, const ViewBox& v, double pad) {
     return x.x() >= v.x0 - pad && x.x() <= v.x1 + pad && x.y() >= v.y0 - pad && x.y() <= v.y1 + pad;
 }
 
+/// Throws std::invalid_argument for no snapshot, one without particles, or a frame size out of
+/// range.
+void CheckPanels(const std::vector<Snapshot>& panels, const FrameOptions& opt) {
+    if (panels.empty()) throw std::invalid_argument("no snapshot to render");
+    for (const Snapshot& s : panels)
+        if (s.particles == nullptr) throw std::invalid_argument("snapshot without particles");
+    if (opt.width < 16 || opt.width > MaxSize || (opt.height != 0 && opt.height < 16) ||
+        opt.height > MaxSize) {
+        throw std::invalid_argument(fmt::format("frame size {}x{} px is out of range (16..{})",
+                                                opt.width, opt.height, MaxSize));
+    }
+}
+
+/// The field's values in every panel, and in range their extremes over all panels ({0, 0} if
+/// none has a value).
+std::vector<ScalarField> PanelFields(const std::vector<Snapshot>& panels, const std::string& field,
+                                     ValueRange& raw) {
+    std::vector<ScalarField> fields;
+    raw = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const Snapshot& s : panels) {
+        fields.push_back(ExtractField(*s.particles, field));
+        const ValueRange e = FieldExtremes(*s.particles, fields.back());
+        if (e.hi >= e.lo) {
+            raw.lo = std::min(raw.lo, e.lo);
+            raw.hi = std::max(raw.hi, e.hi);
+        }
+    }
+    if (raw.lo > raw.hi) raw = {0, 0};
+    return fields;
+}
+
+/// The deposit exaggeration: opt.depositScale if given, else from the thickest deposit of all
+/// panels.
+double PanelDepositScale(const std::vector<Snapshot>& panels, const FrameOptions& opt, double d0) {
+    if (opt.depositScale > 0) return opt.depositScale;
+    double thickest = 0;
+    for (const Snapshot& s : panels)
+        thickest = std::max(thickest, MaxDepositThickness(*s.particles, d0, opt.porosity));
+    return AutoDepositScale(thickest, d0);
+}
+
+/// What every panel of a figure shares.
+struct FigureSettings {
+    ViewBox view;
+    ValueRange range;          ///< of the colour bar
+    double d0 = 0, h = 0;      ///< m, spacing and kernel length
+    double depositScale = 1;   ///< exaggeration of the deposit band
+    double porosity = 0.4;     ///< of the deposited layer
+    bool interpolate = false;  ///< Shepard-interpolated fluid (else discs)
+    bool onWalls = false;      ///< the field lives on the walls (fluid drawn neutral)
+};
+
+/// The shapes of one panel, relative to the view's lower-left corner: fluid discs, wall-field
+/// discs, and triangles of the walls and dummies and of the deposit band.
+struct PanelShapes {
+    Points fluid, coloured;
+    std::vector<float> solid, band;
+    bool anyDeposit = false;
+};
+
+/// Appends the two triangles of the quadrilateral abcd, relative to the view's lower-left corner.
+void AddQuad(std::vector<float>& out, const ViewBox& view, const Vec2& a, const Vec2& b,
+             const Vec2& c, const Vec2& d) {
+    for (const Vec2* v : {&a, &b, &c, &a, &c, &d}) {
+        out.push_back(static_cast<float>(v->x() - view.x0));
+        out.push_back(static_cast<float>(v->y() - view.y0));
+    }
+}
+
+/// The shapes of the particles of p near the view; values are the field's, per particle.
+PanelShapes GatherShapes(const ParticleArrays& p, const std::vector<float>& values,
+                         const FigureSettings& s) {
+    const ViewBox& view = s.view;
+    const double d0 = s.d0;
+    const double pad = 2 * s.h + d0;
+    const std::vector<Vec2> axes = WallAxes(p, d0);
+    PanelShapes out;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        const ParticleType type = p.Type(i);
+        if (type == ParticleType::Retired || !p.x[i].allFinite() || !Near(p.x[i], view, pad))
+            continue;
+        if (type == ParticleType::Fluid) {
+            out.fluid.Add(p.x[i], view, values[i]);
+            continue;
+        }
+        if (s.onWalls && type == ParticleType::Wall) {
+            out.coloured.Add(p.x[i], view, values[i]);
+        } else {
+            // The particle's lattice cell, so that walls look solid.
+            const Vec2 u = Real(0.51 * d0) * axes[i], w(-u.y(), u.x());
+            AddQuad(out.solid, view, p.x[i] - u - w, p.x[i] + u - w, p.x[i] + u + w,
+                    p.x[i] - u + w);
+        }
+        if (type == ParticleType::Wall && p.deposit[i] > 0) {
+            Vec2 n = p.normal[i];
+            n = n.norm() > 0 ? Vec2(n / n.norm()) : Vec2(0, 1);
+            const Vec2 t(n.y(), -n.x());
+            // A band on the bed surface, half a spacing in front of the wall particle.
+            const double thick = s.depositScale * DepositThickness(p.deposit[i], d0, s.porosity);
+            const Vec2 base = p.x[i] + Real(0.5 * d0) * n;
+            const Vec2 a = base - Real(0.525 * d0) * t, b = base + Real(0.525 * d0) * t;
+            AddQuad(out.band, view, a, b, b + Real(thick) * n, a + Real(thick) * n);
+            out.anyDeposit = true;
+        }
+    }
+    return out;
+}
+
+/// Draws the shapes of one panel into the canvas's current area, adding the GL time to
+/// timings (render, and interpolate for an interpolated field).
+void DrawShapes(GlCanvas& canvas, const PanelShapes& shapes, const FigureSettings& s,
+                FrameTimings& timings) {
+    const auto lo = static_cast<float>(s.range.lo), hi = static_cast<float>(s.range.hi);
+    const double d0 = s.d0;
+    const Points& fluid = shapes.fluid;
+    const Points& coloured = shapes.coloured;
+    auto tp = Clock::now();
+    if (s.onWalls) {
+        canvas.SolidDiscs(fluid.xy.data(), fluid.Size(), static_cast<float>(d0),
+                          NeutralFluidColour);
+    } else if (s.interpolate) {
+        canvas.Interpolated(fluid.xy.data(), fluid.value.data(), fluid.Size(),
+                            static_cast<float>(s.h), static_cast<float>(d0), lo, hi);
+        canvas.Wait();
+        timings.interpolate += Since(tp);
+        tp = Clock::now();
+    } else {
+        canvas.Discs(fluid.xy.data(), fluid.value.data(), fluid.Size(), static_cast<float>(d0), lo,
+                     hi);
+    }
+    canvas.Triangles(shapes.solid.data(), shapes.solid.size() / 2, WallColour);
+    // A wall field: discs over a diagonal of the lattice cell, so they overlap.
+    canvas.Discs(coloured.xy.data(), coloured.value.data(), coloured.Size(),
+                 static_cast<float>(std::sqrt(2.0) * d0), lo, hi);
+    canvas.Triangles(shapes.band.data(), shapes.band.size() / 2, DepositColour);
+    canvas.Wait();
+    timings.render += Since(tp);
+}
+
+/// The time label above each panel.
+void DrawTimeLabels(Image& img, TextRenderer& text, const Layout& L,
+                    const std::vector<Snapshot>& panels, int timeDecimals) {
+    const int F = L.font;
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+        const PlotArea& a = L.plots[k];
+        text.Draw(img, a.x, a.y - F / 3,
+                  fmt::format("t = {:.{}f} s", panels[k].time, std::max(0, timeDecimals)), F,
+                  InkColour, HAlign::Left, VAlign::Bottom);
+    }
+}
+
+/// The colour bar with an outline, outward ticks with their labels, and the field's label.
+void DrawColourBar(Image& img, TextRenderer& text, const Layout& L, const Colormap& map,
+                   const ValueRange& range, const std::vector<double>& ticks,
+                   const std::vector<std::string>& tickLabels, const std::string& label) {
+    const int F = L.font;
+    for (int y = 0; y < L.barH; ++y) {
+        for (int x = 0; x < L.barW; ++x) {
+            const double t = L.verticalBar ? 1 - (y + 0.5) / L.barH : (x + 0.5) / L.barW;
+            img.Set(L.barX + x, L.barY + y, map.At(t));
+        }
+    }
+    img.FillRect(L.barX - 1, L.barY - 1, L.barX + L.barW + 1, L.barY, OutlineColour);
+    img.FillRect(L.barX - 1, L.barY + L.barH, L.barX + L.barW + 1, L.barY + L.barH + 1,
+                 OutlineColour);
+    img.FillRect(L.barX - 1, L.barY, L.barX, L.barY + L.barH, OutlineColour);
+    img.FillRect(L.barX + L.barW, L.barY, L.barX + L.barW + 1, L.barY + L.barH, OutlineColour);
+    const int lineWidth = std::max(1, F / 16);
+    for (std::size_t i = 0; i < ticks.size(); ++i) {
+        const double t = (ticks[i] - range.lo) / (range.hi - range.lo);
+        if (L.verticalBar) {
+            const int y = L.barY + static_cast<int>(std::lround((1 - t) * (L.barH - 1)));
+            img.FillRect(L.barX + L.barW, y - lineWidth / 2, L.barX + L.barW + L.tickLength,
+                         y - lineWidth / 2 + lineWidth, OutlineColour);
+            text.Draw(img, L.barX + L.barW + L.tickLength + L.gap / 2, y, tickLabels[i], L.tickFont,
+                      InkColour, HAlign::Left, VAlign::Middle);
+        } else {
+            const int x = L.barX + static_cast<int>(std::lround(t * (L.barW - 1)));
+            img.FillRect(x - lineWidth / 2, L.barY + L.barH, x - lineWidth / 2 + lineWidth,
+                         L.barY + L.barH + L.tickLength, OutlineColour);
+            text.Draw(img, x, L.barY + L.barH + L.tickLength + L.gap / 3, tickLabels[i], L.tickFont,
+                      InkColour, HAlign::Centre, VAlign::Top);
+        }
+    }
+    text.Draw(img, L.labelX, L.labelY, label, F, InkColour, HAlign::Centre, VAlign::Middle,
+              L.verticalBar);
+}
+
+/// The length scale under the last panel.
+void DrawScaleBar(Image& img, TextRenderer& text, const Layout& L, const ViewBox& view) {
+    const int F = L.font;
+    const int lineWidth = std::max(1, F / 16);
+    const PlotArea& a = L.plots.back();
+    const double metres = ScaleLength(view.x1 - view.x0);
+    const int length =
+        std::max(1, static_cast<int>(std::lround(metres * a.width / (view.x1 - view.x0))));
+    const int thick = std::max(2, F / 5), cap = F / 2;
+    img.FillRect(a.x, L.bottomRow - thick / 2, a.x + length, L.bottomRow - thick / 2 + thick,
+                 InkColour);
+    img.FillRect(a.x, L.bottomRow - cap / 2, a.x + lineWidth + 1, L.bottomRow + cap / 2, InkColour);
+    img.FillRect(a.x + length - lineWidth - 1, L.bottomRow - cap / 2, a.x + length,
+                 L.bottomRow + cap / 2, InkColour);
+    text.Draw(img, a.x + length + L.gap, L.bottomRow, LengthLabel(metres), F, InkColour,
+              HAlign::Left, VAlign::Middle);
+}
+
+/// The deposit legend at the right under the last panel: a swatch and its exaggeration.
+void DrawDepositLegend(Image& img, TextRenderer& text, const Layout& L, double depositScale) {
+    const int F = L.font;
+    const PlotArea& a = L.plots.back();
+    const std::string legend = depositScale > 1
+                                   ? fmt::format("deposit (thickness ×{:g})", depositScale)
+                                   : std::string("deposit");
+    const int right = a.x + a.width;
+    const int textWidth = text.Measure(legend, F).width;
+    const int swatch = static_cast<int>(std::lround(1.4 * F));
+    const int sx = right - textWidth - L.gap - swatch;
+    img.FillRect(sx, L.bottomRow - F / 3, sx + swatch, L.bottomRow + F / 3, DepositColour);
+    text.Draw(img, right, L.bottomRow, legend, F, InkColour, HAlign::Right, VAlign::Middle);
+}
+
+/// The labels of the colour-bar ticks.
+std::vector<std::string> TickLabels(const std::vector<double>& ticks, const ValueRange& range) {
+    const double tickStep = ticks.size() >= 2 ? ticks[1] - ticks[0] : range.hi - range.lo;
+    std::vector<std::string> labels;
+    for (const double t : ticks) labels.push_back(TickLabel(t, tickStep));
+    return labels;
+}
+
 }  // namespace
 
 FrameStyle ParseFrameStyle(const std::string& name) {
@@ -223,143 +452,60 @@ Image FrameRenderer::Render(const ParticleArrays& p, double time, const FrameOpt
 Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const FrameOptions& opt) {
     const auto t0 = Clock::now();
     timings = {};
-    if (panels.empty()) throw std::invalid_argument("no snapshot to render");
-    for (const Snapshot& s : panels)
-        if (s.particles == nullptr) throw std::invalid_argument("snapshot without particles");
-    if (opt.width < 16 || opt.width > MaxSize || (opt.height != 0 && opt.height < 16) ||
-        opt.height > MaxSize) {
-        throw std::invalid_argument(fmt::format("frame size {}x{} px is out of range (16..{})",
-                                                opt.width, opt.height, MaxSize));
-    }
+    CheckPanels(panels, opt);
     const Colormap& map = Colormap::Get(opt.colormap);
+    FigureSettings s;
     const ParticleArrays& first = *panels.front().particles;
-    const double d0 = opt.spacing > 0 ? opt.spacing : EstimateSpacing(first);
-    if (!(d0 > 0))
+    s.d0 = opt.spacing > 0 ? opt.spacing : EstimateSpacing(first);
+    if (!(s.d0 > 0))
         throw std::invalid_argument("cannot tell the particle spacing (too few particles)");
-    const double h = opt.smoothingRatio * d0;
-    const ViewBox view = opt.view ? *opt.view : DefaultView(first, d0);
+    s.h = opt.smoothingRatio * s.d0;
+    s.view = opt.view ? *opt.view : DefaultView(first, s.d0);
+    const ViewBox& view = s.view;
     if (!(view.x1 > view.x0) || !(view.y1 > view.y0)) {
         throw std::invalid_argument(
             fmt::format("empty view [{}, {}] x [{}, {}]", view.x0, view.x1, view.y0, view.y1));
     }
 
     // Field values and the colour-bar range shared by every panel.
-    std::vector<ScalarField> fields;
-    ValueRange raw{std::numeric_limits<double>::infinity(),
-                   -std::numeric_limits<double>::infinity()};
-    for (const Snapshot& s : panels) {
-        fields.push_back(ExtractField(*s.particles, opt.field));
-        const ValueRange e = FieldExtremes(*s.particles, fields.back());
-        if (e.hi >= e.lo) {
-            raw.lo = std::min(raw.lo, e.lo);
-            raw.hi = std::max(raw.hi, e.hi);
-        }
-    }
-    if (raw.lo > raw.hi) raw = {0, 0};
-    const ValueRange range = opt.range ? *opt.range : NiceRange(opt.field, raw);
+    ValueRange raw;
+    const std::vector<ScalarField> fields = PanelFields(panels, opt.field, raw);
+    s.range = opt.range ? *opt.range : NiceRange(opt.field, raw);
+    const ValueRange& range = s.range;
     if (!(range.hi > range.lo)) {
         throw std::invalid_argument(
             fmt::format("empty colour range [{}, {}]: LO must be below HI", range.lo, range.hi));
     }
-    const bool interpolate = opt.style == FrameStyle::Interpolated ||
-                             (opt.style == FrameStyle::Auto && opt.field == "concentration");
-    const bool onWalls = fields.front().onWalls;
-
-    double depositScale = opt.depositScale;
-    if (!(depositScale > 0)) {
-        double thickest = 0;
-        for (const Snapshot& s : panels)
-            thickest = std::max(thickest, MaxDepositThickness(*s.particles, d0, opt.porosity));
-        depositScale = AutoDepositScale(thickest, d0);
-    }
+    s.interpolate = opt.style == FrameStyle::Interpolated ||
+                    (opt.style == FrameStyle::Auto && opt.field == "concentration");
+    s.onWalls = fields.front().onWalls;
+    s.depositScale = PanelDepositScale(panels, opt, s.d0);
+    s.porosity = opt.porosity;
 
     const std::vector<double> ticks = Ticks(range.lo, range.hi, 5);
-    const double tickStep = ticks.size() >= 2 ? ticks[1] - ticks[0] : range.hi - range.lo;
-    std::vector<std::string> tickLabels;
-    for (const double t : ticks) tickLabels.push_back(TickLabel(t, tickStep));
+    const std::vector<std::string> tickLabels = TickLabels(ticks, range);
     TextRenderer& text = impl->text;
     const Layout L = ComputeLayout(opt.width, opt.height, static_cast<int>(panels.size()), view,
                                    text, tickLabels);
     geometry = {L.plots, L.verticalBar, L.barX, L.barY, L.barW,
-                L.barH,  view,          range,  d0,     depositScale};
+                L.barH,  view,          range,  s.d0,   s.depositScale};
     timings.prepare += Since(t0);
 
     // The particles.
     GlCanvas& canvas = impl->canvas;
     canvas.Begin(L.width, L.height, BackgroundColour);
     canvas.SetColormap(map);
-    const double pad = 2 * h + d0;
-    const auto lo = static_cast<float>(range.lo), hi = static_cast<float>(range.hi);
     bool anyDeposit = false;
     for (std::size_t k = 0; k < panels.size(); ++k) {
-        auto tp = Clock::now();
-        const ParticleArrays& p = *panels[k].particles;
-        const std::vector<float>& values = fields[k].values;
-        const std::vector<Vec2> axes = WallAxes(p, d0);
-        Points fluid, coloured;
-        std::vector<float> solid, band;  // triangles: walls and dummies, deposit layer
-        const auto quad = [&](std::vector<float>& out, const Vec2& a, const Vec2& b, const Vec2& c,
-                              const Vec2& d) {
-            for (const Vec2* v : {&a, &b, &c, &a, &c, &d}) {
-                out.push_back(static_cast<float>(v->x() - view.x0));
-                out.push_back(static_cast<float>(v->y() - view.y0));
-            }
-        };
-        for (std::size_t i = 0; i < p.Size(); ++i) {
-            const ParticleType type = p.Type(i);
-            if (type == ParticleType::Retired || !p.x[i].allFinite() || !Near(p.x[i], view, pad))
-                continue;
-            if (type == ParticleType::Fluid) {
-                fluid.Add(p.x[i], view, values[i]);
-                continue;
-            }
-            if (onWalls && type == ParticleType::Wall) {
-                coloured.Add(p.x[i], view, values[i]);
-            } else {
-                // The particle's lattice cell, so that walls look solid.
-                const Vec2 u = Real(0.51 * d0) * axes[i], w(-u.y(), u.x());
-                quad(solid, p.x[i] - u - w, p.x[i] + u - w, p.x[i] + u + w, p.x[i] - u + w);
-            }
-            if (type == ParticleType::Wall && p.deposit[i] > 0) {
-                Vec2 n = p.normal[i];
-                n = n.norm() > 0 ? Vec2(n / n.norm()) : Vec2(0, 1);
-                const Vec2 t(n.y(), -n.x());
-                // A band on the bed surface, half a spacing in front of the wall particle.
-                const double thick =
-                    depositScale * DepositThickness(p.deposit[i], d0, opt.porosity);
-                const Vec2 base = p.x[i] + Real(0.5 * d0) * n;
-                const Vec2 a = base - Real(0.525 * d0) * t, b = base + Real(0.525 * d0) * t;
-                quad(band, a, b, b + Real(thick) * n, a + Real(thick) * n);
-                anyDeposit = true;
-            }
-        }
+        const auto tp = Clock::now();
+        const PanelShapes shapes = GatherShapes(*panels[k].particles, fields[k].values, s);
+        anyDeposit = anyDeposit || shapes.anyDeposit;
         timings.prepare += Since(tp);
-
         canvas.SetArea(L.plots[k]);
-        tp = Clock::now();
-        if (onWalls) {
-            canvas.SolidDiscs(fluid.xy.data(), fluid.Size(), static_cast<float>(d0),
-                              NeutralFluidColour);
-        } else if (interpolate) {
-            canvas.Interpolated(fluid.xy.data(), fluid.value.data(), fluid.Size(),
-                                static_cast<float>(h), static_cast<float>(d0), lo, hi);
-            canvas.Wait();
-            timings.interpolate += Since(tp);
-            tp = Clock::now();
-        } else {
-            canvas.Discs(fluid.xy.data(), fluid.value.data(), fluid.Size(), static_cast<float>(d0),
-                         lo, hi);
-        }
-        canvas.Triangles(solid.data(), solid.size() / 2, WallColour);
-        // A wall field: discs over a diagonal of the lattice cell, so they overlap.
-        canvas.Discs(coloured.xy.data(), coloured.value.data(), coloured.Size(),
-                     static_cast<float>(std::sqrt(2.0) * d0), lo, hi);
-        canvas.Triangles(band.data(), band.size() / 2, DepositColour);
-        canvas.Wait();
-        timings.render += Since(tp);
+        DrawShapes(canvas, shapes, s, timings);
     }
 
-    auto tr = Clock::now();
+    const auto tr = Clock::now();
     Image img = canvas.Finish();
     timings.readback = Since(tr);
 
@@ -367,70 +513,11 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
     const auto td = Clock::now();
     {
         FpTrapsOff fp;  // FreeType's rasteriser
-        const int F = L.font;
-        for (std::size_t k = 0; k < panels.size(); ++k) {
-            const PlotArea& a = L.plots[k];
-            text.Draw(img, a.x, a.y - F / 3,
-                      fmt::format("t = {:.{}f} s", panels[k].time, std::max(0, opt.timeDecimals)),
-                      F, InkColour, HAlign::Left, VAlign::Bottom);
-        }
-        // Colour bar with an outline and outward ticks.
-        for (int y = 0; y < L.barH; ++y) {
-            for (int x = 0; x < L.barW; ++x) {
-                const double t = L.verticalBar ? 1 - (y + 0.5) / L.barH : (x + 0.5) / L.barW;
-                img.Set(L.barX + x, L.barY + y, map.At(t));
-            }
-        }
-        img.FillRect(L.barX - 1, L.barY - 1, L.barX + L.barW + 1, L.barY, OutlineColour);
-        img.FillRect(L.barX - 1, L.barY + L.barH, L.barX + L.barW + 1, L.barY + L.barH + 1,
-                     OutlineColour);
-        img.FillRect(L.barX - 1, L.barY, L.barX, L.barY + L.barH, OutlineColour);
-        img.FillRect(L.barX + L.barW, L.barY, L.barX + L.barW + 1, L.barY + L.barH, OutlineColour);
-        const int lineWidth = std::max(1, F / 16);
-        for (std::size_t i = 0; i < ticks.size(); ++i) {
-            const double t = (ticks[i] - range.lo) / (range.hi - range.lo);
-            if (L.verticalBar) {
-                const int y = L.barY + static_cast<int>(std::lround((1 - t) * (L.barH - 1)));
-                img.FillRect(L.barX + L.barW, y - lineWidth / 2, L.barX + L.barW + L.tickLength,
-                             y - lineWidth / 2 + lineWidth, OutlineColour);
-                text.Draw(img, L.barX + L.barW + L.tickLength + L.gap / 2, y, tickLabels[i],
-                          L.tickFont, InkColour, HAlign::Left, VAlign::Middle);
-            } else {
-                const int x = L.barX + static_cast<int>(std::lround(t * (L.barW - 1)));
-                img.FillRect(x - lineWidth / 2, L.barY + L.barH, x - lineWidth / 2 + lineWidth,
-                             L.barY + L.barH + L.tickLength, OutlineColour);
-                text.Draw(img, x, L.barY + L.barH + L.tickLength + L.gap / 3, tickLabels[i],
-                          L.tickFont, InkColour, HAlign::Centre, VAlign::Top);
-            }
-        }
-        text.Draw(img, L.labelX, L.labelY, BarLabel(fields.front()), F, InkColour, HAlign::Centre,
-                  VAlign::Middle, L.verticalBar);
-
+        DrawTimeLabels(img, text, L, panels, opt.timeDecimals);
+        DrawColourBar(img, text, L, map, range, ticks, tickLabels, BarLabel(fields.front()));
         // Length scale under the last panel, deposit legend at its right.
-        const PlotArea& a = L.plots.back();
-        const double metres = ScaleLength(view.x1 - view.x0);
-        const int length =
-            std::max(1, static_cast<int>(std::lround(metres * a.width / (view.x1 - view.x0))));
-        const int thick = std::max(2, F / 5), cap = F / 2;
-        img.FillRect(a.x, L.bottomRow - thick / 2, a.x + length, L.bottomRow - thick / 2 + thick,
-                     InkColour);
-        img.FillRect(a.x, L.bottomRow - cap / 2, a.x + lineWidth + 1, L.bottomRow + cap / 2,
-                     InkColour);
-        img.FillRect(a.x + length - lineWidth - 1, L.bottomRow - cap / 2, a.x + length,
-                     L.bottomRow + cap / 2, InkColour);
-        text.Draw(img, a.x + length + L.gap, L.bottomRow, LengthLabel(metres), F, InkColour,
-                  HAlign::Left, VAlign::Middle);
-        if (anyDeposit) {
-            const std::string legend = depositScale > 1
-                                           ? fmt::format("deposit (thickness ×{:g})", depositScale)
-                                           : std::string("deposit");
-            const int right = a.x + a.width;
-            const int textWidth = text.Measure(legend, F).width;
-            const int swatch = static_cast<int>(std::lround(1.4 * F));
-            const int sx = right - textWidth - L.gap - swatch;
-            img.FillRect(sx, L.bottomRow - F / 3, sx + swatch, L.bottomRow + F / 3, DepositColour);
-            text.Draw(img, right, L.bottomRow, legend, F, InkColour, HAlign::Right, VAlign::Middle);
-        }
+        DrawScaleBar(img, text, L, view);
+        if (anyDeposit) DrawDepositLegend(img, text, L, s.depositScale);
     }
     timings.decorate = Since(td);
     return img;

@@ -69,6 +69,209 @@ int Fail(const std::string& message) {
     return 1;
 }
 
+/// Sums over the frames drawn, for the timing summary.
+struct RenderTimings {
+    render::FrameTimings frames;  ///< s, summed over the frames
+    double png = 0;               ///< s, writing PNG files
+    int rendered = 0;             ///< frames (a panel figure counts as one)
+
+    void Add(const render::FrameTimings& t) {
+        frames.prepare += t.prepare;
+        frames.render += t.render;
+        frames.interpolate += t.interpolate;
+        frames.readback += t.readback;
+        frames.decorate += t.decorate;
+    }
+};
+
+/// What is wrong with the options before SRC is opened; empty if nothing.
+std::string OptionProblem(const RenderCommandOptions& opt) {
+    if (opt.out.empty() && opt.movie.empty()) {
+        return "nothing to write: give -o DEST (frames or a figure) and/or --movie FILE.mp4";
+    }
+    if (!opt.panels.empty() && (!opt.movie.empty() || !opt.times.empty() || opt.every > 0)) {
+        return "--panels makes one figure; it cannot be combined with --movie, --times or --every";
+    }
+    if (!opt.panels.empty() && opt.out.empty()) return "--panels needs -o DEST";
+    if (!opt.times.empty() && opt.every > 0) return "give --times or --every, not both";
+    try {
+        render::CheckDrawableField(opt.frame.field);
+        render::Colormap::Get(opt.frame.colormap);
+    } catch (const std::invalid_argument& e) {
+        return e.what();
+    }
+    if (!opt.movie.empty() && render::FindFfmpeg().empty()) {
+        return "--movie needs ffmpeg, which is not on PATH: install the Debian package ffmpeg "
+               "(apt-get install ffmpeg, or tools/install-deps)";
+    }
+    return {};
+}
+
+/// Indices into all of the snapshots to draw, in order: those nearest to --panels or --times,
+/// to the multiples of --every, or every snapshot.
+std::vector<std::size_t> PickSnapshots(const std::vector<SnapshotRef>& all,
+                                       const RenderCommandOptions& opt) {
+    const double close = Closeness(all);
+    std::vector<std::size_t> pick;
+    const std::vector<double>& wanted = opt.panels.empty() ? opt.times : opt.panels;
+    if (!wanted.empty()) {
+        for (const double t : wanted) pick.push_back(Nearest(all, t, close, opt.quiet));
+    } else if (opt.every > 0) {
+        const double eps = 1e-6 * opt.every;
+        for (double k = std::ceil(all.front().time / opt.every - 1e-6);
+             k * opt.every <= all.back().time + eps; k += 1) {
+            const std::size_t i = Nearest(all, k * opt.every, close, opt.quiet);
+            if (pick.empty() || pick.back() != i) pick.push_back(i);
+        }
+    } else {
+        for (std::size_t i = 0; i < all.size(); ++i) pick.push_back(i);
+    }
+    return pick;
+}
+
+/// The frame options of the command completed from SRC and the selection: the case's spacing
+/// and smoothing ratio, the time decimals, a panel figure's height from its view, and even
+/// sizes for a movie (with a note unless quiet).
+render::FrameOptions FrameSettings(const RenderCommandOptions& opt, const RenderSource& src,
+                                   const std::vector<std::size_t>& pick) {
+    std::vector<double> times;
+    for (const std::size_t i : pick) times.push_back(src.snapshots[i].time);
+    render::FrameOptions frame = opt.frame;
+    if (!(frame.spacing > 0)) frame.spacing = src.spacing;
+    if (src.smoothingRatio > 0) frame.smoothingRatio = src.smoothingRatio;
+    frame.timeDecimals = TimeDecimals(times);
+    if (!opt.panels.empty() && !opt.sizeGiven) frame.height = 0;  // from the view's aspect
+    if (!opt.movie.empty()) {
+        const int w = render::EvenSize(frame.width), h = render::EvenSize(frame.height);
+        if ((w != frame.width || h != frame.height) && !opt.quiet) {
+            fmt::print("note: movie frames need even sizes: rendering {}x{} as {}x{}\n",
+                       frame.width, frame.height, w, h);
+        }
+        frame.width = w;
+        frame.height = h;
+    }
+    return frame;
+}
+
+/// A colour range and deposit exaggeration shared by every frame, where not given: from the
+/// extremes of the field and the thickest deposit over the picked snapshots (more than one).
+void ShareRangeAndDepositScale(render::FrameOptions& frame, const std::vector<SnapshotRef>& all,
+                               const std::vector<std::size_t>& pick) {
+    if (pick.size() <= 1 || (frame.range && frame.depositScale > 0)) return;
+    render::ValueRange raw{std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()};
+    double thickest = 0;
+    for (const std::size_t i : pick) {
+        const ParticleArrays p = LoadSnapshot(all[i], {frame.field, "deposit"});
+        const render::ValueRange e = render::FieldExtremes(p, render::ExtractField(p, frame.field));
+        if (e.hi >= e.lo) {
+            raw.lo = std::min(raw.lo, e.lo);
+            raw.hi = std::max(raw.hi, e.hi);
+        }
+        thickest =
+            std::max(thickest, render::MaxDepositThickness(p, frame.spacing, frame.porosity));
+    }
+    if (raw.lo > raw.hi) raw = {0, 0};
+    if (!frame.range) frame.range = render::NiceRange(frame.field, raw);
+    if (!(frame.depositScale > 0))
+        frame.depositScale = render::AutoDepositScale(thickest, frame.spacing);
+}
+
+/// A shared spacing, view, colour range and deposit exaggeration for every frame; first is
+/// the first picked snapshot.
+void ShareFrameSettings(render::FrameOptions& frame, const ParticleArrays& first,
+                        const std::vector<SnapshotRef>& all, const std::vector<std::size_t>& pick) {
+    if (!(frame.spacing > 0)) frame.spacing = render::EstimateSpacing(first);
+    if (!frame.view) frame.view = render::FrameRenderer::DefaultView(first, frame.spacing);
+    ShareRangeAndDepositScale(frame, all, pick);
+}
+
+/// Writes img to path (creating its directory), timing it.
+void WritePngTimed(const render::Image& img, const fs::path& path, RenderTimings& timings) {
+    const auto t0 = Clock::now();
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
+    render::WritePng(img, path.string());
+    timings.png += Since(t0);
+}
+
+/// The --panels figure: the picked snapshots stacked into one PNG. Returns what was written.
+std::string DrawPanels(render::FrameRenderer& renderer, const RenderCommandOptions& opt,
+                       const std::vector<SnapshotRef>& all, const std::vector<std::size_t>& pick,
+                       const std::vector<std::string>& needed, const render::FrameOptions& frame,
+                       RenderTimings& timings) {
+    std::vector<ParticleArrays> loaded;
+    for (const std::size_t i : pick) loaded.push_back(LoadSnapshot(all[i], needed));
+    std::vector<render::Snapshot> panels;
+    for (std::size_t k = 0; k < pick.size(); ++k) panels.push_back({&loaded[k], all[pick[k]].time});
+    const render::Image img = renderer.RenderPanels(panels, frame);
+    timings.Add(renderer.Timings());
+    timings.rendered = 1;
+    const fs::path path =
+        EndsWithPng(opt.out) ? fs::path(opt.out) : fs::path(opt.out) / "panels.png";
+    WritePngTimed(img, path, timings);
+    return fmt::format("{} ({}x{}, {} panels)", path.string(), img.width, img.height, pick.size());
+}
+
+/// One frame per picked snapshot, as PNG files under -o (or the one -o PNG) and/or into the
+/// movie, with a progress line each unless quiet; first is the first picked snapshot. Returns
+/// what was written.
+std::string DrawFrames(render::FrameRenderer& renderer, const RenderCommandOptions& opt,
+                       const std::vector<SnapshotRef>& all, const std::vector<std::size_t>& pick,
+                       const std::vector<std::string>& needed, const render::FrameOptions& frame,
+                       ParticleArrays first, RenderTimings& timings) {
+    const bool movie = !opt.movie.empty();
+    std::unique_ptr<render::MovieWriter> writer;
+    if (movie) {
+        const fs::path mp4(opt.movie);
+        if (mp4.has_parent_path()) fs::create_directories(mp4.parent_path());
+        writer =
+            std::make_unique<render::MovieWriter>(opt.movie, frame.width, frame.height, opt.fps);
+    }
+    const bool pngs = !opt.out.empty();
+    const bool onePng = pngs && EndsWithPng(opt.out);
+    for (std::size_t k = 0; k < pick.size(); ++k) {
+        const SnapshotRef& s = all[pick[k]];
+        const ParticleArrays p = k == 0 ? std::move(first) : LoadSnapshot(s, needed);
+        const render::Image img = renderer.Render(p, s.time, frame);
+        timings.Add(renderer.Timings());
+        ++timings.rendered;
+        std::string target;
+        if (pngs) {
+            const fs::path path =
+                onePng ? fs::path(opt.out)
+                       : fs::path(opt.out) / FrameWriter::FileName(static_cast<std::int64_t>(k));
+            WritePngTimed(img, path, timings);
+            target = path.string();
+        }
+        if (writer) writer->Add(img);
+        if (!opt.quiet) {
+            fmt::print("[{}/{}] t = {:.{}f} s{}{}\n", k + 1, pick.size(), s.time,
+                       frame.timeDecimals, target.empty() ? "" : " -> ", target);
+        }
+    }
+    if (writer) writer->Close();
+    std::string wroteWhat;
+    if (pngs) wroteWhat = onePng ? opt.out : fmt::format("{} frame(s) in {}", pick.size(), opt.out);
+    if (movie) {
+        wroteWhat +=
+            fmt::format("{}{} ({} frames, {}x{}, {:g} fps)", wroteWhat.empty() ? "" : " and movie ",
+                        opt.movie, pick.size(), frame.width, frame.height, opt.fps);
+    }
+    return wroteWhat;
+}
+
+/// The closing line: what was written, in how long, and the mean time per frame of each stage.
+void PrintTimingSummary(const std::string& wroteWhat, double seconds,
+                        const RenderTimings& timings) {
+    const double n = std::max(timings.rendered, 1);
+    const render::FrameTimings& sum = timings.frames;
+    fmt::print(
+        "wrote {} in {:.2f} s; per frame: prepare {:.0f} ms, render {:.0f} ms, "
+        "interpolate {:.0f} ms, readback {:.0f} ms, decorate {:.0f} ms, PNG {:.0f} ms\n",
+        wroteWhat, seconds, 1e3 * sum.prepare / n, 1e3 * sum.render / n, 1e3 * sum.interpolate / n,
+        1e3 * sum.readback / n, 1e3 * sum.decorate / n, 1e3 * timings.png / n);
+}
+
 }  // namespace
 
 std::vector<double> ParseNumberList(const std::string& text, const std::string& option,
@@ -125,189 +328,37 @@ void ParseSize(const std::string& text, int& width, int& height) {
 
 int RenderCommand(const RenderCommandOptions& opt) {
     const auto started = Clock::now();
-    if (opt.out.empty() && opt.movie.empty()) {
-        return Fail("nothing to write: give -o DEST (frames or a figure) and/or --movie FILE.mp4");
-    }
-    if (!opt.panels.empty() && (!opt.movie.empty() || !opt.times.empty() || opt.every > 0)) {
-        return Fail(
-            "--panels makes one figure; it cannot be combined with --movie, --times or --every");
-    }
-    if (!opt.panels.empty() && opt.out.empty()) return Fail("--panels needs -o DEST");
-    if (!opt.times.empty() && opt.every > 0) return Fail("give --times or --every, not both");
-    try {
-        render::CheckDrawableField(opt.frame.field);
-        render::Colormap::Get(opt.frame.colormap);
-    } catch (const std::invalid_argument& e) {
-        return Fail(e.what());
-    }
-    if (!opt.movie.empty() && render::FindFfmpeg().empty()) {
-        return Fail(
-            "--movie needs ffmpeg, which is not on PATH: install the Debian package ffmpeg "
-            "(apt-get install ffmpeg, or tools/install-deps)");
-    }
-
+    if (const std::string problem = OptionProblem(opt); !problem.empty()) return Fail(problem);
     try {
         const RenderSource src = OpenRenderSource(opt.source);
         const std::vector<SnapshotRef>& all = src.snapshots;
-        const double close = Closeness(all);
-
-        // The snapshots to draw, in order.
-        std::vector<std::size_t> pick;
-        const std::vector<double>& wanted = opt.panels.empty() ? opt.times : opt.panels;
-        if (!wanted.empty()) {
-            for (const double t : wanted) pick.push_back(Nearest(all, t, close, opt.quiet));
-        } else if (opt.every > 0) {
-            const double eps = 1e-6 * opt.every;
-            for (double k = std::ceil(all.front().time / opt.every - 1e-6);
-                 k * opt.every <= all.back().time + eps; k += 1) {
-                const std::size_t i = Nearest(all, k * opt.every, close, opt.quiet);
-                if (pick.empty() || pick.back() != i) pick.push_back(i);
-            }
-        } else {
-            for (std::size_t i = 0; i < all.size(); ++i) pick.push_back(i);
-        }
+        const std::vector<std::size_t> pick = PickSnapshots(all, opt);
         if (pick.empty()) return Fail("no snapshot selected");
-        std::vector<double> times;
-        for (const std::size_t i : pick) times.push_back(all[i].time);
-
-        render::FrameOptions frame = opt.frame;
-        if (!(frame.spacing > 0)) frame.spacing = src.spacing;
-        if (src.smoothingRatio > 0) frame.smoothingRatio = src.smoothingRatio;
-        frame.timeDecimals = TimeDecimals(times);
-        if (!opt.panels.empty() && !opt.sizeGiven) frame.height = 0;  // from the view's aspect
         const bool single = pick.size() == 1 || !opt.panels.empty();
-        const bool movie = !opt.movie.empty();
         if (!opt.out.empty() && EndsWithPng(opt.out) && !single) {
             return Fail(
                 fmt::format("-o {} is one PNG file, but {} frames are selected; give a "
                             "directory, or one time with --times",
                             opt.out, pick.size()));
         }
-        if (movie) {
-            const int w = render::EvenSize(frame.width), h = render::EvenSize(frame.height);
-            if ((w != frame.width || h != frame.height) && !opt.quiet) {
-                fmt::print("note: movie frames need even sizes: rendering {}x{} as {}x{}\n",
-                           frame.width, frame.height, w, h);
-            }
-            frame.width = w;
-            frame.height = h;
-        }
+        render::FrameOptions frame = FrameSettings(opt, src, pick);
         if (!opt.quiet) {
             fmt::print("{}: {} snapshot(s), t = {:g} .. {:g} s; drawing {} of them ({})\n",
                        src.description, all.size(), all.front().time, all.back().time, pick.size(),
                        frame.field);
         }
 
-        // A shared spacing, view, colour range and deposit exaggeration for every frame.
         const std::vector<std::string> needed = {frame.field, "deposit", "wall_normal"};
         ParticleArrays first = LoadSnapshot(all[pick.front()], needed);
-        if (!(frame.spacing > 0)) frame.spacing = render::EstimateSpacing(first);
-        if (!frame.view) frame.view = render::FrameRenderer::DefaultView(first, frame.spacing);
-        if (pick.size() > 1 && (!frame.range || !(frame.depositScale > 0))) {
-            render::ValueRange raw{std::numeric_limits<double>::infinity(),
-                                   -std::numeric_limits<double>::infinity()};
-            double thickest = 0;
-            for (const std::size_t i : pick) {
-                const ParticleArrays p = LoadSnapshot(all[i], {frame.field, "deposit"});
-                const render::ValueRange e =
-                    render::FieldExtremes(p, render::ExtractField(p, frame.field));
-                if (e.hi >= e.lo) {
-                    raw.lo = std::min(raw.lo, e.lo);
-                    raw.hi = std::max(raw.hi, e.hi);
-                }
-                thickest = std::max(thickest,
-                                    render::MaxDepositThickness(p, frame.spacing, frame.porosity));
-            }
-            if (raw.lo > raw.hi) raw = {0, 0};
-            if (!frame.range) frame.range = render::NiceRange(frame.field, raw);
-            if (!(frame.depositScale > 0))
-                frame.depositScale = render::AutoDepositScale(thickest, frame.spacing);
-        }
+        ShareFrameSettings(frame, first, all, pick);
 
         render::FrameRenderer renderer;
-        render::FrameTimings sum;
-        double pngSeconds = 0;
-        int rendered = 0;
-        const auto add = [&sum](const render::FrameTimings& t) {
-            sum.prepare += t.prepare;
-            sum.render += t.render;
-            sum.interpolate += t.interpolate;
-            sum.readback += t.readback;
-            sum.decorate += t.decorate;
-        };
-        const auto writePng = [&](const render::Image& img, const fs::path& path) {
-            const auto t0 = Clock::now();
-            if (path.has_parent_path()) fs::create_directories(path.parent_path());
-            render::WritePng(img, path.string());
-            pngSeconds += Since(t0);
-        };
-
-        std::string wroteWhat;
-        if (!opt.panels.empty()) {
-            std::vector<ParticleArrays> loaded;
-            for (const std::size_t i : pick) loaded.push_back(LoadSnapshot(all[i], needed));
-            std::vector<render::Snapshot> panels;
-            for (std::size_t k = 0; k < pick.size(); ++k)
-                panels.push_back({&loaded[k], all[pick[k]].time});
-            const render::Image img = renderer.RenderPanels(panels, frame);
-            add(renderer.Timings());
-            rendered = 1;
-            const fs::path path =
-                EndsWithPng(opt.out) ? fs::path(opt.out) : fs::path(opt.out) / "panels.png";
-            writePng(img, path);
-            wroteWhat = fmt::format("{} ({}x{}, {} panels)", path.string(), img.width, img.height,
-                                    pick.size());
-        } else {
-            std::unique_ptr<render::MovieWriter> writer;
-            if (movie) {
-                const fs::path mp4(opt.movie);
-                if (mp4.has_parent_path()) fs::create_directories(mp4.parent_path());
-                writer = std::make_unique<render::MovieWriter>(opt.movie, frame.width, frame.height,
-                                                               opt.fps);
-            }
-            const bool pngs = !opt.out.empty();
-            const bool onePng = pngs && EndsWithPng(opt.out);
-            for (std::size_t k = 0; k < pick.size(); ++k) {
-                const SnapshotRef& s = all[pick[k]];
-                const ParticleArrays p = k == 0 ? std::move(first) : LoadSnapshot(s, needed);
-                const render::Image img = renderer.Render(p, s.time, frame);
-                add(renderer.Timings());
-                ++rendered;
-                std::string target;
-                if (pngs) {
-                    const fs::path path =
-                        onePng ? fs::path(opt.out)
-                               : fs::path(opt.out) /
-                                     FrameWriter::FileName(static_cast<std::int64_t>(k));
-                    writePng(img, path);
-                    target = path.string();
-                }
-                if (writer) writer->Add(img);
-                if (!opt.quiet) {
-                    fmt::print("[{}/{}] t = {:.{}f} s{}{}\n", k + 1, pick.size(), s.time,
-                               frame.timeDecimals, target.empty() ? "" : " -> ", target);
-                }
-            }
-            if (writer) writer->Close();
-            if (pngs) {
-                wroteWhat =
-                    onePng ? opt.out : fmt::format("{} frame(s) in {}", pick.size(), opt.out);
-            }
-            if (movie) {
-                wroteWhat += fmt::format("{}{} ({} frames, {}x{}, {:g} fps)",
-                                         wroteWhat.empty() ? "" : " and movie ", opt.movie,
-                                         pick.size(), frame.width, frame.height, opt.fps);
-            }
-        }
-        if (!opt.quiet) {
-            const double n = std::max(rendered, 1);
-            fmt::print(
-                "wrote {} in {:.2f} s; per frame: prepare {:.0f} ms, render {:.0f} ms, "
-                "interpolate {:.0f} ms, readback {:.0f} ms, decorate {:.0f} ms, PNG {:.0f} ms\n",
-                wroteWhat, Since(started), 1e3 * sum.prepare / n, 1e3 * sum.render / n,
-                1e3 * sum.interpolate / n, 1e3 * sum.readback / n, 1e3 * sum.decorate / n,
-                1e3 * pngSeconds / n);
-        }
+        RenderTimings timings;
+        const std::string wroteWhat =
+            opt.panels.empty()
+                ? DrawFrames(renderer, opt, all, pick, needed, frame, std::move(first), timings)
+                : DrawPanels(renderer, opt, all, pick, needed, frame, timings);
+        if (!opt.quiet) PrintTimingSummary(wroteWhat, Since(started), timings);
     } catch (const std::exception& e) {
         return Fail(e.what());
     }

@@ -13,11 +13,11 @@
 #include "io/front_writer.h"
 #include "io/inspect.h"
 #include "io/lineage.h"
-#include "run/lineage_tree.h"
-#include "run/run.h"
-#include "run/render_cli.h"
 #include "replay/checkpoint.h"
 #include "report_cli.h"
+#include "run/lineage_tree.h"
+#include "run/render_cli.h"
+#include "run/run.h"
 #include "shell_cli.h"
 #include "tune_malloc.h"
 
@@ -247,20 +247,13 @@ int Lineage(const std::vector<std::string>& dirs) {
     return 0;
 }
 
-}  // namespace
+struct InspectArgs {
+    std::string path;
+    bool json = false;
+};
 
-int main(int argc, char** argv) {
-    nigori::TuneMalloc();
-    CLI::App app{
-        "nigori " NIGORI_VERSION
-        ": a 2-D incompressible SPH (ISPH) water simulator.\n"
-        "Cases are TOML files; results are HDF5/XDMF fields for ParaView and a diagnostics CSV.",
-        "nigori"};
-    app.set_version_flag("--version", std::string("nigori ") + NIGORI_VERSION);
-    app.require_subcommand(1);
-    app.footer("Run 'nigori SUBCOMMAND --help' for the options of a subcommand.");
-
-    RunArgs args;
+/// Adds `run` with its options and help to app.
+CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
     CLI::App* run = app.add_subcommand("run", "Simulate a case and write its results to OUT");
     run->add_option("CASE", args.casePath, "Case file (TOML)")
         ->required()
@@ -289,82 +282,163 @@ int main(int argc, char** argv) {
                   "current_front probe) reaches diagnostics.front_reference_x, e.g. the "
                   "shoreline, writing a checkpoint there to branch from");
     run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
+    return run;
+}
 
-    ResumeArgs resumeArgs;
+/// Adds `resume` with its options and help to app.
+CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
     CLI::App* resume =
         app.add_subcommand("resume", "Continue a stopped run from its newest valid checkpoint");
-    resume->add_option("OUT", resumeArgs.outDir, "Output directory of the run (nigori run -o)")
+    resume->add_option("OUT", args.outDir, "Output directory of the run (nigori run -o)")
         ->required()
         ->check(CLI::ExistingDirectory);
     resume
-        ->add_option("--until", resumeArgs.until,
+        ->add_option("--until", args.until,
                      "Stop at this simulated time instead of time.end of the run's case")
         ->type_name("T")
         ->check(CLI::NonNegativeNumber);
     resume
-        ->add_option("--threads", resumeArgs.threads,
+        ->add_option("--threads", args.threads,
                      "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
         ->type_name("N")
         ->check(CLI::NonNegativeNumber);
-    resume->add_flag("-q,--quiet", resumeArgs.quiet,
-                     "Print only warnings and errors (no progress)");
-    resume->add_flag("--stop-at-front", resumeArgs.stopAtFront,
+    resume->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    resume->add_flag("--stop-at-front", args.stopAtFront,
                      "Stop once the density-current front has reached "
                      "diagnostics.front_reference_x (as nigori run --stop-at-front)");
     resume->footer(ResumeFooter);
+    return resume;
+}
 
-    BranchArgs branchArgs;
+/// Adds `branch` with its options and help to app.
+CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
     CLI::App* branch = app.add_subcommand(
         "branch", "Start a new run from a checkpoint, with changed physics or output settings");
     branch
-        ->add_option("CKPT", branchArgs.checkpoint,
+        ->add_option("CKPT", args.checkpoint,
                      "Checkpoint file, e.g. OUT/checkpoints/checkpoint_<step>.ckpt")
         ->required();
-    branch->add_option("-o,--out", branchArgs.outDir, "Output directory of the new run (created)")
+    branch->add_option("-o,--out", args.outDir, "Output directory of the new run (created)")
         ->type_name("OUT2")
         ->required();
     branch
-        ->add_option("--set", branchArgs.overrides,
+        ->add_option("--set", args.overrides,
                      "Change a setting of the checkpoint's case, e.g. --set time.cfl=0.05 "
                      "(repeatable); state-describing keys are refused")
         ->type_name("KEY=VALUE")
         ->allow_extra_args(false)
         ->take_all();
     branch
-        ->add_option("--until", branchArgs.until,
+        ->add_option("--until", args.until,
                      "Stop at this simulated time instead of time.end of the case")
         ->type_name("T")
         ->check(CLI::NonNegativeNumber);
     branch
-        ->add_option("--threads", branchArgs.threads,
+        ->add_option("--threads", args.threads,
                      "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
         ->type_name("N")
         ->check(CLI::NonNegativeNumber);
-    branch->add_flag("-q,--quiet", branchArgs.quiet,
-                     "Print only warnings and errors (no progress)");
+    branch->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     branch->footer(BranchFooter);
+    return branch;
+}
 
-    std::string inspectPath;
-    bool inspectJson = false;
+/// Adds `inspect` with its options and help to app.
+CLI::App* AddInspectCommand(CLI::App& app, InspectArgs& args) {
     CLI::App* inspect = app.add_subcommand("inspect", "Show what a checkpoint holds");
-    inspect->add_option("CKPT", inspectPath, "Checkpoint file")->required();
-    inspect->add_flag("--json", inspectJson, "Print one JSON object");
+    inspect->add_option("CKPT", args.path, "Checkpoint file")->required();
+    inspect->add_flag("--json", args.json, "Print one JSON object");
     inspect->footer(InspectFooter);
+    return inspect;
+}
 
-    std::vector<std::string> lineageDirs;
+/// Adds `lineage` with its options and help to app.
+CLI::App* AddLineageCommand(CLI::App& app, std::vector<std::string>& dirs) {
     CLI::App* lineage =
         app.add_subcommand("lineage", "Show the family tree of runs and their branch points");
-    lineage->add_option("OUT", lineageDirs, "Run directories")->required();
+    lineage->add_option("OUT", dirs, "Run directories")->required();
     lineage->footer(LineageFooter);
+    return lineage;
+}
 
+int Resume(const ResumeArgs& args) {
+    nigori::RunOptions opt;
+    opt.until = args.until;
+    opt.threads = args.threads;
+    opt.quiet = args.quiet;
+    opt.stopAtFront = args.stopAtFront;
+    return nigori::ResumeRun(args.outDir, opt);
+}
+
+int Branch(const BranchArgs& args) {
+    nigori::RunOptions opt;
+    opt.outDir = args.outDir;
+    opt.until = args.until;
+    opt.threads = args.threads;
+    opt.quiet = args.quiet;
+    return nigori::BranchRun(args.checkpoint, args.overrides, opt);
+}
+
+/// Every subcommand: its parsed arguments, and the CLI::App that tells whether it was given.
+struct Commands {
+    RunArgs runArgs;
+    ResumeArgs resumeArgs;
+    BranchArgs branchArgs;
+    InspectArgs inspectArgs;
+    std::vector<std::string> lineageDirs;
     nigori::cli::RenderArgs renderArgs;
-    CLI::App* render = nigori::cli::AddRenderCommand(app, renderArgs);
-
     nigori::cli::ReportArgs reportArgs;
-    CLI::App* report = nigori::cli::AddReportCommand(app, reportArgs);
     nigori::shell::ConsoleOptions shellOptions;
-    shellOptions.history = "default";
-    CLI::App* shell = nigori::cli::AddShellCommand(app, shellOptions);
+    CLI::App* run = nullptr;
+    CLI::App* resume = nullptr;
+    CLI::App* branch = nullptr;
+    CLI::App* inspect = nullptr;
+    CLI::App* lineage = nullptr;
+    CLI::App* render = nullptr;
+    CLI::App* report = nullptr;
+    CLI::App* shell = nullptr;
+};
+
+/// Adds every subcommand to app, in the order of the help, binding their options to c.
+void AddCommands(CLI::App& app, Commands& c) {
+    c.run = AddRunCommand(app, c.runArgs);
+    c.resume = AddResumeCommand(app, c.resumeArgs);
+    c.branch = AddBranchCommand(app, c.branchArgs);
+    c.inspect = AddInspectCommand(app, c.inspectArgs);
+    c.lineage = AddLineageCommand(app, c.lineageDirs);
+    c.render = nigori::cli::AddRenderCommand(app, c.renderArgs);
+    c.report = nigori::cli::AddReportCommand(app, c.reportArgs);
+    c.shellOptions.history = "default";
+    c.shell = nigori::cli::AddShellCommand(app, c.shellOptions);
+}
+
+/// Runs the parsed subcommand; returns its exit status.
+int Dispatch(const Commands& c) {
+    if (c.run->parsed()) return Run(c.runArgs);
+    if (c.resume->parsed()) return Resume(c.resumeArgs);
+    if (c.branch->parsed()) return Branch(c.branchArgs);
+    if (c.inspect->parsed()) return Inspect(c.inspectArgs.path, c.inspectArgs.json);
+    if (c.lineage->parsed()) return Lineage(c.lineageDirs);
+    if (c.render->parsed()) return nigori::cli::RunRenderCommand(c.renderArgs);
+    if (c.report->parsed()) return nigori::cli::RunReportCommand(c.reportArgs);
+    if (c.shell->parsed()) return nigori::cli::RunShellCommand(c.shellOptions);
+    return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    nigori::TuneMalloc();
+    CLI::App app{
+        "nigori " NIGORI_VERSION
+        ": a 2-D incompressible SPH (ISPH) water simulator.\n"
+        "Cases are TOML files; results are HDF5/XDMF fields for ParaView and a diagnostics CSV.",
+        "nigori"};
+    app.set_version_flag("--version", std::string("nigori ") + NIGORI_VERSION);
+    app.require_subcommand(1);
+    app.footer("Run 'nigori SUBCOMMAND --help' for the options of a subcommand.");
+    Commands commands;
+    AddCommands(app, commands);
 
     try {
         app.parse(argc, argv);
@@ -372,27 +446,5 @@ int main(int argc, char** argv) {
         const int code = app.exit(e);
         return code == 0 ? 0 : 1;
     }
-    if (run->parsed()) return Run(args);
-    if (resume->parsed()) {
-        nigori::RunOptions opt;
-        opt.until = resumeArgs.until;
-        opt.threads = resumeArgs.threads;
-        opt.quiet = resumeArgs.quiet;
-        opt.stopAtFront = resumeArgs.stopAtFront;
-        return nigori::ResumeRun(resumeArgs.outDir, opt);
-    }
-    if (branch->parsed()) {
-        nigori::RunOptions opt;
-        opt.outDir = branchArgs.outDir;
-        opt.until = branchArgs.until;
-        opt.threads = branchArgs.threads;
-        opt.quiet = branchArgs.quiet;
-        return nigori::BranchRun(branchArgs.checkpoint, branchArgs.overrides, opt);
-    }
-    if (inspect->parsed()) return Inspect(inspectPath, inspectJson);
-    if (lineage->parsed()) return Lineage(lineageDirs);
-    if (render->parsed()) return nigori::cli::RunRenderCommand(renderArgs);
-    if (report->parsed()) return nigori::cli::RunReportCommand(reportArgs);
-    if (shell->parsed()) return nigori::cli::RunShellCommand(shellOptions);
-    return 1;
+    return Dispatch(commands);
 }
