@@ -23,12 +23,42 @@ double Since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// An output written at t = 0 (Start), after the steps that reach every `every` seconds, and
+/// at the end unless the last step was written (Finish). A resumed run continues after its
+/// start step, which the run it continues wrote.
+class PeriodicOutput : public Output {
+  public:
+    PeriodicOutput(RunContext& run, double every, StartMode mode)
+        : clock(every, run.sim.Time(), run.tol),
+          lastStep(mode == StartMode::Resume ? run.sim.StepCount() : -1) {}
+    void Start(RunContext& run) override { Written(run); }
+    void AfterStep(RunContext& run) override {
+        if (clock.Tick(run.sim.Time())) Written(run);
+    }
+    void Finish(RunContext& run, bool) override {
+        if (lastStep != run.sim.StepCount()) Written(run);
+    }
+
+  protected:
+    /// Writes the current state.
+    virtual void Write(RunContext& run) = 0;
+
+  private:
+    void Written(RunContext& run) {
+        const Timed timed(seconds);
+        Write(run);
+        lastStep = run.sim.StepCount();
+    }
+    OutputClock clock;
+    std::int64_t lastStep;
+};
+
 /// diagnostics.csv at t = 0, every output.diagnostics_every and at the end. Resume: keeps the
 /// rows up to the start time and appends.
-class DiagnosticsOutput final : public Output {
+class DiagnosticsOutput final : public PeriodicOutput {
   public:
     DiagnosticsOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
-        : clock(run.c.output.diagnosticsEvery, run.sim.Time(), run.tol) {
+        : PeriodicOutput(run, run.c.output.diagnosticsEvery, mode) {
         const bool resume = mode == StartMode::Resume;
         if (resume) {
             const std::size_t kept =
@@ -36,82 +66,46 @@ class DiagnosticsOutput final : public Output {
             if (run.log)
                 run.log->info("diagnostics.csv: kept {} row(s) up to t = {} s, appending", kept,
                               run.sim.Time());
-            lastStep = run.sim.StepCount();  // written by the run it continues
         }
         writer = std::make_unique<DiagnosticsWriter>(
             dir.Diagnostics().string(),
             resume ? DiagnosticsWriter::Mode::Append : DiagnosticsWriter::Mode::Create);
     }
-    void Start(RunContext& run) override { Write(run); }
-    void AfterStep(RunContext& run) override {
-        if (clock.Tick(run.sim.Time())) Write(run);
-    }
-    void Finish(RunContext& run, bool) override {
-        if (lastStep != run.sim.StepCount()) Write(run);
-    }
     std::string Summary() const override { return "diagnostics.csv"; }
 
   private:
-    void Write(RunContext& run) {
-        const Timed timed(seconds);
-        writer->Write(run.Diagnosed());
-        lastStep = run.sim.StepCount();
-    }
+    void Write(RunContext& run) override { writer->Write(run.Diagnosed()); }
     std::unique_ptr<DiagnosticsWriter> writer;
-    OutputClock clock;
-    std::int64_t lastStep = -1;
 };
 
 /// front.csv, with a current_front probe, at the diagnostics times. Resume: as diagnostics.
-class FrontOutput final : public Output {
+class FrontOutput final : public PeriodicOutput {
   public:
     FrontOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
-        : writer(dir.Front().string(), mode == StartMode::Resume, run.sim.Time()),
-          clock(run.c.output.diagnosticsEvery, run.sim.Time(), run.tol),
-          lastStep(mode == StartMode::Resume ? run.sim.StepCount() : -1) {}
+        : PeriodicOutput(run, run.c.output.diagnosticsEvery, mode),
+          writer(dir.Front().string(), mode == StartMode::Resume, run.sim.Time()) {}
     static bool Wanted(const Simulation& sim) {
         return FrontWriter::ProbeIndex(sim.Settings()) >= 0;
-    }
-    void Start(RunContext& run) override { Write(run); }
-    void AfterStep(RunContext& run) override {
-        if (clock.Tick(run.sim.Time())) Write(run);
-    }
-    void Finish(RunContext& run, bool) override {
-        if (lastStep != run.sim.StepCount()) Write(run);
     }
     std::string Summary() const override { return "front.csv"; }
 
   private:
-    void Write(RunContext& run) {
-        const Timed timed(seconds);
-        writer.Write(run.sim, run.Diagnosed());
-        lastStep = run.sim.StepCount();
-    }
+    void Write(RunContext& run) override { writer.Write(run.sim, run.Diagnosed()); }
     FrontWriter writer;
-    OutputClock clock;
-    std::int64_t lastStep;
 };
 
 /// fields/fields_<step>.h5 and fields.xmf at t = 0, every output.field_every, at the end and
 /// of a failed state. Resume: the field files after the start step are removed (they are
 /// written again).
-class FieldsOutput final : public Output {
+class FieldsOutput final : public PeriodicOutput {
   public:
     FieldsOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
-        : writer(dir.Fields().string()), clock(run.c.output.fieldEvery, run.sim.Time(), run.tol) {
+        : PeriodicOutput(run, run.c.output.fieldEvery, mode), writer(dir.Fields().string()) {
         if (mode != StartMode::Resume) return;
         const std::int64_t step = run.sim.StepCount();
         if (const int dropped = writer.DropAfter(step); dropped > 0 && run.log)
             run.log->info("removed {} field file(s) after step {} (they are written again)",
                           dropped, step);
-        lastStep = step;
-    }
-    void Start(RunContext& run) override { Write(run); }
-    void AfterStep(RunContext& run) override {
-        if (clock.Tick(run.sim.Time())) Write(run);
-    }
-    void Finish(RunContext& run, bool) override {
-        if (lastStep != run.sim.StepCount()) Write(run);
     }
     void Failed(RunContext& run) override { Finish(run, false); }
     std::string Summary() const override {
@@ -119,50 +113,32 @@ class FieldsOutput final : public Output {
     }
 
   private:
-    void Write(RunContext& run) {
-        const Timed timed(seconds);
+    void Write(RunContext& run) override {
         Simulation& sim = run.sim;
         writer.Write(sim.Particles(), sim.Time(), sim.StepCount());
-        lastStep = sim.StepCount();
         ++files;
         if (run.log)
             run.log->debug("fields: step {}, t = {} s -> {}", sim.StepCount(), sim.Time(),
                            FieldWriter::FileName(sim.StepCount()));
     }
     FieldWriter writer;
-    OutputClock clock;
-    std::int64_t lastStep = -1;
     int files = 0;
 };
 
 /// deposit.csv, with sediment, at the field times (and of a failed state, as the fields).
 /// Resume: keeps the rows up to the start time and appends.
-class DepositOutput final : public Output {
+class DepositOutput final : public PeriodicOutput {
   public:
     DepositOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
-        : writer(dir.Deposit().string(), mode == StartMode::Resume, run.sim.Time(),
-                 run.c.output.depositBinWidth),
-          clock(run.c.output.fieldEvery, run.sim.Time(), run.tol),
-          lastStep(mode == StartMode::Resume ? run.sim.StepCount() : -1) {}
-    void Start(RunContext& run) override { Write(run); }
-    void AfterStep(RunContext& run) override {
-        if (clock.Tick(run.sim.Time())) Write(run);
-    }
-    void Finish(RunContext& run, bool) override {
-        if (lastStep != run.sim.StepCount()) Write(run);
-    }
+        : PeriodicOutput(run, run.c.output.fieldEvery, mode),
+          writer(dir.Deposit().string(), mode == StartMode::Resume, run.sim.Time(),
+                 run.c.output.depositBinWidth) {}
     void Failed(RunContext& run) override { Finish(run, false); }
     std::string Summary() const override { return "deposit.csv"; }
 
   private:
-    void Write(RunContext& run) {
-        const Timed timed(seconds);
-        writer.Write(run.sim);
-        lastStep = run.sim.StepCount();
-    }
+    void Write(RunContext& run) override { writer.Write(run.sim); }
     DepositWriter writer;
-    OutputClock clock;
-    std::int64_t lastStep;
 };
 
 /// frames/frame_NNNNN.png every output.frame_every (and at the start if it is a frame time).

@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "case/case_loader.h"
-#include "run/run_directory.h"
-#include "run/run.h"
 #include "replay/checkpoint.h"
 #include "replay_test_support.h"
+#include "run/run.h"
+#include "run/run_directory.h"
 
 namespace nigori {
 namespace {

@@ -15,13 +15,13 @@
 #include <thread>
 
 #include "case/case_loader.h"
-#include "run/run_directory.h"
 #include "io/lineage.h"
-#include "run/lineage_tree.h"
-#include "run/run.h"
 #include "replay/checkpoint.h"
 #include "replay/checkpoint_format.h"
 #include "replay_test_support.h"
+#include "run/lineage_tree.h"
+#include "run/run.h"
+#include "run/run_directory.h"
 
 extern char** environ;
 
@@ -73,35 +73,11 @@ void Flip(const std::string& path, std::size_t at) {
     WriteFile(path, bytes);
 }
 
-struct Command {
-    int exitCode = -1;
-    std::string output;  ///< stdout and stderr
-};
+using replaytest::Command;
 
 /// Runs the nigori executable with args (no shell), output into a file.
 Command RunNigori(const std::vector<std::string>& args, const fs::path& log) {
-    std::vector<std::string> all = {Nigori};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, Nigori.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    Command c;
-    if (rc != 0) {
-        ADD_FAILURE() << "cannot start " << Nigori;
-        return c;
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    c.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    c.output = ReadFile(log);
-    return c;
+    return replaytest::RunNigori(args, log);
 }
 
 /// A finished parent run: the small dam break to 0.1 s with checkpoints every 0.025 s.

@@ -1,12 +1,18 @@
 #pragma once
 // Helpers of the replay tests: temporary directories, files, small cases as TOML text.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace nigori::replaytest {
 
@@ -46,6 +52,59 @@ inline std::string ReadFile(const fs::path& path) {
 inline void WriteFile(const fs::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << text;
+}
+
+/// bin/nigori of this build.
+inline const std::string& NigoriPath() {
+    static const std::string path = std::string(NIGORI_BINARY_DIR) + "/bin/nigori";
+    return path;
+}
+
+/// What a finished nigori process left.
+struct Command {
+    int exitCode = -1;
+    std::string output;  ///< stdout and stderr
+};
+
+/// Starts bin/nigori with args, stdin from input, stdout and stderr into log; returns the
+/// pid (0 if it could not start, with a test failure).
+inline pid_t StartNigori(const std::vector<std::string>& args, const fs::path& log,
+                         const fs::path& input = "/dev/null") {
+    std::vector<std::string> all = {NigoriPath()};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, input.c_str(), O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, NigoriPath().c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) {
+        ADD_FAILURE() << "cannot start " << NigoriPath();
+        return 0;
+    }
+    return pid;
+}
+
+/// Waits for a process of StartNigori.
+inline Command WaitNigori(pid_t pid, const fs::path& log) {
+    Command c;
+    if (pid == 0) return c;
+    int status = 0;
+    waitpid(pid, &status, 0);
+    c.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    c.output = ReadFile(log);
+    return c;
+}
+
+/// Runs bin/nigori to its end.
+inline Command RunNigori(const std::vector<std::string>& args, const fs::path& log,
+                         const fs::path& input = "/dev/null") {
+    return WaitNigori(StartNigori(args, log, input), log);
 }
 
 inline bool Contains(const std::string& text, const std::string& what) {

@@ -5,11 +5,8 @@
 // change that is meant to change the numerics (a new default, a fixed formula) changes them:
 // then run this test, check that only that change moved them, and copy the new values that
 // the failure messages print into Pins below, saying why in the commit message.
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <regex>
 #include <set>
@@ -18,17 +15,16 @@
 #include "replay_test_support.h"
 #include "run/run_directory.h"
 
-extern char** environ;
-
 namespace nigori {
 namespace {
 
+using replaytest::Command;
 using replaytest::ReadFile;
+using replaytest::RunNigori;
 using replaytest::TempDir;
 using replaytest::WriteFile;
 namespace fs = std::filesystem;
 
-const std::string Nigori = std::string(NIGORI_BINARY_DIR) + "/bin/nigori";
 const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 
 /// The pinned hashes (HashText form).
@@ -43,39 +39,6 @@ struct Pins {
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
     static constexpr const char* damRun = "ca30ce3230c49c43";
 };
-
-struct Command {
-    int exitCode = -1;
-    std::string output;
-};
-
-/// Runs bin/nigori with args; stdin from input (a file), stdout and stderr into log.
-Command RunNigori(const std::vector<std::string>& args, const fs::path& log,
-                  const fs::path& input = "/dev/null") {
-    std::vector<std::string> all = {Nigori};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 0, input.c_str(), O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, Nigori.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    Command c;
-    if (rc != 0) {
-        ADD_FAILURE() << "cannot start " << Nigori;
-        return c;
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    c.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    c.output = ReadFile(log);
-    return c;
-}
 
 /// State hash of the newest checkpoint of a run directory.
 std::string NewestHash(const fs::path& run) {

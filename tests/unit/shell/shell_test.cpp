@@ -13,9 +13,9 @@
 #include <thread>
 
 #include "../replay/replay_test_support.h"
-#include "run/run_directory.h"
 #include "render/png_io.h"
 #include "replay/checkpoint.h"
+#include "run/run_directory.h"
 #include "shell/console.h"
 
 extern char** environ;
@@ -29,40 +29,14 @@ using replaytest::TempDir;
 using replaytest::WriteFile;
 namespace fs = std::filesystem;
 
-const std::string Nigori = std::string(NIGORI_BINARY_DIR) + "/bin/nigori";
-
-struct Command {
-    int exitCode = -1;
-    std::string output;  ///< stdout and stderr
-};
+using replaytest::Command;
 
 /// Starts nigori with args, stdin from input, stdout and stderr into log; returns the pid.
 pid_t Start(const std::vector<std::string>& args, const fs::path& input, const fs::path& log) {
-    std::vector<std::string> all = {Nigori};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 0, input.c_str(), O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, Nigori.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    EXPECT_EQ(rc, 0) << "cannot start " << Nigori;
-    return pid;
+    return replaytest::StartNigori(args, log, input);
 }
 
-Command Wait(pid_t pid, const fs::path& log) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    Command c;
-    c.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    c.output = ReadFile(log);
-    return c;
-}
+Command Wait(pid_t pid, const fs::path& log) { return replaytest::WaitNigori(pid, log); }
 
 /// Runs nigori with the given stdin text.
 Command RunNigori(const std::vector<std::string>& args, const std::string& input,
