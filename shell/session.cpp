@@ -327,8 +327,9 @@ void Session::Load(const Args& a) {
         throw CommandError(fmt::format("load: {}: no such file or directory", src));
     }
     if (ckPath.empty()) {
-        b->c = LoadCaseFile(src, overrides);
-        b->sim = std::make_unique<Simulation>(b->c.sim);
+        RunStart start = StartFromCase(LoadCaseFile(src, overrides));
+        b->c = std::move(start.c);
+        b->sim = std::move(start.sim);
         b->origin = fmt::format("case {}", src);
     } else {
         const Checkpoint ck = ReadCheckpointFile(ckPath);
