@@ -128,24 +128,6 @@ class KEpsilon final : public TurbulenceModel {
 
 }  // namespace
 
-Real FrictionVelocity(Real ut, Real y, Real nu, Real kappa, Real logE) {
-    if (ut <= 0 || y <= 0) return 0;
-    const Real viscous = std::sqrt(nu * ut / y);
-    if (y * viscous / nu < 11) return viscous;
-    // Fixed point of u = kappa ut / ln(E y u / nu), from the viscous value (converges fast:
-    // the log varies slowly).
-    Real utau = viscous;
-    for (int it = 0; it < 30; ++it) {
-        const Real next = kappa * ut / std::log(logE * y * utau / nu);
-        if (std::abs(next - utau) <= Real(1e-12) * utau) {
-            utau = next;
-            break;
-        }
-        utau = next;
-    }
-    return y * utau / nu < 11 ? viscous : utau;
-}
-
 std::unique_ptr<TurbulenceModel> MakeTurbulenceModel(TurbulenceModelKind kind) {
     if (kind == TurbulenceModelKind::KEpsilon) return std::make_unique<KEpsilon>();
     return std::make_unique<NoTurbulence>();

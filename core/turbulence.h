@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "stage_context.h"
+#include "wall_law.h"  // FrictionVelocity
 
 namespace nigori {
 
@@ -27,10 +28,5 @@ std::unique_ptr<TurbulenceModel> MakeTurbulenceModel(TurbulenceModelKind kind);
 inline Real EddyViscosity(const TurbulenceSettings& t, Real k, Real eps) {
     return eps > 0 ? t.cMu * k * k / eps : 0;
 }
-
-/// Friction velocity u_tau (m/s) of the smooth-wall log law u_t / u_tau = ln(E y u_tau / nu) /
-/// kappa at wall distance y, or of the viscous sublayer u_tau^2 = nu u_t / y where
-/// y+ = y u_tau / nu < 11.
-Real FrictionVelocity(Real ut, Real y, Real nu, Real kappa, Real logE);
 
 }  // namespace nigori
