@@ -45,14 +45,11 @@ namespace {
 
 /// Every settling model, once: {kind, name, description, factory}. "none" first (the default).
 constexpr SettlingModelEntry kSettlingModels[] = {
-    {SettlingModelKind::None, "none", "no settling: C is a passive scalar (diffusion only)",
-     &NewNoSettling},
+    {SettlingModelKind::None, "none", "C is a passive density scalar", &NewNoSettling},
     {SettlingModelKind::Model1, "model_1",
-     "constant (Stokes) settling velocity, Kristof's donor branch (paper eq. 3)", &NewModel1},
+     "constant Stokes velocity, Kristof's donor branch, paper eq. 3", &NewModel1},
     {SettlingModelKind::Model2, "model_2",
-     "velocity from the fluid acceleration (eq. 4), hindered (eq. 5), eq. 6 branch with the "
-     "Godunov flux",
-     &NewModel2},
+     "velocity from the fluid acceleration, hindered settling, paper eqs. 4-6", &NewModel2},
 };
 
 }  // namespace

@@ -2,6 +2,12 @@
 /// Settling models (turbidity.md §1, §3): the interface each model implements in its own file
 /// (none.cpp, model_1.cpp, model_2.cpp), the registry that names them (sediment.model), and the
 /// single-grain settling speed they share.
+///
+/// Adding a model: a file core/sediment/<name>.cpp with a class deriving from
+/// PairFluxModel<Class> (pair_flux_model.h: Name, DefaultDrag, Velocities, MakeFlux; optionally
+/// PrepareFlux, NeedsFilteredAcceleration, Settles) and its factory New<Class>(); the factory's
+/// declaration and one line in kSettlingModels (settling_model.cpp); a SettlingModelKind value
+/// (core/settings.h, which the settings and checkpoints store).
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -72,7 +78,7 @@ DragLaw EffectiveDrag(const SedimentSettings& s, SettlingModelKind model);
 struct SettlingModelEntry {
     SettlingModelKind kind;
     const char* name;         ///< the sediment.model value, = SettlingModel::Name()
-    const char* description;  ///< one line for the case key documentation
+    const char* description;  ///< a phrase for the case key documentation: "name (description)"
     std::unique_ptr<SettlingModel> (*make)();
 };
 
