@@ -1,5 +1,7 @@
 /// [sediment] and [sediment.pickup]: the grains, the settling model and the pick-up of
 /// deposited sediment.
+#include "core/sediment.h"
+
 #include "case/keys/builders.h"
 #include "case/keys/tables.h"
 
@@ -7,23 +9,30 @@ namespace nigori::casekeys {
 
 namespace {
 
-/// The values of sediment.model, in the order the docs list them (the first is written back
-/// for an unknown kind). The one place they are listed: when core/sediment/ names its settling
-/// models (SettlingModelNames()), build this list from there.
+/// The values of sediment.model: the settling-model registry (core/sediment/settling_model.h),
+/// in its order (the first is written back for an unknown kind).
 Options<SettlingModelKind> SettlingModelChoices() {
-    return {{"none", SettlingModelKind::None},
-            {"model_1", SettlingModelKind::Model1},
-            {"model_2", SettlingModelKind::Model2}};
+    Options<SettlingModelKind> choices;
+    for (const SettlingModelEntry& e : SettlingModelRegistry()) choices.push_back({e.name, e.kind});
+    return choices;
+}
+
+/// "settling model: a (..), b (..) or c (..)" from the registry's descriptions.
+std::string SettlingModelDescription() {
+    const auto models = SettlingModelRegistry();
+    std::string text = "settling model: ";
+    for (std::size_t k = 0; k < models.size(); ++k) {
+        if (k > 0) text += k + 1 == models.size() ? " or " : ", ";
+        text += std::string(models[k].name) + " (" + models[k].description + ")";
+    }
+    return text;
 }
 
 /// model, d50, rho_s, hindered_exponent, drag, flux: the grains and how they settle.
 void AddSettlingKeys(std::vector<KeyDef>& keys) {
-    keys.push_back(Choice<SettlingModelKind>(
-        "sediment.model",
-        "settling model: none (C is a passive density scalar), model_1 (constant Stokes "
-        "velocity, Kristof's donor branch, paper eq. 3) or model_2 (velocity from the fluid "
-        "acceleration, hindered settling, paper eqs. 4-6)",
-        SettlingModelChoices(), NIGORI_FIELD(c.sim.sediment.model)));
+    keys.push_back(Choice<SettlingModelKind>("sediment.model", SettlingModelDescription(),
+                                             SettlingModelChoices(),
+                                             NIGORI_FIELD(c.sim.sediment.model)));
     keys.push_back(Number("sediment.d50", "m", GreaterThan(0), "grain diameter d50",
                           NIGORI_FIELD(c.sim.sediment.d50)));
     KeyDef rhoS = Number("sediment.rho_s", "kg/m^3", GreaterThan(0), "grain density rho_s",
