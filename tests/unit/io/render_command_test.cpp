@@ -12,9 +12,9 @@
 #include "case/case_loader.h"
 #include "io/field_reader.h"
 #include "io/field_writer.h"
+#include "render/png_io.h"
 #include "run/render_source.h"
 #include "run/run.h"
-#include "render/png_io.h"
 #include "tests/unit/render/render_test_support.h"
 
 namespace nigori {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "run/run_directory.h"
 #include "io/diagnostics_writer.h"
 #include "io/field_writer.h"
+#include "run/run_directory.h"
 
 namespace nigori {
 namespace {
