@@ -264,6 +264,7 @@ SavedRun WriteRunDirectory(const RunDirectory& dir, RunContext& run,
                            const std::optional<CheckpointParent>& parent,
                            const std::string& logText) {
     Simulation& sim = run.sim;
+    const RunDirectoryLock lock(dir);
     dir.Create();
     const std::string caseText = ResolvedToml(run.c);
     WriteTextFile(dir.Resolved(), caseText);

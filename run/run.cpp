@@ -56,6 +56,7 @@ struct Prepared {
     int staleCheckpoints = 0;
     std::vector<std::string> movedAside;
     std::string lineageWarning;
+    std::string lockNote;  ///< a stale lock taken over
 };
 
 void LogStart(spdlog::logger& log, const Launch& l, const RunDirectory& dir, const Prepared& prep) {
@@ -71,6 +72,7 @@ void LogStart(spdlog::logger& log, const Launch& l, const RunDirectory& dir, con
     for (const std::string& moved : prep.movedAside)
         log.warn("damaged checkpoint set aside as {}", moved);
     if (!prep.lineageWarning.empty()) log.warn("{}", prep.lineageWarning);
+    if (!prep.lockNote.empty()) log.warn("{}", prep.lockNote);
     log.info("OpenMP threads: {}", omp_get_max_threads());
     const Simulation& sim = *l.start.sim;
     if (l.mode == StartMode::Fresh) return;
@@ -307,9 +309,17 @@ int Execute(Launch& l, const RunOptions& opt) {
         return ExitError;
     }
     const RunDirectory dir(opt.outDir);
+    std::optional<RunDirectoryLock> lock;  // one writer at a time, until the run ends
+    try {
+        lock.emplace(dir);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return ExitError;
+    }
     Prepared prepared;
     try {
         prepared = Prepare(l, opt, dir);
+        prepared.lockNote = lock->TakenOver();
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return ExitError;
@@ -327,7 +337,7 @@ int Execute(Launch& l, const RunOptions& opt) {
         return Drive(l, opt, dir, *logger, line, prepared);
     } catch (const std::exception& e) {
         {
-            std::lock_guard lock(line->mutex);
+            std::lock_guard guard(line->mutex);
             line->EraseLocked();
         }
         logger->error("{}", e.what());

@@ -1,8 +1,15 @@
 #include "run/run_directory.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -119,6 +126,80 @@ void WriteTextFile(const fs::path& path, const std::string& text) {
     out << text;
     out.flush();
     if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+namespace {
+
+/// What a lock file says of its holder, on one line ("" for an empty file).
+std::string Holder(int fd) {
+    std::string text(512, '\0');
+    const ssize_t got = pread(fd, text.data(), text.size(), 0);
+    text.resize(got > 0 ? static_cast<std::size_t>(got) : 0);
+    while (!text.empty() && (text.back() == '\n' || text.back() == '\0')) text.pop_back();
+    for (char& ch : text)
+        if (ch == '\n') ch = ' ';
+    return text;
+}
+
+std::string HostName() {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0) return "unknown";
+    return host;
+}
+
+std::string UtcText() {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char text[32];
+    std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return text;
+}
+
+}  // namespace
+
+RunDirectoryLock::RunDirectoryLock(const RunDirectory& dir) {
+    fs::create_directories(dir.Root());
+    const fs::path path = PathOf(dir);
+    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0)
+        throw std::runtime_error(
+            fmt::format("cannot open the lock file {}: {}", path.string(), std::strerror(errno)));
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int err = errno;
+        const std::string holder = Holder(fd);
+        ::close(fd);
+        fd = -1;
+        if (err == EWOULDBLOCK)
+            throw std::runtime_error(fmt::format(
+                "{} is in use by another nigori ({}); wait for it to end, or write to another "
+                "directory (nothing was changed)",
+                dir.Root().string(), holder.empty() ? "holder unknown" : holder));
+        throw std::runtime_error(
+            fmt::format("cannot lock {}: {}", path.string(), std::strerror(err)));
+    }
+    if (const std::string stale = Holder(fd); !stale.empty())
+        takenOver = fmt::format(
+            "the lock of {} was left by a process that ended without releasing it; taken over",
+            stale);
+    const std::string me =
+        fmt::format("pid {} on host {} since {}\n", getpid(), HostName(), UtcText());
+    if (ftruncate(fd, 0) != 0 ||
+        pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+        const int err = errno;
+        ::close(fd);
+        fd = -1;
+        throw std::runtime_error(
+            fmt::format("cannot write the lock file {}: {}", path.string(), std::strerror(err)));
+    }
+}
+
+RunDirectoryLock::~RunDirectoryLock() {
+    if (fd < 0) return;
+    // An empty file is a lock released in order (the file stays: removing it would let two
+    // processes lock two different files).
+    (void)!ftruncate(fd, 0);
+    ::close(fd);
 }
 
 }  // namespace nigori

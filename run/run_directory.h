@@ -6,6 +6,7 @@
 ///   fields/fields_<step, 8 digits>.h5 + fields/fields.xmf
 ///   checkpoints/checkpoint_<step, 10 digits>.ckpt   (file names sort in step = time order)
 ///   frames/frame_NNNNN.png
+///   .lock                (RunDirectoryLock: the process writing it, empty when none)
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -66,6 +67,29 @@ class RunDirectory {
 
   private:
     std::filesystem::path root;
+};
+
+/// An advisory lock on a run directory, held while alive, so that one process at a time writes
+/// it: OUT/.lock, locked with flock(2) and holding the holder's pid, host and start time. The
+/// kernel releases the lock when the process ends, however it ends; a lock file whose holder
+/// is gone (killed) is taken over, with a note.
+class RunDirectoryLock {
+  public:
+    /// Creates the directory if needed and takes the lock. Throws std::runtime_error naming
+    /// the holder if another process holds it, or on an I/O error.
+    explicit RunDirectoryLock(const RunDirectory& dir);
+    ~RunDirectoryLock();
+    RunDirectoryLock(const RunDirectoryLock&) = delete;
+    RunDirectoryLock& operator=(const RunDirectoryLock&) = delete;
+    /// "the lock of pid 123 on host h (since ...) was left by a process that ended; taken
+    /// over", or "" when the lock was free.
+    const std::string& TakenOver() const { return takenOver; }
+    /// "OUT/.lock".
+    static std::filesystem::path PathOf(const RunDirectory& dir) { return dir.Root() / ".lock"; }
+
+  private:
+    int fd = -1;
+    std::string takenOver;
 };
 
 /// Writes a whole text file (truncating). Throws std::runtime_error if it cannot.

@@ -60,6 +60,8 @@ OUT contains:
   frames/frame_NNNNN.png
                        PNG frames of output.frame_field when output.frame_every > 0, at
                        t = NNNNN * frame_every (redraw them with nigori render)
+  .lock                the process writing OUT (pid, host, start); empty when none. A second
+                       run, resume or branch on OUT while one is running is refused
 Field files and checkpoints of an earlier run in OUT are removed; other files in OUT are
 overwritten.
 )";

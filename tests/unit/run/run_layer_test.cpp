@@ -105,6 +105,36 @@ TEST(RunDirectory, NamesItsFilesAndRemovesOnlyStaleOnes) {
     EXPECT_TRUE(fs::exists(dir.Checkpoints() / "checkpoint_0000000002.ckpt.damaged"));
 }
 
+TEST(RunDirectoryLock, OneWriterAtATimeAndAStaleLockIsTakenOver) {
+    TempDir tmp;
+    const RunDirectory dir(tmp.path / "out");
+    {
+        const RunDirectoryLock first(dir);
+        EXPECT_TRUE(first.TakenOver().empty());
+        std::ifstream in(RunDirectoryLock::PathOf(dir));
+        std::string holder;
+        std::getline(in, holder);
+        EXPECT_NE(holder.find("pid " + std::to_string(getpid())), std::string::npos) << holder;
+        try {
+            const RunDirectoryLock second(dir);
+            FAIL() << "two locks on one run directory";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("is in use by another nigori (pid "),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+    {
+        const RunDirectoryLock again(dir);  // released in order: no note
+        EXPECT_TRUE(again.TakenOver().empty());
+    }
+    // What a killed holder leaves: its line in a file nobody locks.
+    std::ofstream(RunDirectoryLock::PathOf(dir)) << "pid 999999 on host gone since then\n";
+    const RunDirectoryLock taken(dir);
+    EXPECT_NE(taken.TakenOver().find("pid 999999 on host gone"), std::string::npos)
+        << taken.TakenOver();
+}
+
 TEST(Start, OverridesAreCheckedAndStateKeysRefused) {
     const Case base = SmallTurbidCase();
     const ChangedCase changed = ApplyOverrides(base, {"time.cfl=0.05"}, "--set");
