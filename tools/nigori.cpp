@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -26,6 +27,23 @@
 #endif
 
 namespace {
+
+/// --until T: a finite simulated time >= 0 in seconds. (CLI::NonNegativeNumber lets NaN
+/// through, and a NaN stop time would silently mean time.end.)
+const CLI::Validator StopTime(
+    [](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double t = 0;
+        try {
+            t = std::stod(text, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(t) || t < 0)
+            return "expected a finite time >= 0 in seconds, got '" + text + "'";
+        return "";
+    },
+    "NONNEGATIVE");
 
 constexpr const char* RunFooterStart =
     R"(OUT is -o if given, else output.dir of the case; one of them is required.
@@ -273,7 +291,7 @@ CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
     run->add_option("--until", args.until,
                     "Stop at this simulated time instead of time.end of the case")
         ->type_name("T")
-        ->check(CLI::NonNegativeNumber);
+        ->check(StopTime);
     run->add_option("--threads", args.threads,
                     "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
         ->type_name("N")
@@ -298,7 +316,7 @@ CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
         ->add_option("--until", args.until,
                      "Stop at this simulated time instead of time.end of the run's case")
         ->type_name("T")
-        ->check(CLI::NonNegativeNumber);
+        ->check(StopTime);
     resume
         ->add_option("--threads", args.threads,
                      "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
@@ -334,7 +352,7 @@ CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
         ->add_option("--until", args.until,
                      "Stop at this simulated time instead of time.end of the case")
         ->type_name("T")
-        ->check(CLI::NonNegativeNumber);
+        ->check(StopTime);
     branch
         ->add_option("--threads", args.threads,
                      "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
