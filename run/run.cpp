@@ -202,8 +202,8 @@ void LogSummary(spdlog::logger& log, const Simulation& sim, const DriveResult& r
 }
 
 /// The run: outputs, the driver loop, the last messages. Returns the exit code.
-int Drive(Launch& l, const RunOptions& opt, const RunDirectory& dir, spdlog::logger& log,
-          const std::shared_ptr<ConsoleLine>& line, const Prepared& prepared) {
+int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, spdlog::logger& log,
+                   const std::shared_ptr<ConsoleLine>& line, const Prepared& prepared) {
     const auto started = Clock::now();
     const Case& c = l.start.c;
     Simulation& sim = *l.start.sim;
@@ -334,7 +334,7 @@ int Execute(Launch& l, const RunOptions& opt) {
     }
     DefaultLoggerGuard defaultLogger(logger);
     try {
-        return Drive(l, opt, dir, *logger, line, prepared);
+        return DriveAndReport(l, opt, dir, *logger, line, prepared);
     } catch (const std::exception& e) {
         {
             std::lock_guard guard(line->mutex);

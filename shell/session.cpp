@@ -265,19 +265,12 @@ Session::RunResult Session::Advance(double tEnd, std::int64_t maxSteps, bool sho
     limits.tEnd = tEnd;
     limits.maxSteps = maxSteps;
     limits.interrupted = [&] { return opt.interrupted && opt.interrupted(); };
-    const DriveResult d =
+    RunResult r;
+    static_cast<DriveResult&>(r) =
         Drive(run, schedule, outputs, limits, [&](const Simulation& s, StepStatus) {
             if (bar) bar->Update(s);
         });
     if (bar) bar->Finish(sim);
-    RunResult r;
-    r.steps = d.steps;
-    r.t0 = d.t0;
-    r.t1 = d.t1;
-    r.interrupted = d.interrupted;
-    r.stopped = d.failed;
-    if (d.failed) r.problem = DescribeStepStatus(d.failure);
-    r.notConverged = d.notConverged;
     r.wall = Since(started);
     lastInterrupted = r.interrupted;
     b.log.push_back(fmt::format("{} {} step(s), t = {} .. {} s{}", UtcNow(), r.steps, r.t0, r.t1,
@@ -297,11 +290,11 @@ void Session::Report(const RunResult& r) {
             "the last step)\n",
             r.t1, sim.StepCount());
     }
-    if (r.stopped) {
+    if (r.failed) {
         throw CommandError(fmt::format(
             "the simulation stopped at step {}, t = {} s: {}; go back with restore NAME, or "
             "set time.cfl smaller",
-            sim.StepCount(), sim.Time(), r.problem));
+            sim.StepCount(), sim.Time(), DescribeStepStatus(r.failure)));
     }
 }
 

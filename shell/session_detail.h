@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/lineage.h"
+#include "run/driver.h"
 #include "run/outputs.h"
 #include "shell/session.h"
 
@@ -36,14 +37,9 @@ struct Session::Stored {
     Checkpoint ck;
 };
 
-struct Session::RunResult {
-    std::int64_t steps = 0;
-    double t0 = 0, t1 = 0;  ///< s
-    double wall = 0;        ///< s
-    bool interrupted = false;
-    bool stopped = false;  ///< non-finite values or a too-small step
-    std::string problem;
-    std::int64_t notConverged = 0;
+/// What Advance did: the driver's result and the wall time it took.
+struct Session::RunResult : DriveResult {
+    double wall = 0;  ///< s
 };
 
 namespace detail {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../replay/replay_test_support.h"
 #include "case/case_error.h"
 #include "case/case_loader.h"
 #include "run/driver.h"
@@ -20,6 +21,7 @@ namespace nigori {
 namespace {
 
 namespace fs = std::filesystem;
+using replaytest::TempDir;
 
 /// A coarse turbid lock (about 300 particles): sediment, a current front, every output.
 Case SmallTurbidCase(const std::string& extra = "") {
@@ -37,24 +39,6 @@ Case SmallTurbidCase(const std::string& extra = "") {
             "[[probe]]\nkind = \"current_front\"\nthreshold = 0.01\n",
         "small_turbid.toml");
 }
-
-class TempDir {
-  public:
-    TempDir() {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        path = fs::temp_directory_path() /
-               (std::string("nigori_run_") + info->name() + "_" + std::to_string(getpid()));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    fs::path path;
-};
 
 void Touch(const fs::path& p) { std::ofstream(p) << "x"; }
 
