@@ -44,7 +44,8 @@ const std::vector<KeyDef>& Keys() {
         for (KeyDef& d : all) {
             // A key of another table may be flagged where it is defined.
             d.describesState =
-                d.describesState || std::find(state.begin(), state.end(), d.table) != state.end();
+                d.describesState ||
+                (!d.outsideState && std::find(state.begin(), state.end(), d.table) != state.end());
         }
         return all;
     }();

@@ -77,6 +77,9 @@ struct KeyDef {
     /// not change it. Keys() sets it for every key of StateTables(); set it in the definition
     /// for a key elsewhere (e.g. an initial-state key of another table).
     bool describesState = false;
+    /// A key of a state table that does not shape the particle set (e.g. wall[].slip): it may
+    /// change in a resume or branch.
+    bool outsideState = false;
     /// Further validation with the case read so far; returns "" if fine, else the message.
     std::function<std::string(const Case&, std::size_t, const KeyValue&)> check;
     /// Stores a valid value into the case (block index for [[...]] keys).

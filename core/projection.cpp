@@ -32,6 +32,41 @@ void Projection::Predict(const StageContext& ctx, const LatticeReference& lat, P
     DetectFreeSurface(ctx, lat, p);
 }
 
+/// Velocities the viscous term sees (density_currents.md §2): fluid particles their own; the
+/// wall and dummy particles of a no-slip wall, with scheme.wall_velocity = ghost, Adami et
+/// al.'s u_g = 2 u_w - sum_f u_f W / sum_f W (the fluid around them mirrored about the wall's
+/// velocity u_w), with at_rest the wall layer its own u_w. Marks in viscousPartner[] which
+/// non-fluid particles take part (none of a free-slip wall).
+void Projection::BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p) {
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const auto& walls = ctx.settings.walls;
+    const bool ghost = ctx.settings.scheme.wallVelocity == WallVelocity::Ghost;
+    uViscous.resize(n);
+    viscousPartner.resize(n);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        uViscous[i] = p.u[i];
+        const bool boundary = IsWallType(type[i]) || IsDummyType(type[i]);
+        const std::size_t wall = static_cast<std::size_t>(p.group[i]);
+        const bool noSlip = boundary && wall < walls.size() && walls[wall].slip == WallSlip::NoSlip;
+        viscousPartner[i] = IsFluidType(type[i]) || (noSlip && (ghost || IsWallType(type[i])));
+        if (!noSlip || !ghost) continue;
+        Real sw = 0;
+        Vec2 su = Vec2::Zero();
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (!IsFluidType(type[j])) continue;
+            const Real w = ctx.kernel.W((p.x[j] - p.x[i]).norm());
+            sw += w;
+            su += w * p.u[j];
+        }
+        uViscous[i] = sw > 0 ? Vec2(2 * p.u[i] - su / sw) : p.u[i];
+    }
+}
+
 void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
@@ -44,6 +79,8 @@ void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& 
     const Vec2 g = settings.fluid.gravity;
     const auto& x = p.x;
     const auto& u = p.u;
+    if (nu > 0) BuildViscousPartners(ctx, p);
+    const std::uint8_t* partner = viscousPartner.data();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) {
@@ -51,9 +88,9 @@ void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& 
             uStar[i] = u[i];
             continue;
         }
-        const Vec2 lap = nu > 0 ? LaplacianAt(ctx.kernel, hl, kappa, v0, x.data(), u.data(), i,
-                                              list + grid.Begin(i), list + grid.End(i),
-                                              [&](std::int32_t j) { return IsSolvedType(type[j]); })
+        const Vec2 lap = nu > 0 ? LaplacianAt(ctx.kernel, hl, kappa, v0, x.data(), uViscous.data(),
+                                              i, list + grid.Begin(i), list + grid.End(i),
+                                              [&](std::int32_t j) { return partner[j] != 0; })
                                 : Vec2(Vec2::Zero());
         uStar[i] = u[i] + dt * (g + nu * lap);
         xStar[i] = x[i] + dt * uStar[i];

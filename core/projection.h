@@ -9,8 +9,9 @@
 /// acceleration); it is folded into the fluid PPE rows (non-symmetric, BiCGSTAB), wall and
 /// dummy particles then take part in the Laplacian and the gradient, and the HS source counts
 /// fluid neighbours only. "ppe_rows" makes wall particles PPE unknowns with their own HS rows
-/// and leaves dummies in n and dn/dt only (isph.md §3.1; symmetric, CG). Viscosity (no-slip)
-/// sees fluid and wall particles only.
+/// and leaves dummies in n and dn/dt only (isph.md §3.1; symmetric, CG). Viscosity sees the
+/// fluid and the boundary particles of no-slip walls (wall[].slip) with Adami's ghost
+/// velocities (scheme.wall_velocity).
 ///
 /// Variable density: the PPE is div(1/rho grad p) = div(u*)/dt with 2/(rho_i + rho_j) in the
 /// pair weight (isph.md §7.3); number density, not rho, drives HS/ECS/free surface.
@@ -59,6 +60,8 @@ class Projection {
     std::vector<Real>& WallViscosity() { return nuWall; }
     /// m, r* of the last Predict (the pre-correction positions DS pushes pairs along).
     const std::vector<Vec2>& PredictedPositions() const { return xStar; }
+    /// m/s, u* of the last Predict.
+    const std::vector<Vec2>& PredictedVelocities() const { return uStar; }
     /// 1/m^2, n* at r* of the last Predict (fluid and wall particles).
     const std::vector<Real>& PredictedNumberDensity() const { return nStar; }
     /// kg/m^3, the PPE's density: fluid rho, walls and dummies the Shepard average of theirs.
@@ -72,6 +75,7 @@ class Projection {
         Real v0, kappa, re, invN0, n0, relax;
         bool hl, extrapolate, hs, ecs;
     };
+    void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);
     void PredictVelocity(const StageContext& ctx, const ParticleArrays& p, Real dt);
     void AddTurbulentStress(const StageContext& ctx, const ParticleArrays& p, Real dt);
     void UpdateWallDensity(const StageContext& ctx, const ParticleArrays& p);
@@ -85,13 +89,15 @@ class Projection {
     void ExtrapolateWallPressure(ParticleArrays& p) const;
 
     std::unique_ptr<PressureSolver> solver;
-    std::vector<Vec2> xStar, uStar;         ///< m, m/s: predicted positions and velocities
-    std::vector<Real> nStar;                ///< 1/m^2, number density at r*
-    std::vector<Real> rateN, rateStar;      ///< 1/(m^2 s), HS rate at level n and at r*
-    std::vector<Real> rhoMix;               ///< kg/m^3, PPE pair density
-    std::vector<Real> nuWall;               ///< m^2/s, see WallViscosity()
-    std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
-    std::vector<std::int32_t> rowParticle;  ///< particle of each PPE row
+    std::vector<Vec2> xStar, uStar;            ///< m, m/s: predicted positions and velocities
+    std::vector<Real> nStar;                   ///< 1/m^2, number density at r*
+    std::vector<Real> rateN, rateStar;         ///< 1/(m^2 s), HS rate at level n and at r*
+    std::vector<Real> rhoMix;                  ///< kg/m^3, PPE pair density
+    std::vector<Real> nuWall;                  ///< m^2/s, see WallViscosity()
+    std::vector<Vec2> uViscous;                ///< m/s, velocities of the viscous term
+    std::vector<std::uint8_t> viscousPartner;  ///< 1: takes part in the viscous term
+    std::vector<int> unknownIndex;             ///< PPE row of each particle or -1
+    std::vector<std::int32_t> rowParticle;     ///< particle of each PPE row
     std::vector<std::vector<std::pair<int, Real>>> rowEntries;
     std::vector<Real> rowRhs;
     std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)

@@ -182,7 +182,7 @@ void Projection::ExtrapolateWallPressure(ParticleArrays& p) const {
 /// isph.md §3.3, with g - a_w replaced by the predicted acceleration u*_f / dt of the
 /// projection): p_b = sum_f W_bf [p_f + rho_f a_f . (r_b - r_f)] / sum_f W_bf, where a_f is
 /// (u*_f - u_b)/dt, or (pressure.wall_acceleration = "normal") its wall-normal part plus
-/// the tangential part of g.
+/// the tangential part of g, or ("gravity") Adami's g - a_w (a_w = 0: walls are fixed).
 void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const ParticleArrays& p,
                                             Real dt) {
     const std::size_t n = p.Size();
@@ -191,8 +191,8 @@ void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const Parti
     const std::int32_t* list = grid.Data();
     const bool hs = ctx.settings.scheme.hs;
     const Vec2 g = ctx.settings.fluid.gravity;
-    const bool normalOnly =
-        ctx.settings.pressure.wallAcceleration == PressureSettings::WallAcceleration::Normal;
+    using WallAcceleration = PressureSettings::WallAcceleration;
+    const WallAcceleration form = ctx.settings.pressure.wallAcceleration;
     bndOffset.assign(n + 1, 0);
     for (std::size_t j = 0; j < n; ++j) {
         std::int64_t c = 0;
@@ -219,9 +219,11 @@ void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const Parti
             // gravity (hydrostatics along side walls).
             const Vec2 nb = p.normal[j];
             const Vec2 accP = (uStar[f] - uStar[j]) / dt;
-            const Vec2 acc = !hs          ? g
-                             : normalOnly ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb))
-                                          : accP;
+            // Fixed walls: a_w = 0, so Adami's g - a_w is g.
+            const Vec2 acc = (!hs || form == WallAcceleration::Gravity) ? g
+                             : form == WallAcceleration::Normal
+                                 ? Vec2(accP.dot(nb) * nb + (g - g.dot(nb) * nb))
+                                 : accP;
             bndFluid[static_cast<std::size_t>(at)] = f;
             bndWeight[static_cast<std::size_t>(at)] = w;
             ++at;

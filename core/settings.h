@@ -20,12 +20,19 @@ struct FluidBlock {
     int limit = 0;           ///< case key fluid[].limit
 };
 
+/// Tangential condition of a wall in the viscous operator (density_currents.md §2).
+enum class WallSlip {
+    NoSlip,   ///< the wall's particles take part in the viscous term (ghost velocities)
+    FreeSlip  ///< they do not: no shear stress at the wall
+};
+
 /// A wall given as a polyline along its fluid-facing surface; wall and dummy particle layers
 /// are generated behind it at (k + 1/2) d0, k = 0 (wall layer), 1..nd (dummy layers).
 struct WallPolyline {
-    std::string name;          ///< case key wall[].name
-    std::vector<Vec2> points;  ///< m; case key wall[].points
-    bool solidOnRight = true;  ///< case key wall[].solid_side (true: "right")
+    std::string name;                  ///< case key wall[].name
+    std::vector<Vec2> points;          ///< m; case key wall[].points
+    bool solidOnRight = true;          ///< case key wall[].solid_side (true: "right")
+    WallSlip slip = WallSlip::NoSlip;  ///< case key wall[].slip
 };
 
 enum class ProbeKind {
@@ -86,6 +93,28 @@ enum class DsZone {
     FreeSurface  ///< only near the free surface (flagged particles and two rings below)
 };
 
+/// Velocity the wall and dummy particles of a no-slip wall carry in the viscous term.
+enum class WallVelocity {
+    /// Adami et al. (2012): u_g = 2 u_w - <u_f>, the Shepard average of the fluid around the
+    /// boundary particle mirrored about the wall's velocity; wall and dummy layers take part.
+    Ghost,
+    /// The wall layer at the wall's own velocity, dummies left out (the form before the ghost
+    /// velocities; weaker no-slip, the zero of u at the wall layer, d0/2 behind the surface).
+    AtRest
+};
+
+/// What shifting does across a sharp density interface.
+enum class ShiftingInterface {
+    Tangential,  ///< the interface-normal part is removed, as at a free surface
+    Full         ///< shifts cross it like anywhere else (mixes density)
+};
+
+/// What shifting does to the concentration C.
+enum class ShiftingConcentration {
+    Taylor,  ///< C_i += dr_i . grad C_i, rescaled so that sum C is unchanged
+    Carried  ///< C moves with the particle
+};
+
 /// The five enhancements of ISPH-HS-HL-ECS-GC-DS; each can be switched off to compare
 /// with the plain scheme.
 struct SchemeSettings {
@@ -98,10 +127,20 @@ struct SchemeSettings {
     Real dsCoefficient = 0;                 ///< 1; case key scheme.ds_coefficient (§10.3)
     Real dsThreshold = 0;                   ///< 1; case key scheme.ds_threshold (§10.2)
     DsZone dsZone = DsZone::Everywhere;     ///< case key scheme.ds_zone
+    WallVelocity wallVelocity = WallVelocity::Ghost;  ///< case key scheme.wall_velocity
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum
     /// C = sum V W, with velocities Taylor-corrected to the new position.
     bool shifting = false;
-    Real shiftingCoefficient = 2;   ///< 1; case key scheme.shifting_coefficient
+    Real shiftingCoefficient = 2;  ///< 1; case key scheme.shifting_coefficient
+    /// Case key scheme.shifting_interface: keep (Full) or remove (Tangential) the part of a
+    /// shift along grad rho where the density interface is sharp (density_currents.md §4).
+    ShiftingInterface shiftingInterface = ShiftingInterface::Full;
+    /// 1; case key scheme.shifting_interface_threshold: |grad rho| h / rho0 from which an
+    /// interface counts as sharp.
+    Real shiftingInterfaceThreshold = 1e-4;
+    /// Case key scheme.shifting_concentration: Taylor-correct C along the shift (total kept
+    /// exact) or let the particle carry its C.
+    ShiftingConcentration shiftingConcentration = ShiftingConcentration::Carried;
     Real shiftingMax = 0.1;         ///< 1; case key scheme.shifting_max
     Real densityRelaxation = 0.05;  ///< 1; case key scheme.density_relaxation (Asai et al. 2012)
 };
@@ -141,7 +180,11 @@ struct PressureSettings {
     WallPressure wall = WallPressure::Extrapolated;        ///< case key pressure.wall
     /// Extrapolated walls: acceleration a_f in p_b = <p_f + rho_f a_f . (r_b - r_f)>; case key
     /// pressure.wall_acceleration.
-    enum class WallAcceleration { Full, Normal } wallAcceleration = WallAcceleration::Full;
+    enum class WallAcceleration {
+        Full,    ///< (u*_f - u_b)/dt, the projection's predicted acceleration
+        Normal,  ///< its wall-normal part plus the tangential part of g
+        Gravity  ///< g - a_w (Adami et al. 2012; a_w = 0 for a fixed wall)
+    } wallAcceleration = WallAcceleration::Normal;
 };
 
 /// Bounds of the computational domain; fluid particles that leave it are retired.

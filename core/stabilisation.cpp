@@ -91,8 +91,11 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 /// flagged free-surface, and their fluid neighbours, keep only the part tangential to the
 /// surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
 /// neighbours so that a tangential irregularity does not tilt it). The velocity follows to
-/// first order, u_i += (dr . grad) u_i with the GC gradient; C and rho move with the
-/// particle (exact sediment conservation).
+/// first order, u_i += (dr . grad) u_i with the GC gradient. Where the density interface is
+/// sharp (|grad rho| h > shifting_interface_threshold rho0) the part along grad rho is removed
+/// too (scheme.shifting_interface). C is Taylor-corrected the same way (within the range of
+/// its neighbours, the corrections rescaled to sum to zero, so the sediment total is exact)
+/// and rho follows it (scheme.shifting_concentration).
 void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
@@ -106,12 +109,18 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const Real cap = ctx.settings.scheme.shiftingMax * d0;
     auto& x = p.x;
     auto& u = p.u;
+    const SchemeSettings& scheme = ctx.settings.scheme;
+    const bool interfaceTangential = scheme.shiftingInterface == ShiftingInterface::Tangential;
+    const Real sharp = scheme.shiftingInterfaceThreshold * ctx.settings.fluid.rho0;
+    const bool taylorC = scheme.shiftingConcentration == ShiftingConcentration::Taylor;
+    const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
     const std::vector<std::uint8_t>& near = zone;
     gradShift.assign(n, Vec2::Zero());
     gradC.assign(n, Vec2::Zero());
     dr.assign(n, Vec2::Zero());
     du.assign(n, Vec2::Zero());
+    dc.assign(n, 0);
     ux.resize(n);
     uy.resize(n);
     const auto present = [&](std::int32_t j) {
@@ -147,6 +156,18 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             d = ShiftDisplacement(gradShift[i], diffusion, cap, &normal);
         }
         if (d.isZero(0)) continue;
+        const auto fluid = [&](std::int32_t j) { return IsFluidType(type[j]); };
+        if (interfaceTangential) {
+            // A sharp density interface keeps its particles on their side, as a free surface
+            // does: no shift along grad rho (density_currents.md §4).
+            const Vec2 gr = GradientAt(kernel, v0, x.data(), p.rho.data(), i, list + grid.Begin(i),
+                                       list + grid.End(i), fluid, false, detLimit);
+            const Real grn = gr.norm();
+            if (grn * kernel.H() > sharp) {
+                const Vec2 e = gr / grn;
+                d -= d.dot(e) * e;
+            }
+        }
         const auto use = [&](std::int32_t j) { return IsSolvedType(type[j]); };
         const Vec2 gx = GradientAt(kernel, v0, x.data(), ux.data(), i, list + grid.Begin(i),
                                    list + grid.End(i), use, true, detLimit);
@@ -154,13 +175,50 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
                                    list + grid.End(i), use, true, detLimit);
         dr[i] = d;
         du[i] = Vec2(gx.dot(d), gy.dot(d));
+        if (taylorC) {
+            // C at the new position to first order, kept within the neighbourhood's range.
+            const Vec2 gc = GradientAt(kernel, v0, x.data(), p.c.data(), i, list + grid.Begin(i),
+                                       list + grid.End(i), fluid, true, detLimit);
+            Real lo = p.c[i], hi = p.c[i];
+            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                const std::int32_t j = list[k];
+                if (!IsFluidType(type[j]) || (x[j] - x[i]).norm() >= re) continue;
+                lo = std::min(lo, p.c[j]);
+                hi = std::max(hi, p.c[j]);
+            }
+            dc[i] = std::clamp(p.c[i] + gc.dot(d), lo, hi) - p.c[i];
+        }
     }
+    if (taylorC) KeepSedimentTotal(p);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         x[i] += dr[i];
         u[i] += du[i];
+        if (taylorC && dc[i] != 0) {
+            p.c[i] += dc[i];
+            p.rho[i] += drho * dc[i];
+        }
     }
+}
+
+/// Scale the C corrections so that they sum to zero: with a net gain E = P - N (P, N the sums
+/// of the positive and negative parts) the positive parts are scaled by 1 - E/P, with a net
+/// loss the negative parts by 1 + E/N. Each correction keeps its sign and shrinks, so C stays
+/// within its neighbourhood's range. Sums in index order (any thread count gives the same).
+void Stabilisation::KeepSedimentTotal(const ParticleArrays& p) {
+    Real pos = 0, neg = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (!IsFluidType(p.type[i])) continue;
+        if (dc[i] > 0) pos += dc[i];
+        if (dc[i] < 0) neg -= dc[i];
+    }
+    const Real net = pos - neg;
+    if (net == 0) return;
+    const bool shrinkGain = net > 0;
+    const Real scale = shrinkGain ? 1 - net / pos : 1 + net / neg;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if ((shrinkGain && dc[i] > 0) || (!shrinkGain && dc[i] < 0)) dc[i] *= scale;
 }
 
 void Stabilisation::GuardWalls(const StageContext& ctx, const DomainBox& domain,

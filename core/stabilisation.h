@@ -29,16 +29,20 @@ class Stabilisation {
     void Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre, ParticleArrays& p,
                    Real dt);
     /// Fickian shifting dr_i = -D grad C_i, D = A h |u_i| dt, |dr| <= shifting_max d0, only
-    /// tangential near the free surface; u_i += (dr . grad) u_i (GC gradient).
+    /// tangential near the free surface and at sharp density interfaces; u_i += (dr . grad)
+    /// u_i (GC gradient), C likewise with the sediment total kept.
     void Shift(const StageContext& ctx, ParticleArrays& p, Real dt);
     /// A fluid particle that crossed a wall surface is put back d0/4 in front of it with its
     /// wall-normal velocity removed; one that left the domain is retired.
     static void GuardWalls(const StageContext& ctx, const DomainBox& domain, ParticleArrays& p);
 
   private:
+    void KeepSedimentTotal(const ParticleArrays& p);
+
     std::vector<Vec2> du;                      ///< m/s, velocity change (DS, shifting)
     std::vector<Vec2> gradShift, gradC, dr;    ///< shifting: tensile and plain grad C, 1/m; m
     std::vector<Real> ux, uy;                  ///< m/s, velocity components (their gradients)
+    std::vector<Real> dc;                      ///< 1, shifting's correction of C
     std::vector<std::uint8_t> zone, zoneNext;  ///< near-surface marks
 };
 

@@ -33,10 +33,12 @@ void AddPressureKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Choice<PressureSettings::WallAcceleration>(
         "pressure.wall_acceleration",
         "extrapolated walls: acceleration in p_b = <p_f + rho a . (r_b - r_f)>; full: (u*_f - "
-        "u_b)/dt (Adami's form with the projection acceleration); normal: its wall-normal part "
-        "plus the tangential part of gravity",
+        "u_b)/dt (the projection's predicted acceleration); normal: its wall-normal part plus "
+        "the tangential part of gravity; gravity: g - a_w (Adami et al. 2012, a_w the wall's "
+        "prescribed acceleration, 0 for fixed walls)",
         {{"full", PressureSettings::WallAcceleration::Full},
-         {"normal", PressureSettings::WallAcceleration::Normal}},
+         {"normal", PressureSettings::WallAcceleration::Normal},
+         {"gravity", PressureSettings::WallAcceleration::Gravity}},
         NIGORI_FIELD(c.sim.pressure.wallAcceleration)));
 }
 

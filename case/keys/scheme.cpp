@@ -31,6 +31,13 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "supports below them; use with scheme.shifting for the interior)",
         {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
         NIGORI_FIELD(c.sim.scheme.dsZone)));
+    keys.push_back(Choice<WallVelocity>(
+        "scheme.wall_velocity",
+        "velocity of a no-slip wall's particles in the viscous term: ghost (Adami et al. "
+        "2012: 2 u_w minus the Shepard-averaged fluid velocity, wall and dummy layers) or "
+        "at_rest (the wall layer at the wall's velocity, dummies left out)",
+        {{"ghost", WallVelocity::Ghost}, {"at_rest", WallVelocity::AtRest}},
+        NIGORI_FIELD(c.sim.scheme.wallVelocity)));
     keys.push_back(Flag("scheme.shifting",
                         "Fickian particle shifting after the projection (Lind et al. 2012), "
                         "alongside or instead of DS",
@@ -41,6 +48,22 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
                           "cap on a particle's shift per step, as a fraction of d0",
                           NIGORI_FIELD(c.sim.scheme.shiftingMax)));
+    keys.push_back(Choice<ShiftingInterface>(
+        "scheme.shifting_interface",
+        "shifting across a sharp density interface: tangential (its interface-normal part is "
+        "removed, so shifting does not mix density) or full",
+        {{"tangential", ShiftingInterface::Tangential}, {"full", ShiftingInterface::Full}},
+        NIGORI_FIELD(c.sim.scheme.shiftingInterface)));
+    keys.push_back(Number("scheme.shifting_interface_threshold", "", AtLeast(0),
+                          "|grad rho| h / rho0 from which a density interface counts as sharp "
+                          "for scheme.shifting_interface",
+                          NIGORI_FIELD(c.sim.scheme.shiftingInterfaceThreshold)));
+    keys.push_back(Choice<ShiftingConcentration>(
+        "scheme.shifting_concentration",
+        "what shifting does to C: taylor (C_i += dr_i . grad C_i, rescaled so that the "
+        "sediment total is unchanged; rho follows) or carried (C moves with the particle)",
+        {{"taylor", ShiftingConcentration::Taylor}, {"carried", ShiftingConcentration::Carried}},
+        NIGORI_FIELD(c.sim.scheme.shiftingConcentration)));
     keys.push_back(Number("scheme.density_relaxation", "", Interval(0, true, 1, true),
                           "gamma of the density-invariance term gamma (n* - n0) / (n0 dt^2) added "
                           "to the HS source of fluid rows; 0: pure HS + ECS",

@@ -47,6 +47,14 @@ void AddWallBlockKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Choice<bool>(
         "wall[].solid_side", "side of the polyline the solid lies on, seen along the points",
         {{"right", true}, {"left", false}}, NIGORI_FIELD(c.sim.walls[i].solidOnRight)));
+    KeyDef slip = Choice<WallSlip>(
+        "wall[].slip",
+        "tangential condition in the viscous operator: no_slip (ghost velocities, see "
+        "scheme.wall_velocity) or free_slip (no wall shear); the wall pressure is the same",
+        {{"no_slip", WallSlip::NoSlip}, {"free_slip", WallSlip::FreeSlip}},
+        NIGORI_FIELD(c.sim.walls[i].slip));
+    slip.outsideState = true;  // the viscous operator only: a branch may switch it
+    keys.push_back(slip);
 }
 
 BlockDef WallBlockDef() {

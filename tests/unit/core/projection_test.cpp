@@ -21,8 +21,10 @@ struct Column {
     Real dt = 1e-3;
     std::vector<Vec2> x0;
 
-    explicit Column(WallPressure wall) {
+    explicit Column(WallPressure wall, PressureSettings::WallAcceleration acceleration =
+                                           PressureSettings::WallAcceleration::Normal) {
         setup.settings.pressure.wall = wall;
+        setup.settings.pressure.wallAcceleration = acceleration;
         setup.settings.pressure.preconditioner = Preconditioner::Jacobi;
         x0 = setup.p.x;
         setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
@@ -120,6 +122,43 @@ TEST(Projection, CorrectedVelocityIsDivergenceFree) {
     }
     EXPECT_GT(maxBefore, 0);
     EXPECT_LT(maxAfter, 0.03 * maxBefore) << "before " << maxBefore << ", after " << maxAfter;
+}
+
+TEST(Projection, HydrostaticColumnAdamiGravityWalls) {
+    // pressure.wall_acceleration = "gravity": Adami's g - a_w (fixed walls: g).
+    const Column c(WallPressure::Extrapolated, PressureSettings::WallAcceleration::Gravity);
+    ExpectHydrostatic(c, 0.03, 0.05, 0);
+}
+
+/// The predictor's viscous term for water sliding along the floor at u = (U, 0): the row next
+/// to the floor of a free-slip wall feels nothing, of a no-slip wall it is slowed, more with
+/// Adami's ghost velocities (wall and dummy layers mirrored) than with the wall layer at rest.
+TEST(Projection, WallSlipActsInTheViscousTermOnly) {
+    const Real U = 0.1, dt = 1e-3;
+    auto bottomRowSpeed = [&](WallSlip slip, WallVelocity velocity) {
+        SimulationSettings s = testing::Hydrostatic(kD0, kH, 0.2);
+        s.fluid.gravity = Vec2::Zero();
+        s.fluid.nu = 1e-2;  // strong enough to see in one step
+        s.walls[0].slip = slip;
+        s.scheme.wallVelocity = velocity;
+        testing::StageSetup setup(s);
+        for (std::size_t i = 0; i < setup.p.Size(); ++i)
+            if (setup.p.Type(i) == ParticleType::Fluid) setup.p.u[i] = Vec2(U, 0);
+        setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+        Projection proj;
+        const StageContext ctx = setup.Context();
+        proj.MeasureLevelN(ctx, setup.p);
+        proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+        // u* of the bottom-row particle in the middle of the floor.
+        const std::size_t i = setup.FluidNearest(Vec2(0.105, 0.005));
+        return proj.PredictedVelocities()[i].x();
+    };
+    const Real freeSlip = bottomRowSpeed(WallSlip::FreeSlip, WallVelocity::Ghost);
+    const Real ghost = bottomRowSpeed(WallSlip::NoSlip, WallVelocity::Ghost);
+    const Real atRest = bottomRowSpeed(WallSlip::NoSlip, WallVelocity::AtRest);
+    EXPECT_NEAR(freeSlip, U, 1e-12 * U);
+    EXPECT_LT(atRest, U * (1 - 1e-3));
+    EXPECT_LT(ghost, atRest);
 }
 
 }  // namespace

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "tests/support/stage_setup.h"
 
 namespace nigori {
@@ -124,6 +127,71 @@ TEST(Stabilisation, NearSurfaceRings) {
             const Real below = 0.195 - p.x[i].y();
             const bool expected = below < 1e-9 || below < rings * re - 1e-9;
             EXPECT_EQ(mark[i] != 0, expected) << "rings " << rings << " y " << p.x[i].y();
+        }
+    }
+}
+
+/// A disordered box with C = c(x, y) smooth; returns the box after one Shift.
+testing::StageSetup ShiftedSmoothC(ShiftingConcentration mode, Real& before, Real& after,
+                                   Real& moved) {
+    testing::StageSetup setup = FilledBox(false, true);
+    setup.settings.scheme.shiftingConcentration = mode;
+    ParticleArrays& p = setup.p;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        const Vec2 x = p.x[i];
+        p.c[i] = 0.01 + 0.005 * std::sin(20 * x.x()) * std::cos(15 * x.y());
+        // A deterministic disorder of a fifth of d0.
+        p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
+    }
+    setup.Rebuild();
+    before = after = moved = 0;
+    std::vector<Real> c0 = p.c;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Fluid) before += p.c[i];
+    Stabilisation st;
+    st.Shift(setup.Context(), p, 1e-2);
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        after += p.c[i];
+        moved = std::max(moved, std::abs(p.c[i] - c0[i]));
+    }
+    return setup;
+}
+
+TEST(Stabilisation, ShiftingCorrectsConcentrationAndKeepsTheTotal) {
+    Real before, after, moved;
+    ShiftedSmoothC(ShiftingConcentration::Taylor, before, after, moved);
+    EXPECT_GT(moved, 1e-7);                      // C was corrected
+    EXPECT_NEAR(after, before, 1e-13 * before);  // the sediment total is kept
+    ShiftedSmoothC(ShiftingConcentration::Carried, before, after, moved);
+    EXPECT_EQ(moved, 0);
+    EXPECT_EQ(after, before);
+}
+
+TEST(Stabilisation, ShiftingKeepsParticlesOnTheirSideOfASharpInterface) {
+    // Heavy water (C such that rho = 1300) below y = 0.1, light above; a particle just below
+    // the interface pushed towards a neighbour: with "tangential" its shift keeps to the
+    // interface, with "full" it goes back down across it.
+    for (const ShiftingInterface mode : {ShiftingInterface::Tangential, ShiftingInterface::Full}) {
+        testing::StageSetup setup = FilledBox(false, true);
+        setup.settings.scheme.shiftingInterface = mode;
+        ParticleArrays& p = setup.p;
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (p.Type(i) == ParticleType::Fluid && p.x[i].y() < 0.1) p.rho[i] = 1300;
+        const std::size_t i = setup.FluidNearest(Vec2(0.105, 0.095));
+        p.x[i] += Vec2(0.2 * kD0, 0.2 * kD0);
+        setup.Rebuild();
+        const Vec2 xi = p.x[i];
+        Stabilisation st;
+        st.Shift(setup.Context(), p, 1e-2);
+        const Vec2 d = p.x[i] - xi;
+        EXPECT_GT(d.norm(), 0);
+        if (mode == ShiftingInterface::Tangential) {
+            // No part along grad rho at i, which is within a degree of -y (i is displaced).
+            EXPECT_LT(std::abs(d.y()), 0.05 * d.norm());
+        } else {
+            EXPECT_LT(d.y(), -0.3 * d.norm());  // back down towards its site
         }
     }
 }
