@@ -53,6 +53,7 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
     sediment.Initialise(settings, kernel, d0, particles, grid);
     ctr.sedimentInitial = SuspendedVolume() + DepositedVolume();
     TrackFrontPassage();
+    StartEnergyBudget();
 }
 
 Simulation::~Simulation() = default;
@@ -78,6 +79,27 @@ void Simulation::Restore(const SimulationCounters& c) {
     BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
     ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
     sediment.Restore(particles);
+    if (ctr.energy.since < 0) StartEnergyBudget();
+}
+
+void Simulation::StartEnergyBudget() {
+    const MechanicalEnergy e = MechanicalEnergyNow();
+    ctr.energy = EnergyCounters{};
+    ctr.energy.potential0 = static_cast<Real>(e.potential);
+    ctr.energy.kinetic0 = static_cast<Real>(e.kinetic);
+    ctr.energy.since = ctr.time;
+}
+
+MechanicalEnergy Simulation::MechanicalEnergyNow() const {
+    return MeasureMechanicalEnergy(particles, ref.d0, settings.fluid.gravity);
+}
+
+EnergyReport Simulation::Energy() const {
+    EnergyReport r;
+    r.time = ctr.time;
+    r.now = MechanicalEnergyNow();
+    r.budget = ctr.energy;
+    return r;
 }
 
 Real Simulation::SuspendedVolume() const { return nigori::SuspendedVolume(particles, ref.d0); }
@@ -141,6 +163,13 @@ StepStatus Simulation::Step(Real dtCap) {
         StageTimer t(timers, Stage::Predict);
         projection.Predict(ctx, ref, particles, dt, turbulent);
     }
+    // The energy budget (energy_budget.h) only reads the state: a few serial O(N) passes.
+    EnergyCounters& energy = ctr.energy;
+    const Vec2 g = settings.fluid.gravity;
+    const PredictorEnergy predicted =
+        MeasurePredictor(particles, projection.PredictedVelocities(), ref.d0, g, dt);
+    energy.viscous += static_cast<Real>(predicted.gravity - predicted.dKinetic);
+    energy.gravity += static_cast<Real>(predicted.gravity);
     {
         StageTimer t(timers, Stage::PpeAssembly);
         projection.Assemble(ctx, ref, particles, dt);
@@ -156,14 +185,28 @@ StepStatus Simulation::Step(Real dtCap) {
         StageTimer t(timers, Stage::Correct);
         projection.Correct(ctx, particles, dt);
     }
+    MechanicalEnergy before = MechanicalEnergyNow();
+    energy.pressure += static_cast<Real>(predicted.kineticStar - before.kinetic);
+    // Adds what the stage just run took out of KE + PE to `term`.
+    const auto removed = [&](Real& term) {
+        const MechanicalEnergy after = MechanicalEnergyNow();
+        term += static_cast<Real>(before.Total() - after.Total());
+        before = after;
+    };
     {
         StageTimer t(timers, Stage::Stabilise);
-        stabilisation.Apply(ctx, domain, projection.PredictedPositions(), particles, dt);
+        stabilisation.Apply(ctx, domain, projection.PredictedPositions(), particles, dt,
+                            [&](StabilisationPart part) {
+                                removed(part == StabilisationPart::Ds         ? energy.ds
+                                        : part == StabilisationPart::Shifting ? energy.shifting
+                                                                              : energy.other);
+                            });
     }
     if (sediment.Active()) {
         StageTimer t(timers, Stage::Sediment);
         sediment.Advance(ctx, particles, dt);
         ctr.sedimentRetired = RetiredVolume();
+        removed(energy.sediment);
     }
     const StepStatus status = Verdict();
     ctr.time += dt;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "energy_budget.h"
 #include "kernel.h"
 #include "lattice.h"
 #include "neighbour_grid.h"
@@ -38,6 +39,8 @@ struct SimulationCounters {
     /// s, end time of the first step at which the first current_front probe reached
     /// diagnostics.front_reference_x; < 0 until then (or without such a probe).
     Real frontPassTime = -1;
+    /// J/m, the energy budget since the lineage started (energy_budget.h); not in StateHash.
+    EnergyCounters energy;
 };
 
 class TurbulenceModel;  // turbulence.h
@@ -75,7 +78,9 @@ class Simulation {
     const SimulationCounters& Counters() const { return ctr; }
     /// Restore a saved state: set the counters after overwriting the State fields of
     /// Particles() (same particle count and types as this simulation was built with).
-    /// Derived data is rebuilt, so the next Step() continues bit for bit.
+    /// Derived data is rebuilt, so the next Step() continues bit for bit. Counters with
+    /// energy.since < 0 (a checkpoint older than the energy budget) start the budget at the
+    /// restored state.
     void Restore(const SimulationCounters& c);
     const StageTimers& Timers() const { return timers; }
     StageTimers& Timers() { return timers; }
@@ -102,6 +107,11 @@ class Simulation {
     /// the fluid within r_e, neighbours from g) exceeds its threshold and that is not alone
     /// (a fluid neighbour within r_e); NaN if there is none (no current).
     Real CurrentFrontX(const ProbeSettings& probe, const NeighbourGrid& g) const;
+    /// J/m, PE and KE of the fluid now (energy_budget.h).
+    MechanicalEnergy MechanicalEnergyNow() const;
+    /// The row of OUT/energy.csv of the current state.
+    EnergyReport Energy() const;
+
     /// Whether the state holds sediment (a turbid block, or concentration or deposits set).
     bool HasSediment() const { return sediment.Active(); }
 
@@ -111,6 +121,8 @@ class Simulation {
     void BuildStepNeighbours(Real dt);
     /// Sets ctr.frontPassTime at the first step end where the front reaches the reference.
     void TrackFrontPassage();
+    /// Starts the energy budget at the current state (PE0, KE0, since = now, terms zero).
+    void StartEnergyBudget();
     /// Step status from the PPE verdict and the state's finiteness.
     StepStatus Verdict() const;
     StageContext Context() const { return StageContext{settings, kernel, grid, ref.d0, ref.detM0}; }

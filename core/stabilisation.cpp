@@ -34,10 +34,21 @@ void NearSurface(const StageContext& ctx, const ParticleArrays& p, int rings,
 }
 
 void Stabilisation::Apply(const StageContext& ctx, const DomainBox& domain,
-                          const std::vector<Vec2>& xPre, ParticleArrays& p, Real dt) {
-    if (ctx.settings.scheme.ds) Stabilise(ctx, xPre, p, dt);
-    if (ctx.settings.scheme.shifting) Shift(ctx, p, dt);
+                          const std::vector<Vec2>& xPre, ParticleArrays& p, Real dt,
+                          const std::function<void(StabilisationPart)>& after) {
+    const auto done = [&](StabilisationPart part) {
+        if (after) after(part);
+    };
+    if (ctx.settings.scheme.ds) {
+        Stabilise(ctx, xPre, p, dt);
+        done(StabilisationPart::Ds);
+    }
+    if (ctx.settings.scheme.shifting) {
+        Shift(ctx, p, dt);
+        done(StabilisationPart::Shifting);
+    }
     GuardWalls(ctx, domain, p);
+    done(StabilisationPart::WallGuard);
 }
 
 /// With ds_zone = free_surface only particles within two kernel supports of a free-surface

@@ -3,6 +3,7 @@
 /// §10.2), Fickian particle shifting (Lind et al. 2012) and the last-resort wall and domain
 /// guards. Owns its scratch; writes only particle i's own entries.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "neighbours.h"
@@ -16,12 +17,17 @@ namespace nigori {
 void NearSurface(const StageContext& ctx, const ParticleArrays& p, int rings,
                  std::vector<std::uint8_t>& mark, std::vector<std::uint8_t>& next);
 
+/// The parts of Stabilisation::Apply, in their order.
+enum class StabilisationPart { Ds, Shifting, WallGuard };
+
 class Stabilisation {
   public:
     /// DS (scheme.ds), shifting (scheme.shifting), then the guards. xPre (m) are the
-    /// pre-correction positions r* along which DS pushes close pairs apart.
+    /// pre-correction positions r* along which DS pushes close pairs apart. after, if given,
+    /// is called after each part that ran (the energy budget measures each one).
     void Apply(const StageContext& ctx, const DomainBox& domain, const std::vector<Vec2>& xPre,
-               ParticleArrays& p, Real dt);
+               ParticleArrays& p, Real dt,
+               const std::function<void(StabilisationPart)>& after = nullptr);
 
     /// Dynamic stabilisation (isph.md §10.2): pairs closer than d_DS are pushed apart along
     /// the direction of their pre-correction positions, du_i = C_DS / (2 dt) sum_j -delta e;

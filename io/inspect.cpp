@@ -138,6 +138,16 @@ std::string Json(const std::string& path, const CheckpointSummary& s) {
         JsonNumber(k.lastResidual), k.lastConverged ? "true" : "false",
         JsonNumber(k.sedimentInitial), JsonNumber(k.sedimentRetired),
         k.frontPassTime >= 0 ? JsonNumber(k.frontPassTime) : std::string("null"));
+    const EnergyCounters& e = k.energy;
+    out += e.since < 0 ? std::string(", \"energy\": null")
+                       : fmt::format(
+                             ", \"energy\": {{\"since\": {}, \"potential0\": {}, \"kinetic0\": {}, "
+                             "\"viscous\": {}, \"ds\": {}, \"shifting\": {}, \"other\": {}, "
+                             "\"pressure\": {}, \"sediment\": {}, \"gravity\": {}}}",
+                             JsonNumber(e.since), JsonNumber(e.potential0), JsonNumber(e.kinetic0),
+                             JsonNumber(e.viscous), JsonNumber(e.ds), JsonNumber(e.shifting),
+                             JsonNumber(e.other), JsonNumber(e.pressure), JsonNumber(e.sediment),
+                             JsonNumber(e.gravity));
     out +=
         fmt::format(", \"parent\": {}", c->parent ? ParentJson(*c->parent) : std::string("null"));
     std::string fields;
@@ -186,6 +196,14 @@ std::string Text(const std::string& path, const CheckpointSummary& s) {
         k.lastDt, k.lastIterations, static_cast<double>(k.lastResidual),
         k.lastConverged ? "converged" : "not converged", k.sedimentInitial, k.sedimentRetired,
         k.frontPassTime >= 0 ? fmt::format("at t = {} s", k.frontPassTime) : "not yet");
+    const EnergyCounters& e = k.energy;
+    out += e.since < 0 ? std::string("energy         none stored (format version < 3)\n")
+                       : fmt::format(
+                             "energy         since t = {} s (J/m): PE0 {}, KE0 {}; removed by "
+                             "viscosity {}, DS {}, shifting {}, other {}, pressure {}, sediment "
+                             "{}; gravity's work {}\n",
+                             e.since, e.potential0, e.kinetic0, e.viscous, e.ds, e.shifting,
+                             e.other, e.pressure, e.sediment, e.gravity);
     if (c.parent) {
         const CheckpointParent& p = *c.parent;
         out +=

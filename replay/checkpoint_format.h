@@ -1,5 +1,5 @@
 #pragma once
-/// The checkpoint container, version 2 (reads 1 and 2).
+/// The checkpoint container, version 3 (reads 1 to 3).
 ///
 /// Design note
 /// - A fixed header (72 bytes, integers little-endian whatever the host), then the payload,
@@ -21,7 +21,8 @@
 ///     72+N   8     checksum
 ///
 ///   The payload is, in order: the resolved case text (string); the SimulationCounters
-///   (counters_archive.h; version 2 adds frontPassTime after sedimentRetired); the state hash and
+///   (counters_archive.h; version 2 adds frontPassTime after sedimentRetired, version 3 the energy
+///   budget after that, ten reals); the state hash and
 ///   particle count again; the parent (a flag, then checkpoint path, state hash, file hash, time,
 ///   step and the changed keys as (key, from, to) strings); the number of fields, then per State
 ///   field of the registry: name, unit, element type (u8, FieldElement), count (u64) and count *
@@ -44,7 +45,7 @@
 namespace nigori::checkpointformat {
 
 inline constexpr char Magic[8] = {'N', 'I', 'G', 'O', 'R', 'I', 'C', 'K'};
-inline constexpr std::uint32_t Version = 2;
+inline constexpr std::uint32_t Version = 3;
 inline constexpr std::uint32_t OldestReadable = 1;
 
 inline constexpr std::size_t OffsetVersion = 8;

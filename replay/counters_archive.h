@@ -1,7 +1,9 @@
 #pragma once
 /// cereal serialisation of SimulationCounters (checkpoint payload). Format version 1 stored
 /// the members up to sedimentRetired; version 2 adds frontPassTime (a version-1 state has
-/// none: -1, the front is looked for again).
+/// none: -1, the front is looked for again); version 3 adds the energy budget (EnergyCounters,
+/// energy_budget.h: the seven terms, PE0, KE0, since; a version-1 or -2 state has none:
+/// since = -1, and Simulation::Restore starts the budget at the restored state).
 ///
 /// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
 /// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
@@ -41,19 +43,36 @@ constexpr std::size_t MemberCount() {
 
 }  // namespace detail
 
-static_assert(detail::MemberCount<SimulationCounters>() == 9,
+static_assert(detail::MemberCount<SimulationCounters>() == 10,
               "SimulationCounters gained or lost a member: store it in save()/load() of "
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
+
+static_assert(detail::MemberCount<EnergyCounters>() == 10,
+              "EnergyCounters gained or lost a member: store it in save()/load() of "
+              "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
+              "old version (replay/checkpoint_format.h), then update this count");
+
+template <class Archive>
+void save(Archive& ar, const EnergyCounters& e) {
+    ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
+       e.kinetic0, e.since);
+}
+
+template <class Archive>
+void load(Archive& ar, EnergyCounters& e) {
+    ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
+       e.kinetic0, e.since);
+}
 
 template <class Archive>
 void save(Archive& ar, const SimulationCounters& c) {
     ar(c.time, c.step, c.lastDt, static_cast<std::int32_t>(c.lastIterations), c.lastResidual,
        static_cast<std::uint8_t>(c.lastConverged ? 1 : 0), c.sedimentInitial, c.sedimentRetired,
-       c.frontPassTime);
+       c.frontPassTime, c.energy);
 }
 
-/// Reads the counters of a payload of format version `version` (1 or 2).
+/// Reads the counters of a payload of format version `version` (1 to 3).
 template <class Archive>
 void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     std::int32_t iterations = 0;
@@ -62,6 +81,9 @@ void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
        c.sedimentRetired);
     c.frontPassTime = -1;
     if (version >= 2) ar(c.frontPassTime);
+    c.energy = EnergyCounters{};
+    c.energy.since = -1;  // no budget stored: Simulation::Restore starts one
+    if (version >= 3) ar(c.energy);
     if (converged > 1) throw std::runtime_error("counters: lastConverged is not 0 or 1");
     c.lastIterations = iterations;
     c.lastConverged = converged == 1;

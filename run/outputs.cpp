@@ -8,6 +8,7 @@
 #include "case/case_loader.h"
 #include "io/deposit_writer.h"
 #include "io/diagnostics_writer.h"
+#include "io/energy_writer.h"
 #include "io/field_writer.h"
 #include "io/frame_writer.h"
 #include "io/front_writer.h"
@@ -76,6 +77,28 @@ class DiagnosticsOutput final : public PeriodicOutput {
   private:
     void Write(RunContext& run) override { writer->Write(run.Diagnosed()); }
     std::unique_ptr<DiagnosticsWriter> writer;
+};
+
+/// energy.csv at the diagnostics times (the lineage's energy budget, core/energy_budget.h).
+/// Resume: as diagnostics.
+class EnergyOutput final : public PeriodicOutput {
+  public:
+    EnergyOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
+        : PeriodicOutput(run, run.c.output.diagnosticsEvery, mode),
+          writer(dir.Energy().string(), mode == StartMode::Resume, run.sim.Time()) {
+        const EnergyCounters& e = run.sim.Counters().energy;
+        if (e.since > 0 && run.log)
+            run.log->info(
+                "energy.csv: the energy budget of this lineage starts at t = {} s "
+                "(column budget_start: a checkpoint older than the energy counters, "
+                "format version < 3, was continued)",
+                e.since);
+    }
+    std::string Summary() const override { return "energy.csv"; }
+
+  private:
+    void Write(RunContext& run) override { writer.Write(run.sim.Energy()); }
+    EnergyWriter writer;
 };
 
 /// front.csv, with a current_front probe, at the diagnostics times. Resume: as diagnostics.
@@ -239,6 +262,7 @@ RunOutputs MakeRunOutputs(const RunDirectory& dir, RunContext& run, StartMode mo
                           std::optional<CheckpointParent> parent, std::string startedFrom) {
     RunOutputs out;
     out.all.push_back(std::make_unique<DiagnosticsOutput>(dir, run, mode));
+    out.all.push_back(std::make_unique<EnergyOutput>(dir, run, mode));
     if (FrontOutput::Wanted(run.sim))
         out.all.push_back(std::make_unique<FrontOutput>(dir, run, mode));
     out.all.push_back(std::make_unique<FieldsOutput>(dir, run, mode));
@@ -252,7 +276,7 @@ RunOutputs MakeRunOutputs(const RunDirectory& dir, RunContext& run, StartMode mo
 }
 
 void RowRecorder::Record(RunContext& run, std::vector<RecordedRow>& rows) {
-    rows.push_back({run.Diagnosed(), run.sim.Counters().frontPassTime});
+    rows.push_back({run.Diagnosed(), run.sim.Counters().frontPassTime, run.sim.Energy()});
 }
 
 void RowRecorder::AfterStep(RunContext& run) {
@@ -291,6 +315,10 @@ SavedRun WriteRunDirectory(const RunDirectory& dir, RunContext& run,
     {
         DiagnosticsWriter writer(dir.Diagnostics().string());
         for (std::size_t k = first; k < rows.size(); ++k) writer.Write(rows[k].d);
+    }
+    {
+        EnergyWriter writer(dir.Energy().string(), false, 0);
+        for (std::size_t k = first; k < rows.size(); ++k) writer.Write(rows[k].energy);
     }
     if (const int probe = FrontWriter::ProbeIndex(sim.Settings()); probe >= 0) {
         FrontWriter writer(dir.Front().string(), false, 0);

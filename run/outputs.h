@@ -1,7 +1,7 @@
 #pragma once
 /// The outputs of a run as objects, each with its clock and its resume rule: diagnostics.csv,
-/// front.csv, the field files, deposit.csv, PNG frames and checkpoints. The driver calls them
-/// in the order MakeRunOutputs registers them; a new output file is one class registered
+/// energy.csv, front.csv, the field files, deposit.csv, PNG frames and checkpoints. The driver
+/// calls them in the order MakeRunOutputs registers them; a new output file is one class registered
 /// there once.
 #include <chrono>
 #include <cstdint>
@@ -131,6 +131,7 @@ RunOutputs MakeRunOutputs(const RunDirectory& dir, RunContext& run, StartMode mo
 struct RecordedRow {
     Diagnostics d;
     Real frontPassTime = -1;  ///< s, SimulationCounters::frontPassTime at the row
+    EnergyReport energy;      ///< the energy.csv row (Simulation::Energy)
 };
 
 /// diagnostics.csv rows kept in memory (the shell's branches).
@@ -149,9 +150,9 @@ class RowRecorder final : public Output {
 };
 
 /// Writes a whole run directory of the current state, as a run that ended now would leave
-/// it (the shell's save): case.resolved.toml, lineage.toml with parent, diagnostics.csv and
-/// front.csv of rows, one field file, deposit.csv, a checkpoint and run.log of logLines.
-/// Throws std::runtime_error on an I/O error.
+/// it (the shell's save): case.resolved.toml, lineage.toml with parent, diagnostics.csv,
+/// energy.csv and front.csv of rows, one field file, deposit.csv, a checkpoint and run.log of
+/// logLines. Throws std::runtime_error on an I/O error.
 struct SavedRun {
     std::string checkpoint;   ///< its path
     std::size_t rows = 0;     ///< diagnostics rows written

@@ -2,7 +2,8 @@
 /// The layout of a run directory, the OUT of `nigori run`, `resume`, `branch` and of the
 /// shell's `save`: every path of it is named here and nowhere else.
 ///
-///   case.resolved.toml   lineage.toml   run.log   diagnostics.csv   front.csv   deposit.csv
+///   case.resolved.toml   lineage.toml   run.log   diagnostics.csv   energy.csv   front.csv
+///   deposit.csv
 ///   fields/fields_<step, 8 digits>.h5 + fields/fields.xmf
 ///   checkpoints/checkpoint_<step, 10 digits>.ckpt   (file names sort in step = time order)
 ///   frames/frame_NNNNN.png
@@ -47,6 +48,7 @@ class RunDirectory {
     std::filesystem::path Frames() const { return root / "frames"; }
     std::filesystem::path Log() const { return root / "run.log"; }
     std::filesystem::path Diagnostics() const { return root / "diagnostics.csv"; }
+    std::filesystem::path Energy() const { return root / "energy.csv"; }
     std::filesystem::path Front() const { return root / "front.csv"; }
     std::filesystem::path Deposit() const { return root / "deposit.csv"; }
     std::filesystem::path Resolved() const { return root / "case.resolved.toml"; }

@@ -57,6 +57,13 @@ OUT contains:
                        deposited_volume, sediment_mass_error, sediment_mass (kg/m: suspended
                        + deposited + carried out), sediment_mass_initial, then one column
                        per probe
+  energy.csv           the energy budget (J/m) at the diagnostics times: time,
+                       potential_energy, kinetic_energy, then cumulative since budget_start
+                       and positive where they take energy out of the flow:
+                       viscous_dissipation, ds_work, shifting_work, other_work (wall guard,
+                       retired particles), pressure_work, sediment_work; budget_error (PE
+                       released - KE gained - viscous, ds, shifting, other, sediment),
+                       gravity_work, budget_start (s)
   front.csv            with a current_front probe, at the diagnostics times: time, t_f (time
                        since the front reached diagnostics.front_reference_x; empty before),
                        x_front (m)
@@ -104,6 +111,7 @@ is used; damaged files are renamed to *.damaged. A checkpoint whose case is not 
 
 What happens in OUT:
   diagnostics.csv      rows up to the checkpoint's time are kept, the run appends to them
+  energy.csv           likewise; the budget goes on from the checkpoint's counters
   fields/              snapshots after the checkpoint's step are removed and written again
   checkpoints/         the run goes on writing checkpoints there
   run.log              appended to

@@ -10,6 +10,7 @@
 #include <memory>
 #include <random>
 
+#include "case/case_loader.h"
 #include "replay/checkpoint.h"
 #include "replay_test_support.h"
 #include "tests/support/test_cases.h"
@@ -99,6 +100,9 @@ TEST_F(ReplayCheckpointFormat, RoundTripKeepsEverything) {
     EXPECT_EQ(a.sedimentInitial, b.sedimentInitial);
     EXPECT_EQ(a.sedimentRetired, b.sedimentRetired);
     EXPECT_EQ(a.frontPassTime, b.frontPassTime);
+    EXPECT_EQ(std::memcmp(&a.energy, &b.energy, sizeof a.energy), 0);
+    EXPECT_EQ(b.energy.since, 0);
+    EXPECT_GT(b.energy.gravity, 0);
     ASSERT_TRUE(back.parent.has_value());
     EXPECT_EQ(back.parent->checkpoint, sample.parent->checkpoint);
     EXPECT_EQ(back.parent->stateHash, sample.parent->stateHash);
@@ -205,7 +209,9 @@ TEST_F(ReplayCheckpointFormat, NewerFormatVersionIsRefusedNamingTheWriter) {
     newer = WithHeaderField(newer, ck::OffsetVersion, CheckpointFormatVersion + 1, 4);
     const std::string message = ErrorOf([&] { DecodeCheckpoint(newer, Name); });
     EXPECT_TRUE(Contains(message, Name));
-    EXPECT_TRUE(Contains(message, "format version 3 is newer")) << message;
+    EXPECT_TRUE(
+        Contains(message, fmt::format("format version {} is newer", CheckpointFormatVersion + 1)))
+        << message;
     EXPECT_TRUE(Contains(message, "nigori 9.9.9")) << message;
 }
 
@@ -350,6 +356,37 @@ TEST(ReplayCheckpointFormatFixture, Version1FixtureStaysReadable) {
     EXPECT_EQ(names, (std::vector<std::string>{"position", "velocity", "pressure", "density",
                                                "type", "id", "group", "concentration", "k",
                                                "epsilon", "deposit", "acceleration_filtered"}));
+}
+
+/// A checkpoint of format version 2, before the energy budget: it loads, and restored it
+/// starts the budget at its own state (since = its time, PE0 and KE0 of it, no work yet).
+TEST(ReplayCheckpointFormatFixture, Version2FixtureStartsTheEnergyBudget) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    const std::string path =
+        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v2.ckpt";
+    const Checkpoint c = ReadCheckpointFile(path);
+    EXPECT_EQ(c.formatVersion, 2u);
+    EXPECT_EQ(c.counters.step, 3);
+    EXPECT_EQ(HashText(c.stateHash), "5ec60a5d2fd685e3");
+    EXPECT_LT(c.counters.energy.since, 0);  // none stored
+    Simulation sim(LoadCaseString(c.caseText, path).sim);
+    RestoreCheckpoint(c, sim, path);
+    EXPECT_EQ(HashText(sim.StateHash()), "5ec60a5d2fd685e3");
+    const EnergyCounters& e = sim.Counters().energy;
+    EXPECT_EQ(e.since, Real(0.003));
+    EXPECT_EQ(e.potential0, static_cast<Real>(sim.MechanicalEnergyNow().potential));
+    EXPECT_EQ(e.kinetic0, static_cast<Real>(sim.MechanicalEnergyNow().kinetic));
+    EXPECT_GT(e.kinetic0, 0);
+    EXPECT_EQ(e.viscous, 0);
+    EXPECT_EQ(e.pressure, 0);
+    EXPECT_EQ(sim.Energy().BudgetError(), 0);
+    // Written again, it is a version-3 checkpoint with the budget.
+    const Checkpoint again =
+        DecodeCheckpoint(EncodeCheckpoint(CaptureCheckpoint(sim, c.caseText)), path);
+    EXPECT_EQ(again.formatVersion, CheckpointFormatVersion);
+    EXPECT_EQ(again.counters.energy.since, Real(0.003));
+    sim.Step();
+    EXPECT_GT(sim.Counters().energy.gravity, 0);
 }
 
 /// Random single and multiple byte flips and truncations (and both): every one is rejected

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <sstream>
 #include <thread>
 
 #include "case/case_loader.h"
@@ -128,6 +129,7 @@ TEST_F(ReplayCli, ResumeAfterDamagedNewestCheckpointContinuesExactly) {
     EXPECT_EQ(Checkpoints(copy).size(), files.size());
     // The outputs are those of the uninterrupted run.
     EXPECT_EQ(ReadFile(copy / "diagnostics.csv"), ReadFile(parent / "diagnostics.csv"));
+    EXPECT_EQ(ReadFile(copy / "energy.csv"), ReadFile(parent / "energy.csv"));
     EXPECT_EQ(ReadFile(copy / "fields/fields.xmf"), ReadFile(parent / "fields/fields.xmf"));
     const auto lineage = ReadLineage(copy.string());
     ASSERT_TRUE(lineage.has_value());
@@ -143,6 +145,7 @@ TEST_F(ReplayCli, ResumeFromTheEndOfAShorterRunContinuesExactly) {
     ASSERT_EQ(RunText(dir.path, replaytest::SmallDamBreakToml(), straight, 0.15), ExitOk);
     EXPECT_EQ(FinalHash(parent), FinalHash(straight));
     EXPECT_EQ(ReadFile(parent / "diagnostics.csv"), ReadFile(straight / "diagnostics.csv"));
+    EXPECT_EQ(ReadFile(parent / "energy.csv"), ReadFile(straight / "energy.csv"));
     // At the end already: nothing to do, nothing written.
     const auto before = Checkpoints(parent).size();
     EXPECT_EQ(ResumeRun(parent.string(), Options(parent, 0.15)), ExitOk);
@@ -190,6 +193,14 @@ TEST_F(ReplayCli, BranchWithUnchangedSettingsReproducesTheParent) {
         mine.substr(header.size(), mine.find('\n', header.size()) - header.size() + 1);
     ASSERT_TRUE(Contains(theirs, firstRow)) << firstRow;
     EXPECT_EQ(mine, header + theirs.substr(theirs.find(firstRow)));
+    // So is its energy.csv: the budget is the lineage's, carried by the checkpoint.
+    const std::string myEnergy = ReadFile(branch / "energy.csv");
+    const std::string theirEnergy = ReadFile(parent / "energy.csv");
+    const std::string energyHeader = theirEnergy.substr(0, theirEnergy.find('\n') + 1);
+    const std::string energyFirst = myEnergy.substr(
+        energyHeader.size(), myEnergy.find('\n', energyHeader.size()) - energyHeader.size() + 1);
+    ASSERT_TRUE(Contains(theirEnergy, energyFirst)) << energyFirst;
+    EXPECT_EQ(myEnergy, energyHeader + theirEnergy.substr(theirEnergy.find(energyFirst)));
 
     const auto lineage = ReadLineage(branch.string());
     ASSERT_TRUE(lineage && lineage->parent);
@@ -203,6 +214,43 @@ TEST_F(ReplayCli, BranchWithUnchangedSettingsReproducesTheParent) {
     const Checkpoint last = ReadCheckpointFile(Checkpoints(branch).back().path);
     ASSERT_TRUE(last.parent.has_value());
     EXPECT_EQ(last.parent->stateHash, point.stateHash);
+}
+
+/// The energy.csv rows of a run resumed from a middle checkpoint are those of the uninterrupted
+/// run, bit for bit (shortest round-trip numbers: equal text is equal bits), on another thread
+/// count.
+TEST_F(ReplayCli, ResumeFromAMiddleCheckpointContinuesEnergyCsvExactly) {
+    const fs::path copy = dir / "middle";
+    fs::copy(parent, copy, fs::copy_options::recursive);
+    const auto all = Checkpoints(copy);
+    for (std::size_t k = 2; k < all.size(); ++k) fs::remove(all[k].path);
+    ASSERT_EQ(ResumeRun(copy.string(), Options(copy, 0.1, 2)), ExitOk);
+    const std::string energy = ReadFile(parent / "energy.csv");
+    EXPECT_EQ(ReadFile(copy / "energy.csv"), energy);
+    EXPECT_GE(std::count(energy.begin(), energy.end(), '\n'), 5);
+}
+
+/// A branch from a checkpoint of format version 2 (no energy counters) starts the budget at its
+/// state: budget_start is its time in every row, and run.log says so.
+TEST_F(ReplayCli, BranchFromAVersion2CheckpointStartsTheEnergyBudgetThere) {
+    const std::string fixture =
+        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v2.ckpt";
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    const fs::path branch = dir / "from_v2";
+    ASSERT_EQ(BranchRun(fixture, {}, Options(branch, 0.006)), ExitOk);
+    const std::string energy = ReadFile(branch / "energy.csv");
+    std::istringstream in(energy);
+    std::string line;
+    std::getline(in, line);
+    int rows = 0;
+    while (std::getline(in, line)) {
+        ++rows;
+        EXPECT_EQ(line.substr(line.rfind(',') + 1), "0.003") << line;
+    }
+    EXPECT_GE(rows, 2);
+    EXPECT_TRUE(Contains(ReadFile(branch / "run.log"),
+                         "energy budget of this lineage starts at "
+                         "t = 0.003 s"));
 }
 
 TEST_F(ReplayCli, BranchWithChangedPhysicsRecordsTheChangeAndTheTree) {
@@ -306,7 +354,8 @@ TEST_F(ReplayCli, InspectJsonHasTheContractKeys) {
     const std::string& j = r.output;
     EXPECT_EQ(j.front(), '{');
     EXPECT_EQ(std::count(j.begin(), j.end(), '\n'), 1);  // one object on one line
-    EXPECT_TRUE(Contains(j, "\"format_version\": 2")) << j;
+    EXPECT_TRUE(Contains(j, fmt::format("\"format_version\": {}", CheckpointFormatVersion))) << j;
+    EXPECT_TRUE(Contains(j, "\"energy\": {\"since\": 0, ")) << j;
     EXPECT_TRUE(Contains(j, fmt::format("\"time\": {}", c.counters.time))) << j;
     EXPECT_TRUE(Contains(j, fmt::format("\"step\": {}", c.counters.step))) << j;
     EXPECT_TRUE(Contains(j, fmt::format("\"n_particles\": {}", c.particleCount))) << j;

@@ -1,5 +1,6 @@
 // Exact restart: a run restored from its checkpoint at step k and run to step N has the state
-// hash of the uninterrupted run to N, with 1 and with 2 threads; and 1 and 2 threads agree.
+// hash and the energy budget (the energy.csv row) of the uninterrupted run to N, with 1 and
+// with 2 threads; and 1 and 2 threads agree.
 //
 // The cases are a list (RestartCases below): add a case there to give it these guarantees.
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "io/energy_writer.h"
 #include "replay/checkpoint.h"
 #include "tests/support/test_cases.h"
 
@@ -78,6 +80,8 @@ struct RestartResult {
     std::uint64_t uninterrupted = 0;  ///< hash at N, run straight through
     std::uint64_t restarted = 0;      ///< hash at N, restored from the checkpoint at k
     std::uint64_t atCheckpoint = 0;   ///< hash at k
+    /// The energy.csv rows at N (shortest round-trip text: equal strings are equal bits).
+    std::string energyUninterrupted, energyRestarted;
 };
 
 /// Runs c to N straight through (taking the checkpoint bytes at k on the way), then builds a
@@ -96,6 +100,7 @@ RestartResult RunRestart(const RestartCase& c, int threads) {
             EXPECT_EQ(StepStatus(StepTo(sim) & (NonFinite | TimeStepTooSmall)), StepOk);
         }
         r.uninterrupted = sim.StateHash();
+        r.energyUninterrupted = EnergyWriter::Row(sim.Energy());
     }
     Simulation sim(c.settings);
     RestoreCheckpoint(DecodeCheckpoint(bytes, c.name), sim, c.name);
@@ -103,6 +108,7 @@ RestartResult RunRestart(const RestartCase& c, int threads) {
     EXPECT_EQ(sim.StepCount(), c.restartStep);
     while (sim.StepCount() < c.endStep) StepTo(sim);
     r.restarted = sim.StateHash();
+    r.energyRestarted = EnergyWriter::Row(sim.Energy());
     return r;
 }
 
@@ -112,23 +118,28 @@ TEST_P(ReplayRestart, RestartFromCheckpointMatchesUninterruptedRunWithOneThread)
     const RestartResult r = RunRestart(GetParam(), 1);
     EXPECT_NE(r.uninterrupted, r.atCheckpoint);
     EXPECT_EQ(r.restarted, r.uninterrupted);
+    EXPECT_EQ(r.energyRestarted, r.energyUninterrupted);
 }
 
 TEST_P(ReplayRestart, RestartFromCheckpointMatchesUninterruptedRunWithTwoThreads) {
     const RestartResult r = RunRestart(GetParam(), 2);
     EXPECT_EQ(r.restarted, r.uninterrupted);
+    EXPECT_EQ(r.energyRestarted, r.energyUninterrupted);
 }
 
 TEST_P(ReplayRestart, OneAndTwoThreadsGiveTheSameStateHash) {
     const RestartCase& c = GetParam();
     std::uint64_t hash[2] = {0, 0};
+    std::string energy[2];
     for (const int threads : {1, 2}) {
         const Threads scope(threads);
         Simulation sim(c.settings);
         for (int i = 0; i < c.endStep; ++i) StepTo(sim);
         hash[threads - 1] = sim.StateHash();
+        energy[threads - 1] = EnergyWriter::Row(sim.Energy());
     }
     EXPECT_EQ(hash[0], hash[1]);
+    EXPECT_EQ(energy[0], energy[1]);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, ReplayRestart, ::testing::ValuesIn(RestartCases()),

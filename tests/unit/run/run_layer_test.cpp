@@ -11,6 +11,7 @@
 #include "../replay/replay_test_support.h"
 #include "case/case_error.h"
 #include "case/case_loader.h"
+#include "io/energy_writer.h"
 #include "run/driver.h"
 #include "run/outputs.h"
 #include "run/run_directory.h"
@@ -275,6 +276,46 @@ TEST(Outputs, TheRegistryWritesEveryFileOfARunDirectory) {
     int lines = 0;
     for (std::string line; std::getline(in, line);) ++lines;
     EXPECT_EQ(lines, 5);
+}
+
+/// The first column of every row of a CSV file (its header left out).
+std::vector<std::string> FirstColumn(const fs::path& path, std::string* header) {
+    std::ifstream in(path);
+    std::vector<std::string> out;
+    std::string line;
+    std::getline(in, *header);
+    while (std::getline(in, line)) out.push_back(line.substr(0, line.find(',')));
+    return out;
+}
+
+TEST(Outputs, EnergyCsvHasTheContractColumnsAtTheDiagnosticsTimes) {
+    TempDir tmp;
+    const RunDirectory dir(tmp.path / "out");
+    dir.Create();
+    const Case c = SmallTurbidCase();
+    Simulation sim(c.sim);
+    RunContext run(sim, c);
+    RunOutputs outputs = MakeRunOutputs(dir, run, StartMode::Fresh, std::nullopt, "");
+    for (auto& o : outputs.all) o->Start(run);
+    StepSchedule schedule(c, 0);
+    DriveLimits limits;
+    limits.tEnd = 0.035;
+    ASSERT_FALSE(Drive(run, schedule, outputs.all, limits).failed);
+    std::string header, diagnosticsHeader;
+    const std::vector<std::string> times = FirstColumn(dir.Energy(), &header);
+    EXPECT_EQ(header,
+              "time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,"
+              "other_work,pressure_work,sediment_work,budget_error,gravity_work,budget_start");
+    // Rows at 0, 0.01, 0.02, 0.03 and the end, 0.035: those of diagnostics.csv.
+    EXPECT_EQ(times, FirstColumn(dir.Diagnostics(), &diagnosticsHeader));
+    EXPECT_EQ(times.size(), 5u);
+    // The last row is the state's report.
+    std::ifstream in(dir.Energy());
+    std::string line, last;
+    while (std::getline(in, line)) last = line;
+    EXPECT_EQ(last, EnergyWriter::Row(sim.Energy()));
+    // Settling moves sediment down and deposits it: the suspension loses PE.
+    EXPECT_GT(sim.Energy().budget.sediment, 0);
 }
 
 }  // namespace

@@ -1,0 +1,83 @@
+#pragma once
+/// The mechanical-energy budget of a lineage (issue 14 item 6, OUT/energy.csv): the potential
+/// and kinetic energy of the fluid and, cumulative since the lineage started, the work of each
+/// stage of the time step. All energies are J/m (2-D: per metre of span).
+///
+/// Fluid particles only, with the mass m_i = rho_i d0^2 of the particle's current material
+/// density: KE = 1/2 sum m |u|^2, PE = -sum m g . x (g = fluid.gravity). Each work term is
+/// the change of mechanical energy across its stage with the sign flipped, so it is positive
+/// where the stage takes mechanical energy out of the flow:
+/// - viscous: the predictor u* = u^n + dt (g + nu lap u (+ eddy stress)) less gravity's part,
+///   -(dKE_pred - G) with dKE_pred = sum m (u^n + du/2) . du (exact for du = u* - u^n) and
+///   G = sum m (u^n + du/2) . g dt;
+/// - pressure: the correction u* -> u^{n+1}, KE* - KE^{n+1};
+/// - ds, shifting, other (the wall guard: moved particles, removed normal velocity, and the
+///   KE + PE of particles it retires), sediment (settling changing rho and C): -(dKE + dPE)
+///   across the stage.
+/// gravity is G itself, the work gravity does on the velocities (positive when the flow
+/// falls), which the PE released by the move r^n -> r^{n+1} matches up to the time error.
+///
+/// Why budget_error closes: per step, -(dKE + dPE) = viscous + pressure + ds + shifting +
+/// other + sediment + (released PE of the move - G), so budget_error = (PE0 - PE) - (KE - KE0)
+/// - viscous - ds - shifting - other - sediment = pressure + sum (released PE of the move - G):
+/// the projection's work (zero for an exactly incompressible flow in fixed walls) plus the
+/// time-discretisation error of the move.
+///
+/// The sums are serial, in index order (bit-identical for any thread count), in double.
+/// PE0 is measured with the gravity of the budget's start: a branch that changes
+/// physics.gravity shows the change of PE's definition in budget_error.
+#include <vector>
+
+#include "particles.h"
+
+namespace nigori {
+
+/// J/m, the cumulative terms of the budget (part of SimulationCounters: checkpointed, so a
+/// resumed run or a branch continues them; not in the state hash).
+struct EnergyCounters {
+    Real viscous = 0;     ///< J/m, removed by viscosity and the eddy stress (predictor)
+    Real ds = 0;          ///< J/m, removed by DS
+    Real shifting = 0;    ///< J/m, removed by particle shifting
+    Real other = 0;       ///< J/m, removed by the wall guard and retirements
+    Real pressure = 0;    ///< J/m, removed by the pressure correction
+    Real sediment = 0;    ///< J/m, removed by the sediment stage (rho and C change)
+    Real gravity = 0;     ///< J/m, work of gravity on the velocities (put into KE)
+    Real potential0 = 0;  ///< J/m, PE when the budget started
+    Real kinetic0 = 0;    ///< J/m, KE when the budget started
+    /// s, simulated time at which the budget started: the start of the lineage, or the state
+    /// restored from a checkpoint older than these counters (format version < 3). < 0: not
+    /// started yet (Simulation::Restore starts it at the restored state).
+    Real since = 0;
+};
+
+/// J/m, the mechanical energy of the fluid.
+struct MechanicalEnergy {
+    double potential = 0;  ///< PE = -sum m g . x
+    double kinetic = 0;    ///< KE = 1/2 sum m |u|^2
+    double Total() const { return potential + kinetic; }
+};
+
+/// PE and KE of the fluid particles of p (spacing d0 in m, gravity g in m/s^2).
+MechanicalEnergy MeasureMechanicalEnergy(const ParticleArrays& p, Real d0, const Vec2& g);
+
+/// J/m, what the predictor did to the kinetic energy of the fluid.
+struct PredictorEnergy {
+    double dKinetic = 0;     ///< KE* - KE^n, as sum m (u^n + du/2) . du
+    double gravity = 0;      ///< G = sum m (u^n + du/2) . g dt
+    double kineticStar = 0;  ///< KE* = 1/2 sum m |u*|^2
+};
+
+/// From u^n (p.u, before the correction) and the predicted uStar (m/s), dt in s.
+PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar, Real d0,
+                                 const Vec2& g, Real dt);
+
+/// One row of OUT/energy.csv: the state's PE and KE with the counters.
+struct EnergyReport {
+    Real time = 0;  ///< s
+    MechanicalEnergy now;
+    EnergyCounters budget;
+    /// J/m, (PE0 - PE) - (KE - KE0) - viscous - ds - shifting - other - sediment.
+    double BudgetError() const;
+};
+
+}  // namespace nigori

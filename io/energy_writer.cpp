@@ -1,0 +1,50 @@
+#include "io/energy_writer.h"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "io/diagnostics_writer.h"
+
+namespace nigori {
+
+EnergyWriter::EnergyWriter(std::string p, bool append, double keepUpTo) : path(std::move(p)) {
+    if (append) DiagnosticsWriter::KeepRowsUpTo(path, keepUpTo);
+    std::FILE* existing = append ? std::fopen(path.c_str(), "r") : nullptr;
+    bool hasHeader = false;
+    if (existing != nullptr) {
+        hasHeader = std::fgetc(existing) != EOF;
+        std::fclose(existing);
+    }
+    file = std::fopen(path.c_str(), hasHeader ? "a" : "w");
+    if (file == nullptr)
+        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
+    if (!hasHeader && (std::fprintf(file, "%s\n", Header()) < 0 || std::fflush(file) != 0))
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+}
+
+EnergyWriter::~EnergyWriter() {
+    if (file != nullptr) std::fclose(file);
+}
+
+const char* EnergyWriter::Header() {
+    return "time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,"
+           "other_work,pressure_work,sediment_work,budget_error,gravity_work,budget_start";
+}
+
+std::string EnergyWriter::Row(const EnergyReport& r) {
+    const EnergyCounters& b = r.budget;
+    return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", r.time, r.now.potential,
+                       r.now.kinetic, b.viscous, b.ds, b.shifting, b.other, b.pressure, b.sediment,
+                       r.BudgetError(), b.gravity, b.since);
+}
+
+void EnergyWriter::Write(const EnergyReport& r) {
+    const std::string row = Row(r) + "\n";
+    if (std::fputs(row.c_str(), file) < 0 || std::fflush(file) != 0)
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+}
+
+}  // namespace nigori

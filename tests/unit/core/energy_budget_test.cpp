@@ -1,0 +1,166 @@
+// The energy budget (core/energy_budget.h, OUT/energy.csv): the measures on hand-made states,
+// the budget closing on a dam break, every stage bracketed (without gravity the budget error
+// is the pressure work to round-off) and the budget reading, never writing, the state.
+#include "core/energy_budget.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/simulation.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+TEST(EnergyBudget, MeasuresFluidParticlesOnlyWithTheirDensity) {
+    ParticleArrays p;
+    p.Add(Vec2(0.5, 2.0), ParticleType::Fluid, 1000.0, 0);
+    p.Add(Vec2(1.0, 3.0), ParticleType::Fluid, 1500.0, 0);
+    p.Add(Vec2(9.0, 9.0), ParticleType::Wall, 1000.0, 1);
+    p.Add(Vec2(9.0, 9.0), ParticleType::Retired, 1000.0, 0);
+    p.u[0] = Vec2(1, 0);
+    p.u[1] = Vec2(0, 2);
+    p.u[2] = p.u[3] = Vec2(5, 5);
+    const Real d0 = 0.1;
+    const Vec2 g(0, -10);
+    const MechanicalEnergy e = MeasureMechanicalEnergy(p, d0, g);
+    // m = rho d0^2: 10 and 15 kg/m.
+    EXPECT_NEAR(e.kinetic, 0.5 * 10 * 1 + 0.5 * 15 * 4, 1e-12);
+    EXPECT_NEAR(e.potential, 10 * 10 * 2.0 + 15 * 10 * 3.0, 1e-12);
+
+    // The predictor: dKE exact, G = sum m (u + du/2) . g dt.
+    std::vector<Vec2> uStar = p.u;
+    const Real dt = 0.01;
+    uStar[0] += Vec2(0.3, -0.1);
+    uStar[1] += Vec2(-0.2, 0.4);
+    uStar[2] += Vec2(100, 100);  // a wall: not counted
+    const PredictorEnergy pr = MeasurePredictor(p, uStar, d0, g, dt);
+    p.u = uStar;
+    const MechanicalEnergy star = MeasureMechanicalEnergy(p, d0, g);
+    EXPECT_NEAR(pr.dKinetic, star.kinetic - e.kinetic, 1e-12);
+    EXPECT_NEAR(pr.kineticStar, star.kinetic, 1e-12);
+    const double g0 = 10 * ((1 + 0.15) * 0 + (0 - 0.05) * -10) * dt;
+    const double g1 = 15 * ((0 - 0.1) * 0 + (2 + 0.2) * -10) * dt;
+    EXPECT_NEAR(pr.gravity, g0 + g1, 1e-12);
+}
+
+struct BudgetRun {
+    EnergyReport first, last;
+};
+
+/// Runs s for `steps` steps; the energy report at the start and at the end. With a velocity
+/// u0 (m/s), the fluid starts moving with it (the budget started again at that state, as
+/// Restore does for a checkpoint without energy counters).
+BudgetRun RunSteps(const SimulationSettings& s, int steps, const Vec2& u0 = Vec2::Zero()) {
+    Simulation sim(s);
+    if (!u0.isZero(0)) {
+        ParticleArrays& p = sim.Particles();
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (p.Type(i) == ParticleType::Fluid) p.u[i] = u0;
+        SimulationCounters c = sim.Counters();
+        c.energy.since = -1;
+        sim.Restore(c);
+    }
+    BudgetRun r;
+    r.first = sim.Energy();
+    for (int i = 0; i < steps; ++i) {
+        const StepStatus st = sim.Step();
+        EXPECT_EQ(StepStatus(st & (NonFinite | TimeStepTooSmall)), StepOk) << "step " << i;
+    }
+    r.last = sim.Energy();
+    return r;
+}
+
+void Print(const char* name, const EnergyReport& e) {
+    const EnergyCounters& b = e.budget;
+    std::printf(
+        "%s t = %.4f s: PE released %.6g, KE %.6g, viscous %.6g, ds %.6g, shifting %.6g, "
+        "other %.6g, pressure %.6g, sediment %.6g, gravity %.6g, budget_error %.6g J/m\n",
+        name, static_cast<double>(e.time), b.potential0 - e.now.potential, e.now.kinetic,
+        static_cast<double>(b.viscous), static_cast<double>(b.ds), static_cast<double>(b.shifting),
+        static_cast<double>(b.other), static_cast<double>(b.pressure),
+        static_cast<double>(b.sediment), static_cast<double>(b.gravity), e.BudgetError());
+}
+
+TEST(EnergyBudget, StartsAtTheInitialStateWithZeroTerms) {
+    Simulation sim(testing::DamBreak(5));
+    const EnergyReport e = sim.Energy();
+    EXPECT_EQ(e.budget.since, 0);
+    EXPECT_EQ(e.budget.potential0, static_cast<Real>(e.now.potential));
+    EXPECT_EQ(e.budget.kinetic0, 0);
+    EXPECT_GT(e.now.potential, 0);
+    EXPECT_EQ(e.BudgetError(), 0);
+}
+
+/// The dam break (L/10 in a closed tank, the default numerics: DS, no shifting), 200 steps to
+/// t = 0.173 s. The PE released goes into KE and the listed terms up to budget_error, which is
+/// the pressure correction's work plus the time error of the move (energy_budget.h).
+/// Measured (x86-64, GCC, release): PE released 27.19 J/m, KE 21.81, DS 1.90, viscous 0.0024,
+/// pressure work 3.58 (0.3 of it the splitting's |g dt|^2 / 2 term, the rest the projection's
+/// own loss), budget_error 3.48 = 12.8 % of the PE released; budget_error - pressure_work
+/// = -0.099 J/m = 0.37 %. Bounds: 16 % and 1.5 %.
+TEST(EnergyBudget, DamBreakBudgetCloses) {
+    const BudgetRun r = RunSteps(testing::DamBreakClosed(10), 200);
+    Print("dam break", r.last);
+    const EnergyReport& e = r.last;
+    const double released = e.budget.potential0 - e.now.potential;
+    EXPECT_GT(e.time, 0.15);
+    EXPECT_GT(released, 5.0);  // J/m: the column has collapsed
+    EXPECT_GT(e.now.kinetic, 0.5 * released);
+    EXPECT_GT(e.budget.viscous, 0);
+    EXPECT_GT(e.budget.ds, 0);
+    EXPECT_GT(e.budget.pressure, 0);
+    EXPECT_LT(std::abs(e.BudgetError()), 0.16 * released);
+    // What the listed terms and the pressure work leave is the time error of the move.
+    EXPECT_LT(std::abs(e.BudgetError() - e.budget.pressure), 0.015 * released);
+}
+
+/// Without gravity PE is constant, so every change of KE must be one of the terms: the budget
+/// error is then the pressure work up to round-off (no stage escapes the brackets). A
+/// turbid column (Model-2, no settling without gravity) with shifting, DS everywhere and
+/// k-epsilon, thrown at 1 m/s onto the floor of a closed tank.
+TEST(EnergyBudget, WithoutGravityTheBudgetErrorIsThePressureWork) {
+    SimulationSettings s = testing::DamBreakClosed(8);
+    s.fluid.gravity = Vec2::Zero();
+    s.fluidBlocks[0].concentration = 0.05;
+    s.sediment.model = SettlingModelKind::Model2;
+    s.turbulence.model = TurbulenceModelKind::KEpsilon;
+    s.scheme.shifting = true;
+    const BudgetRun r = RunSteps(s, 80, Vec2(0.3, -1.0));
+    Print("no gravity", r.last);
+    const EnergyReport& e = r.last;
+    EXPECT_EQ(e.now.potential, 0);
+    EXPECT_EQ(e.budget.gravity, 0);
+    EXPECT_GT(e.budget.kinetic0, 0);
+    EXPECT_LT(e.now.kinetic, e.budget.kinetic0);  // the impact took energy out
+    EXPECT_NE(e.budget.ds, 0);
+    EXPECT_NE(e.budget.shifting, 0);
+    EXPECT_NEAR(e.BudgetError(), e.budget.pressure, 1e-9 * e.budget.kinetic0);
+}
+
+/// Still water without viscosity: the predictor adds exactly g dt, so no viscous work.
+TEST(EnergyBudget, InviscidPredictorDoesNoViscousWork) {
+    SimulationSettings s = testing::Hydrostatic(0.05);
+    s.fluid.nu = 0;
+    const BudgetRun r = RunSteps(s, 20);
+    Print("hydrostatic", r.last);
+    EXPECT_GT(r.last.budget.gravity, 0);
+    EXPECT_LT(std::abs(r.last.budget.viscous), 1e-9 * r.last.budget.gravity);
+}
+
+TEST(EnergyBudget, IsReproducibleBitForBit) {
+    // Two runs of the same case give the same report bit for bit (the sums are serial); the
+    // state pins (tests/unit/replay/state_pin_test.cpp) check that the state is untouched.
+    const SimulationSettings s = testing::DamBreak(6);
+    const BudgetRun a = RunSteps(s, 15), b = RunSteps(s, 15);
+    EXPECT_EQ(a.last.now.potential, b.last.now.potential);
+    EXPECT_EQ(a.last.now.kinetic, b.last.now.kinetic);
+    EXPECT_EQ(a.last.budget.viscous, b.last.budget.viscous);
+    EXPECT_EQ(a.last.budget.pressure, b.last.budget.pressure);
+    EXPECT_EQ(a.last.BudgetError(), b.last.BudgetError());
+}
+
+}  // namespace
+}  // namespace nigori
