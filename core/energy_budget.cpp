@@ -4,18 +4,21 @@
 
 namespace nigori {
 
-MechanicalEnergy MeasureMechanicalEnergy(const ParticleArrays& p, Real d0, const Vec2& g) {
+MechanicalEnergy MeasureMechanicalEnergy(const ParticleArrays& p, Real d0, const Vec2& g,
+                                         Real rho0) {
     const double v0 = double(d0) * double(d0);
     const double gx = g.x(), gy = g.y();
-    double pe = 0, ke = 0;
+    double pe = 0, ke = 0, buoyant = 0;
     for (std::size_t i = 0; i < p.Size(); ++i) {
         if (!IsFluidType(p.type[i])) continue;
         const double m = v0 * double(p.rho[i]);
         const double ux = p.u[i].x(), uy = p.u[i].y();
-        pe -= m * (gx * double(p.x[i].x()) + gy * double(p.x[i].y()));
+        const double gr = gx * double(p.x[i].x()) + gy * double(p.x[i].y());
+        pe -= m * gr;
+        buoyant -= v0 * (double(p.rho[i]) - double(rho0)) * gr;
         ke += 0.5 * m * (ux * ux + uy * uy);
     }
-    return {pe, ke};
+    return {pe, ke, buoyant};
 }
 
 PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar, Real d0,

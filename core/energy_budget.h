@@ -15,7 +15,9 @@
 ///   KE + PE of particles it retires), sediment (settling changing rho and C): -(dKE + dPE)
 ///   across the stage.
 /// gravity is G itself, the work gravity does on the velocities (positive when the flow
-/// falls), which the PE released by the move r^n -> r^{n+1} matches up to the time error.
+/// falls). G and the pressure work both hold the fractional step's 1/2 m |g dt|^2 per step
+/// (u* carries g dt that the correction takes back where the pressure balances gravity), so in
+/// still water both grow by O(dt) while the budget stays closed.
 ///
 /// Why budget_error closes: per step, -(dKE + dPE) = viscous + pressure + ds + shifting +
 /// other + sediment + (released PE of the move - G), so budget_error = (PE0 - PE) - (KE - KE0)
@@ -44,6 +46,7 @@ struct EnergyCounters {
     Real gravity = 0;     ///< J/m, work of gravity on the velocities (put into KE)
     Real potential0 = 0;  ///< J/m, PE when the budget started
     Real kinetic0 = 0;    ///< J/m, KE when the budget started
+    Real buoyant0 = 0;    ///< J/m, buoyant PE (MechanicalEnergy::buoyant) when it started
     /// s, simulated time at which the budget started: the start of the lineage, or the state
     /// restored from a checkpoint older than these counters (format version < 3). < 0: not
     /// started yet (Simulation::Restore starts it at the restored state).
@@ -54,11 +57,17 @@ struct EnergyCounters {
 struct MechanicalEnergy {
     double potential = 0;  ///< PE = -sum m g . x
     double kinetic = 0;    ///< KE = 1/2 sum m |u|^2
+    /// The part of PE of the density differences: -sum (rho - rho0) d0^2 g . x, the potential
+    /// energy that drives a density current (available PE). PE - buoyant is the rho0 part,
+    /// which changes with the volume of the fluid (the particles' mean height) only.
+    double buoyant = 0;
     double Total() const { return potential + kinetic; }
 };
 
-/// PE and KE of the fluid particles of p (spacing d0 in m, gravity g in m/s^2).
-MechanicalEnergy MeasureMechanicalEnergy(const ParticleArrays& p, Real d0, const Vec2& g);
+/// PE, KE and buoyant PE of the fluid particles of p (spacing d0 in m, gravity g in m/s^2,
+/// reference density rho0 in kg/m^3).
+MechanicalEnergy MeasureMechanicalEnergy(const ParticleArrays& p, Real d0, const Vec2& g,
+                                         Real rho0);
 
 /// J/m, what the predictor did to the kinetic energy of the fluid.
 struct PredictorEnergy {

@@ -87,11 +87,12 @@ void Simulation::StartEnergyBudget() {
     ctr.energy = EnergyCounters{};
     ctr.energy.potential0 = static_cast<Real>(e.potential);
     ctr.energy.kinetic0 = static_cast<Real>(e.kinetic);
+    ctr.energy.buoyant0 = static_cast<Real>(e.buoyant);
     ctr.energy.since = ctr.time;
 }
 
 MechanicalEnergy Simulation::MechanicalEnergyNow() const {
-    return MeasureMechanicalEnergy(particles, ref.d0, settings.fluid.gravity);
+    return MeasureMechanicalEnergy(particles, ref.d0, settings.fluid.gravity, settings.fluid.rho0);
 }
 
 EnergyReport Simulation::Energy() const {

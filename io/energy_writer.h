@@ -10,12 +10,15 @@ namespace nigori {
 
 /// Writes rows under the header
 /// `time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,other_work,
-/// pressure_work,sediment_work,budget_error,gravity_work,budget_start`: time and budget_start
-/// in s, every other column in J/m (per metre of span). The work columns are cumulative since
+/// pressure_work,sediment_work,budget_error,gravity_work,budget_start,buoyant_potential_energy,
+/// buoyant_released`: time and budget_start in s, every other column in J/m (per metre of
+/// span). The work columns are cumulative since
 /// budget_start (the start of the lineage, or the restored state of a checkpoint older than
 /// the energy counters) and positive where the term takes mechanical energy out of the flow;
 /// gravity_work is the work of gravity on the velocities (positive: put into KE). budget_error
-/// = (PE0 - PE) - (KE - KE0) - viscous - ds - shifting - other - sediment. Values are written
+/// = (PE0 - PE) - (KE - KE0) - viscous - ds - shifting - other - sediment. The buoyant PE is
+/// that of the density differences, -sum (rho - rho0) d0^2 g . x (MechanicalEnergy::buoyant),
+/// buoyant_released its release since budget_start. Values are written
 /// in the shortest form that reads back to the same bits; flushed after every row.
 class EnergyWriter {
   public:

@@ -139,15 +139,17 @@ std::string Json(const std::string& path, const CheckpointSummary& s) {
         JsonNumber(k.sedimentInitial), JsonNumber(k.sedimentRetired),
         k.frontPassTime >= 0 ? JsonNumber(k.frontPassTime) : std::string("null"));
     const EnergyCounters& e = k.energy;
-    out += e.since < 0 ? std::string(", \"energy\": null")
-                       : fmt::format(
-                             ", \"energy\": {{\"since\": {}, \"potential0\": {}, \"kinetic0\": {}, "
-                             "\"viscous\": {}, \"ds\": {}, \"shifting\": {}, \"other\": {}, "
-                             "\"pressure\": {}, \"sediment\": {}, \"gravity\": {}}}",
-                             JsonNumber(e.since), JsonNumber(e.potential0), JsonNumber(e.kinetic0),
-                             JsonNumber(e.viscous), JsonNumber(e.ds), JsonNumber(e.shifting),
-                             JsonNumber(e.other), JsonNumber(e.pressure), JsonNumber(e.sediment),
-                             JsonNumber(e.gravity));
+    out +=
+        e.since < 0
+            ? std::string(", \"energy\": null")
+            : fmt::format(
+                  ", \"energy\": {{\"since\": {}, \"potential0\": {}, \"kinetic0\": {}, "
+                  "\"buoyant0\": {}, \"viscous\": {}, \"ds\": {}, \"shifting\": {}, \"other\": {}, "
+                  "\"pressure\": {}, \"sediment\": {}, \"gravity\": {}}}",
+                  JsonNumber(e.since), JsonNumber(e.potential0), JsonNumber(e.kinetic0),
+                  JsonNumber(e.buoyant0), JsonNumber(e.viscous), JsonNumber(e.ds),
+                  JsonNumber(e.shifting), JsonNumber(e.other), JsonNumber(e.pressure),
+                  JsonNumber(e.sediment), JsonNumber(e.gravity));
     out +=
         fmt::format(", \"parent\": {}", c->parent ? ParentJson(*c->parent) : std::string("null"));
     std::string fields;

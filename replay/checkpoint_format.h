@@ -22,7 +22,7 @@
 ///
 ///   The payload is, in order: the resolved case text (string); the SimulationCounters
 ///   (counters_archive.h; version 2 adds frontPassTime after sedimentRetired, version 3 the energy
-///   budget after that, ten reals); the state hash and
+///   budget after that, eleven reals); the state hash and
 ///   particle count again; the parent (a flag, then checkpoint path, state hash, file hash, time,
 ///   step and the changed keys as (key, from, to) strings); the number of fields, then per State
 ///   field of the registry: name, unit, element type (u8, FieldElement), count (u64) and count *

@@ -2,8 +2,8 @@
 /// cereal serialisation of SimulationCounters (checkpoint payload). Format version 1 stored
 /// the members up to sedimentRetired; version 2 adds frontPassTime (a version-1 state has
 /// none: -1, the front is looked for again); version 3 adds the energy budget (EnergyCounters,
-/// energy_budget.h: the seven terms, PE0, KE0, since; a version-1 or -2 state has none:
-/// since = -1, and Simulation::Restore starts the budget at the restored state).
+/// energy_budget.h: the seven terms, PE0, KE0, buoyant PE0, since; a version-1 or -2 state has
+/// none: since = -1, and Simulation::Restore starts the budget at the restored state).
 ///
 /// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
 /// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
@@ -48,7 +48,7 @@ static_assert(detail::MemberCount<SimulationCounters>() == 10,
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
 
-static_assert(detail::MemberCount<EnergyCounters>() == 10,
+static_assert(detail::MemberCount<EnergyCounters>() == 11,
               "EnergyCounters gained or lost a member: store it in save()/load() of "
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
@@ -56,13 +56,13 @@ static_assert(detail::MemberCount<EnergyCounters>() == 10,
 template <class Archive>
 void save(Archive& ar, const EnergyCounters& e) {
     ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
-       e.kinetic0, e.since);
+       e.kinetic0, e.buoyant0, e.since);
 }
 
 template <class Archive>
 void load(Archive& ar, EnergyCounters& e) {
     ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
-       e.kinetic0, e.since);
+       e.kinetic0, e.buoyant0, e.since);
 }
 
 template <class Archive>

@@ -63,7 +63,8 @@ OUT contains:
                        viscous_dissipation, ds_work, shifting_work, other_work (wall guard,
                        retired particles), pressure_work, sediment_work; budget_error (PE
                        released - KE gained - viscous, ds, shifting, other, sediment),
-                       gravity_work, budget_start (s)
+                       gravity_work, budget_start (s), buoyant_potential_energy
+                       (-sum (rho - rho0) V g.x) and buoyant_released (since budget_start)
   front.csv            with a current_front probe, at the diagnostics times: time, t_f (time
                        since the front reached diagnostics.front_reference_x; empty before),
                        x_front (m)

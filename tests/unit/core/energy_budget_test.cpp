@@ -25,10 +25,11 @@ TEST(EnergyBudget, MeasuresFluidParticlesOnlyWithTheirDensity) {
     p.u[2] = p.u[3] = Vec2(5, 5);
     const Real d0 = 0.1;
     const Vec2 g(0, -10);
-    const MechanicalEnergy e = MeasureMechanicalEnergy(p, d0, g);
+    const MechanicalEnergy e = MeasureMechanicalEnergy(p, d0, g, 1000.0);
     // m = rho d0^2: 10 and 15 kg/m.
     EXPECT_NEAR(e.kinetic, 0.5 * 10 * 1 + 0.5 * 15 * 4, 1e-12);
     EXPECT_NEAR(e.potential, 10 * 10 * 2.0 + 15 * 10 * 3.0, 1e-12);
+    EXPECT_NEAR(e.buoyant, 5 * 10 * 3.0, 1e-12);  // only the denser one, by its excess
 
     // The predictor: dKE exact, G = sum m (u + du/2) . g dt.
     std::vector<Vec2> uStar = p.u;
@@ -38,7 +39,7 @@ TEST(EnergyBudget, MeasuresFluidParticlesOnlyWithTheirDensity) {
     uStar[2] += Vec2(100, 100);  // a wall: not counted
     const PredictorEnergy pr = MeasurePredictor(p, uStar, d0, g, dt);
     p.u = uStar;
-    const MechanicalEnergy star = MeasureMechanicalEnergy(p, d0, g);
+    const MechanicalEnergy star = MeasureMechanicalEnergy(p, d0, g, 1000.0);
     EXPECT_NEAR(pr.dKinetic, star.kinetic - e.kinetic, 1e-12);
     EXPECT_NEAR(pr.kineticStar, star.kinetic, 1e-12);
     const double g0 = 10 * ((1 + 0.15) * 0 + (0 - 0.05) * -10) * dt;

@@ -245,7 +245,12 @@ TEST_F(ReplayCli, BranchFromAVersion2CheckpointStartsTheEnergyBudgetThere) {
     int rows = 0;
     while (std::getline(in, line)) {
         ++rows;
-        EXPECT_EQ(line.substr(line.rfind(',') + 1), "0.003") << line;
+        std::vector<std::string> cells;
+        std::istringstream row(line);
+        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+        ASSERT_EQ(cells.size(), 14u) << line;
+        EXPECT_EQ(cells[11], "0.003") << line;                    // budget_start
+        EXPECT_EQ(cells[9], rows == 1 ? "0" : cells[9]) << line;  // no error at the start
     }
     EXPECT_GE(rows, 2);
     EXPECT_TRUE(Contains(ReadFile(branch / "run.log"),

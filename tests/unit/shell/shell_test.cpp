@@ -176,8 +176,8 @@ TEST_F(Shell, BranchEqualsNigoriBranchAndRunsContinueExactly) {
     ASSERT_EQ(c.exitCode, 0) << c.output;
     const auto files = ListCheckpoints((saved / "checkpoints").string());
     ASSERT_EQ(files.size(), 1u) << c.output;
-    for (const char* name :
-         {"case.resolved.toml", "lineage.toml", "diagnostics.csv", "fields/fields.xmf", "run.log"})
+    for (const char* name : {"case.resolved.toml", "lineage.toml", "diagnostics.csv", "energy.csv",
+                             "fields/fields.xmf", "run.log"})
         EXPECT_TRUE(fs::exists(saved / name)) << name;
 
     // nigori branch from the saved checkpoint with the same --set.
@@ -200,6 +200,10 @@ TEST_F(Shell, BranchEqualsNigoriBranchAndRunsContinueExactly) {
     const auto s = ListCheckpoints((straight / "checkpoints").string());
     EXPECT_EQ(StateHash(c.output, 1), HashText(ReadCheckpointFile(s.back().path).stateHash))
         << c.output;
+    // The saved energy.csv (the shell's rows to 0.05 s) is the run's up to then.
+    const std::string savedEnergy = ReadFile(saved / "energy.csv");
+    EXPECT_GT(std::count(savedEnergy.begin(), savedEnergy.end(), '\n'), 2);
+    EXPECT_EQ(ReadFile(straight / "energy.csv").substr(0, savedEnergy.size()), savedEnergy);
 
     // The saved directory is a run directory: nigori resume continues it.
     const Command resumed = RunNigori(
