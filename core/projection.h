@@ -59,8 +59,7 @@ class Projection {
     std::vector<Real>& WallViscosity() { return nuWall; }
     /// m, r* of the last Predict (the pre-correction positions DS pushes pairs along).
     const std::vector<Vec2>& PredictedPositions() const { return xStar; }
-    /// m/s, u* of the last Predict (fluid; other particles their u): the energy budget's
-    /// predictor and pressure work.
+    /// m/s, u* of the last Predict.
     const std::vector<Vec2>& PredictedVelocities() const { return uStar; }
     /// 1/m^2, n* at r* of the last Predict (fluid and wall particles).
     const std::vector<Real>& PredictedNumberDensity() const { return nStar; }
