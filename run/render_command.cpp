@@ -46,6 +46,9 @@ std::size_t Nearest(const std::vector<SnapshotRef>& s, double t, double close, b
     return best;
 }
 
+/// The most multiples of --every a render walks through.
+constexpr double MaxEveryFrames = 1e6;
+
 /// Half the typical interval between snapshots: a time closer than this to one is "at" it.
 double Closeness(const std::vector<SnapshotRef>& s) {
     std::vector<double> gaps;
@@ -117,6 +120,14 @@ std::vector<std::size_t> PickSnapshots(const std::vector<SnapshotRef>& all,
     if (!wanted.empty()) {
         for (const double t : wanted) pick.push_back(Nearest(all, t, close, opt.quiet));
     } else if (opt.every > 0) {
+        // A tiny --every would loop over ~span/every multiples (issue 15 item 2: 1e-12 hung).
+        const double multiples = (all.back().time - all.front().time) / opt.every;
+        if (!(multiples <= MaxEveryFrames)) {
+            throw std::invalid_argument(fmt::format(
+                "--every {:g} asks for {:.3g} frames over t = {:g} .. {:g} s, more than {}: give "
+                "a larger --every (or none: every snapshot)",
+                opt.every, multiples, all.front().time, all.back().time, MaxEveryFrames));
+        }
         const double eps = 1e-6 * opt.every;
         for (double k = std::ceil(all.front().time / opt.every - 1e-6);
              k * opt.every <= all.back().time + eps; k += 1) {

@@ -19,6 +19,7 @@
 #include "run/lineage_tree.h"
 #include "run/render_cli.h"
 #include "run/run.h"
+#include "run/threads.h"
 #include "shell_cli.h"
 #include "tune_malloc.h"
 
@@ -302,9 +303,10 @@ CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
         ->type_name("T")
         ->check(StopTime);
     run->add_option("--threads", args.threads,
-                    "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
+                    "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                    "cores (default)")
         ->type_name("N")
-        ->check(CLI::NonNegativeNumber);
+        ->check(nigori::ThreadCountCheck());
     run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     run->add_flag("--stop-at-front", args.stopAtFront,
                   "Stop after the step at which the density-current front (the first "
@@ -328,9 +330,10 @@ CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
         ->check(StopTime);
     resume
         ->add_option("--threads", args.threads,
-                     "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
+                     "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                     "cores (default)")
         ->type_name("N")
-        ->check(CLI::NonNegativeNumber);
+        ->check(nigori::ThreadCountCheck());
     resume->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     resume->add_flag("--stop-at-front", args.stopAtFront,
                      "Stop once the density-current front has reached "
@@ -364,9 +367,10 @@ CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
         ->check(StopTime);
     branch
         ->add_option("--threads", args.threads,
-                     "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
+                     "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                     "cores (default)")
         ->type_name("N")
-        ->check(CLI::NonNegativeNumber);
+        ->check(nigori::ThreadCountCheck());
     branch->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     branch->footer(BranchFooter);
     return branch;
@@ -469,6 +473,9 @@ int main(int argc, char** argv) {
     Commands commands;
     AddCommands(app, commands);
 
+    // Before any parallel region: OMP_NUM_THREADS=100000 would crash libgomp.
+    if (const std::string w = nigori::ClampDefaultThreads(); !w.empty())
+        std::fprintf(stderr, "warning: %s\n", w.c_str());
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

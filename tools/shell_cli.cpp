@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "run/threads.h"
 #include "shell/session.h"
 
 namespace nigori::cli {
@@ -64,9 +65,10 @@ CLI::App* AddShellCommand(CLI::App& app, shell::ConsoleOptions& o) {
         ->type_name("FILE")
         ->check(CLI::ExistingFile);
     cmd->add_option("--threads", o.threads,
-                    "Number of OpenMP threads; 0: OMP_NUM_THREADS or all cores (default)")
+                    "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                    "cores (default)")
         ->type_name("N")
-        ->check(CLI::NonNegativeNumber);
+        ->check(nigori::ThreadCountCheck());
     cmd->add_option("--history", o.history,
                     "History file of interactive sessions (default ~/.nigori_history; '' for none)")
         ->type_name("FILE");

@@ -12,20 +12,44 @@ namespace nigori::casekeys {
 
 namespace {
 
+/// An output interval (s): 0 where allowed (off), else at least time.min_dt. Outputs land on
+/// steps, so a shorter interval asks for steps below the smallest one and never ends (issue 15
+/// item 2: 1e-320 hung before the first step).
+KeyDef OutputInterval(KeyDef d, bool zeroAllowed) {
+    d.allowedText = zeroAllowed ? "0 or >= time.min_dt" : ">= time.min_dt";
+    d.check = [zeroAllowed](const Case& c, std::size_t, const KeyValue& v) -> std::string {
+        const Real t = std::get<Real>(v);
+        if (zeroAllowed && t == 0) return "";
+        if (t < c.sim.time.minDt) {
+            return fmt::format(
+                "{} s is shorter than time.min_dt = {} s; outputs land on steps, so such an "
+                "interval never ends: give {}at least time.min_dt",
+                t, c.sim.time.minDt, zeroAllowed ? "0 (off) or " : "");
+        }
+        return "";
+    };
+    return d;
+}
+
 /// dir, the field and diagnostics intervals and the checkpoints.
 void AddFileKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Text("output.dir", "output directory; empty: the one given with -o",
                         NIGORI_FIELD(c.output.dir)));
-    keys.push_back(Number("output.field_every", "s", AtLeast(0),
-                          "interval of particle field output; 0: first and last only",
-                          NIGORI_FIELD(c.output.fieldEvery)));
-    keys.push_back(Number("output.diagnostics_every", "s", GreaterThan(0),
-                          "interval of diagnostics.csv rows",
-                          NIGORI_FIELD(c.output.diagnosticsEvery)));
-    keys.push_back(Number("output.checkpoint_every", "s", AtLeast(0),
-                          "simulated time between checkpoints in OUT/checkpoints (taken after the "
-                          "step that reaches it); 0: only at the end and on SIGINT/SIGTERM",
-                          NIGORI_FIELD(c.output.checkpointEvery)));
+    keys.push_back(
+        OutputInterval(Number("output.field_every", "s", AtLeast(0),
+                              "interval of particle field output; 0: first and last only",
+                              NIGORI_FIELD(c.output.fieldEvery)),
+                       true));
+    keys.push_back(OutputInterval(
+        Number("output.diagnostics_every", "s", GreaterThan(0), "interval of diagnostics.csv rows",
+               NIGORI_FIELD(c.output.diagnosticsEvery)),
+        false));
+    keys.push_back(OutputInterval(
+        Number("output.checkpoint_every", "s", AtLeast(0),
+               "simulated time between checkpoints in OUT/checkpoints (taken after the step that "
+               "reaches it); 0: only at the end and on SIGINT/SIGTERM",
+               NIGORI_FIELD(c.output.checkpointEvery)),
+        true));
     keys.push_back(Number("output.checkpoint_wall_minutes", "min", AtLeast(0),
                           "wall time between checkpoints, besides checkpoint_every; 0: off",
                           NIGORI_FIELD(c.output.checkpointWallMinutes)));
@@ -99,10 +123,11 @@ KeyDef FrameRange() {
 
 void AddOutputKeys(std::vector<KeyDef>& keys) {
     AddFileKeys(keys);
-    keys.push_back(Number("output.frame_every", "s", AtLeast(0),
-                          "interval of PNG frames OUT/frames/frame_NNNNN.png (NNNNN = t / "
-                          "frame_every); 0: no frames",
-                          NIGORI_FIELD(c.output.frameEvery)));
+    keys.push_back(OutputInterval(Number("output.frame_every", "s", AtLeast(0),
+                                         "interval of PNG frames OUT/frames/frame_NNNNN.png "
+                                         "(NNNNN = t / frame_every); 0: no frames",
+                                         NIGORI_FIELD(c.output.frameEvery)),
+                                  true));
     keys.push_back(FrameField());
     keys.push_back(FrameSize());
     keys.push_back(FrameRange());

@@ -1,6 +1,8 @@
 // Arguments of the run commands that must be refused before anything is written.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "replay_test_support.h"
 
 namespace nigori {
@@ -32,6 +34,55 @@ TEST(CliArgs, UntilMustBeAFiniteTime) {
         replaytest::RunNigori({"resume", dir.path.string(), "--until", "nan"}, dir / "log");
     EXPECT_NE(resume.exitCode, 0);
     EXPECT_TRUE(Contains(resume.output, "finite time")) << resume.output;
+}
+
+// Issue 15 item 9: --threads 100000 (or OMP_NUM_THREADS=100000) crashed in libgomp.
+TEST(CliArgs, ThreadCountIsLimited) {
+    TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const replaytest::Command many = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", (dir / "many").string(), "--threads", "100000", "-q"},
+        dir / "log");
+    EXPECT_NE(many.exitCode, 0);
+    EXPECT_TRUE(Contains(many.output, "four per core")) << many.output;
+    EXPECT_FALSE(fs::exists(dir / "many"));
+    ::setenv("OMP_NUM_THREADS", "100000", 1);
+    const replaytest::Command env = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", (dir / "env").string(), "--until", "0.01", "-q"},
+        dir / "log");
+    ::unsetenv("OMP_NUM_THREADS");
+    EXPECT_EQ(env.exitCode, 0) << env.output;
+    EXPECT_TRUE(Contains(env.output, "OMP_NUM_THREADS")) << env.output;
+}
+
+// Issue 15 item 2: output intervals below time.min_dt looped forever; so did render --every
+// 1e-12.
+TEST(CliArgs, TinyOutputIntervalsAreRefused) {
+    TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    for (const std::string set :
+         {"output.diagnostics_every=1e-320", "output.checkpoint_every=5e-324",
+          "output.field_every=1e-15", "output.frame_every=1e-300"}) {
+        const fs::path out = dir / "tiny";
+        const replaytest::Command c = replaytest::RunNigori(
+            {"run", casePath.string(), "-o", out.string(), "--set", set, "-q"}, dir / "log");
+        EXPECT_NE(c.exitCode, 0) << set;
+        EXPECT_TRUE(Contains(c.output, set.substr(0, set.find('=')))) << c.output;
+        EXPECT_TRUE(Contains(c.output, "time.min_dt")) << c.output;
+        EXPECT_FALSE(fs::exists(out)) << set;
+    }
+    const fs::path run = dir / "run";
+    ASSERT_EQ(
+        replaytest::RunNigori(
+            {"run", casePath.string(), "-o", run.string(), "--until", "0.05", "-q"}, dir / "log")
+            .exitCode,
+        0);
+    const replaytest::Command render = replaytest::RunNigori(
+        {"render", run.string(), "-o", (dir / "frames").string(), "--every", "1e-12"}, dir / "log");
+    EXPECT_NE(render.exitCode, 0);
+    EXPECT_TRUE(Contains(render.output, "--every")) << render.output;
 }
 
 }  // namespace
