@@ -242,6 +242,34 @@ std::string ReadAll(const std::string& path) {
     }
     std::string out;
     char chunk[1 << 16];
+    // The header first: a file larger than the checkpoint its header announces (issue 15 item
+    // 5: an 8 GB file where a checkpoint should be ran out of memory) is refused before the
+    // rest is read; a file that is no checkpoint at all is not read past its header.
+    const auto fileBytes = static_cast<std::uint64_t>(st.st_size);
+    while (out.size() < fmtck::HeaderBytes) {
+        const ssize_t n = ::read(fd, chunk, fmtck::HeaderBytes - out.size());
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        out.append(chunk, static_cast<std::size_t>(n));
+    }
+    if (out.size() < fmtck::HeaderBytes ||
+        std::memcmp(out.data(), fmtck::Magic, sizeof fmtck::Magic) != 0) {
+        ::close(fd);
+        return out;  // DecodeCheckpoint says what is wrong with it
+    }
+    const std::uint64_t announced = TotalBytes(GetLE(out, fmtck::OffsetPayloadBytes, 8));
+    if (fileBytes > announced) {
+        ::close(fd);
+        Fail(path, fmt::format("damaged: {} bytes, but its header announces {} (trailing bytes, "
+                               "or a damaged header)",
+                               fileBytes, announced));
+    }
+    try {
+        out.reserve(static_cast<std::size_t>(fileBytes));
+    } catch (const std::exception&) {
+        ::close(fd);
+        Fail(path, fmt::format("cannot read its {} bytes into memory", fileBytes));
+    }
     for (;;) {
         const ssize_t n = ::read(fd, chunk, sizeof chunk);
         if (n < 0 && errno == EINTR) continue;

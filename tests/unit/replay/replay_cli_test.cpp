@@ -138,6 +138,28 @@ TEST_F(ReplayCli, ResumeAfterDamagedNewestCheckpointContinuesExactly) {
               fs::path(files[files.size() - 3].path).filename().string());
 }
 
+// Issue 15 item 5: an 8 GB file where the newest checkpoint should be (here sparse) aborted
+// inspect, resume and branch with bad_alloc; now each refuses it from its header and size, and
+// resume falls back to the checkpoint before it.
+TEST_F(ReplayCli, AHugeFileWhereACheckpointShouldBeIsRefusedAndResumeFallsBack) {
+    const fs::path copy = dir / "huge";
+    fs::copy(parent, copy, fs::copy_options::recursive);
+    fs::remove(Checkpoints(copy).back().path);
+    const std::string huge = Checkpoints(copy).back().path;
+    fs::resize_file(huge, std::uintmax_t(8) << 30);
+    const Command inspect = RunNigori({"inspect", huge}, dir / "inspect.log");
+    EXPECT_NE(inspect.exitCode, 0);
+    EXPECT_TRUE(replaytest::Contains(inspect.output, "damaged")) << inspect.output;
+    const Command branch =
+        RunNigori({"branch", huge, "-o", (dir / "hb").string(), "-q"}, dir / "branch.log");
+    EXPECT_NE(branch.exitCode, 0);
+    EXPECT_TRUE(replaytest::Contains(branch.output, "damaged")) << branch.output;
+    EXPECT_FALSE(fs::exists(dir / "hb"));
+    ASSERT_EQ(ResumeRun(copy.string(), Options(copy, 0.1, 2)), ExitOk);
+    EXPECT_EQ(FinalHash(copy), parentHash);
+    EXPECT_TRUE(fs::exists(huge + ".damaged"));
+}
+
 TEST_F(ReplayCli, ResumeFromTheEndOfAShorterRunContinuesExactly) {
     // The parent stopped at 0.1 s, an output time: going on equals running further at once.
     ASSERT_EQ(ResumeRun(parent.string(), Options(parent, 0.15)), ExitOk);
