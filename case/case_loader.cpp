@@ -182,6 +182,52 @@ std::string DefaultName(const std::string& sourceName) {
     return stem.empty() ? "case" : stem;
 }
 
+/// Length of the valid UTF-8 sequence at s[i], or 0 if none starts there (RFC 3629: no
+/// overlong forms, no surrogates, nothing above U+10FFFF).
+std::size_t Utf8SequenceAt(const std::string& s, std::size_t i) {
+    const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+    const unsigned char c = b(i);
+    if (c < 0x80) return 1;
+    std::size_t n = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c >= 0xC2 && c <= 0xDF) {
+        n = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+        n = 3;
+        if (c == 0xE0) lo = 0xA0;
+        if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+        n = 4;
+        if (c == 0xF0) lo = 0x90;
+        if (c == 0xF4) hi = 0x8F;
+    } else {
+        return 0;
+    }
+    if (i + n > s.size()) return 0;
+    if (b(i + 1) < lo || b(i + 1) > hi) return 0;
+    for (std::size_t k = 2; k < n; ++k)
+        if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+    return n;
+}
+
+/// s with every byte that is not part of valid UTF-8 written as \xNN; "" in ok if all valid.
+std::string EscapeInvalidUtf8(const std::string& s, bool& ok) {
+    std::string out;
+    ok = true;
+    for (std::size_t i = 0; i < s.size();) {
+        const std::size_t n = Utf8SequenceAt(s, i);
+        if (n == 0) {
+            ok = false;
+            out += fmt::format("\\x{:02X}", static_cast<unsigned char>(s[i]));
+            ++i;
+        } else {
+            out.append(s, i, n);
+            i += n;
+        }
+    }
+    return out;
+}
+
 std::string Trim(const std::string& s) {
     const auto first = s.find_first_not_of(" \t");
     if (first == std::string::npos) {
@@ -292,6 +338,15 @@ class Loader final : public casekeys::KeyContext {
 
     /// Inserts one "KEY=VALUE" override into the parsed table, replacing what the file has.
     void ApplyOverride(toml::table& root, const std::string& text) {
+        // A case is UTF-8 text (TOML); other bytes would make a checkpoint whose case can
+        // never be read back (issue 15 item 10).
+        bool utf8 = true;
+        const std::string shown = EscapeInvalidUtf8(text, utf8);
+        if (!utf8) {
+            throw CaseError("--set " + shown, 0, 0, "",
+                            "the text is not valid UTF-8 (bytes shown as \\xNN); case files and "
+                            "--set values must be UTF-8");
+        }
         const std::string where = "--set " + text;
         const auto eq = text.find('=');
         if (eq == std::string::npos || Trim(text.substr(0, eq)).empty()) {

@@ -324,6 +324,18 @@ TEST(CaseOverrides, BadValueNamesOverrideAndKey) {
                          "--set time.min_dt=1: time.min_dt: time.min_dt (1.0) must be less"));
 }
 
+// Issue 15 item 10: non-UTF-8 bytes through --set made a run whose checkpoints could never be
+// read back.
+TEST(CaseOverrides, NonUtf8TextIsRefused) {
+    const std::string e = ErrorOf(kMinimal, {std::string("name=caf\xE9") + "\xFF"});
+    EXPECT_TRUE(Contains(e, "--set name=caf\\xE9\\xFF")) << e;
+    EXPECT_TRUE(Contains(e, "not valid UTF-8")) << e;
+    // Valid multi-byte text is fine; an overlong form and a surrogate are not.
+    EXPECT_EQ(ErrorOf(kMinimal, {"name=caf\xC3\xA9 \xE6\xB0\xB4"}), "");
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal, {"name=\xC0\xAF"}), "UTF-8"));
+    EXPECT_TRUE(Contains(ErrorOf(kMinimal, {"name=\xED\xA0\x80"}), "UTF-8"));
+}
+
 TEST(CaseOverrides, UnknownKeyIsRejectedWithSuggestion) {
     const std::string message = ErrorOf(kMinimal, {"time.ends=2"});
     EXPECT_TRUE(Contains(message, "--set time.ends=2: time.ends: unknown key"));
