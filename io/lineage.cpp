@@ -57,6 +57,7 @@ void WriteLineage(const std::string& runDir, const Lineage& l) {
     t.insert("run", l.run);
     t.insert("case", l.caseName);
     t.insert("created", l.created);
+    if (l.until) t.insert("until", *l.until);
     if (l.parent) {
         const CheckpointParent& p = *l.parent;
         toml::table parent;
@@ -116,6 +117,7 @@ std::optional<Lineage> ReadLineage(const std::string& runDir) {
         l.run = Get<std::string>(root["run"], "run");
         l.caseName = Get<std::string>(root["case"], "case");
         l.created = Get<std::string>(root["created"], "created");
+        if (root["until"]) l.until = Get<double>(root["until"], "until");
         if (const auto parent = root["parent"]; parent.is_table()) {
             CheckpointParent p;
             l.parentRun = Get<std::string>(parent["run"], "parent.run");

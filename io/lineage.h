@@ -28,6 +28,9 @@ struct Lineage {
     std::string parentRun;
     std::optional<CheckpointParent> parent;  ///< absent for a run started with `nigori run`
     std::vector<ResumeRecord> resumes;
+    /// s, the stop time the run was started (or last resumed) with by --until; absent: the
+    /// case's time.end. `nigori resume` without --until continues to it.
+    std::optional<double> until;
 };
 
 /// "OUT/lineage.toml".

@@ -57,6 +57,10 @@ struct Prepared {
     std::vector<std::string> movedAside;
     std::string lineageWarning;
     std::string lockNote;  ///< a stale lock taken over
+    /// s, the stop time: --until, else (resume) the --until the run was started with, else
+    /// time.end (< 0).
+    double until = -1;
+    std::string untilNote;  ///< how a resume's stop time was chosen, for the log
 };
 
 void LogStart(spdlog::logger& log, const Launch& l, const RunDirectory& dir, const Prepared& prep) {
@@ -210,7 +214,8 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
     LogStart(log, l, dir, prepared);
     const double setupSeconds = l.setupSeconds + Seconds(started);
     const double tStart = sim.Time();
-    const double tEnd = opt.until >= 0 ? opt.until : static_cast<double>(c.sim.time.end);
+    const double tEnd = prepared.until >= 0 ? prepared.until : static_cast<double>(c.sim.time.end);
+    if (!prepared.untilNote.empty()) log.info("{}", prepared.untilNote);
     log.info("{} particles ({} fluid), spacing {} m; simulating t = {} .. {} s (setup {:.2f} s)",
              sim.Particles().Size(), sim.NumFluid(), static_cast<double>(c.sim.particles.spacing),
              tStart, tEnd, setupSeconds);
@@ -286,11 +291,24 @@ Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir
     lineage.created = UtcNow();
     lineage.parent = l.parent;
     lineage.parentRun = l.parentRun;
+    prepared.until = opt.until;
+    if (opt.until >= 0) lineage.until = opt.until;
     if (l.mode == StartMode::Resume) {
         try {
             if (auto earlier = ReadLineage(dir.Root().string())) lineage = std::move(*earlier);
         } catch (const std::exception& e) {
             prepared.lineageWarning = fmt::format("{}; writing it anew", e.what());
+        }
+        // Without --until a resume continues the run it was: to its own --until (issue 15
+        // item 12); with one, that is the run's stop time from now on.
+        if (opt.until >= 0) {
+            lineage.until = opt.until;
+        } else if (lineage.until) {
+            prepared.until = *lineage.until;
+            prepared.untilNote = fmt::format(
+                "continuing to t = {} s, the --until the run was started with (pass --until T "
+                "to go elsewhere)",
+                *lineage.until);
         }
         lineage.resumes.push_back({fs::path(l.from).filename().string(),
                                    static_cast<double>(l.start.sim->Time()),

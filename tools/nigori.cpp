@@ -119,7 +119,9 @@ What happens in OUT:
   run.log              appended to
   lineage.toml         gets a [[resume]] entry
 
-A run stopped by --until T ends with a step landing on T; resuming from that last checkpoint
+Without --until a resume goes to where the run was going: the --until it was started (or last
+resumed) with, kept in lineage.toml, else time.end. A run stopped by --until T ends with a step
+landing on T; resuming from that last checkpoint
 reproduces a longer uninterrupted run exactly when T is a field or diagnostics output time.
 
 Exit status: 0 done; 1 no valid checkpoint, a checkpoint of another case, or an I/O error
@@ -325,7 +327,8 @@ CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
         ->check(CLI::ExistingDirectory);
     resume
         ->add_option("--until", args.until,
-                     "Stop at this simulated time instead of time.end of the run's case")
+                     "Stop at this simulated time; default: the --until the run was started "
+                     "(or last resumed) with, else time.end of the run's case")
         ->type_name("T")
         ->check(StopTime);
     resume

@@ -160,6 +160,24 @@ TEST_F(ReplayCli, AHugeFileWhereACheckpointShouldBeIsRefusedAndResumeFallsBack) 
     EXPECT_TRUE(fs::exists(huge + ".damaged"));
 }
 
+// Issue 15 item 12: a run started with --until T (the parent: 0.1 s of a case with time.end =
+// 1 s), killed and resumed without --until, must end at T as the run it was, not at time.end.
+TEST_F(ReplayCli, ResumeWithoutUntilContinuesToTheRunsOwnUntil) {
+    const fs::path copy = dir / "killed";
+    fs::copy(parent, copy, fs::copy_options::recursive);
+    fs::remove(Checkpoints(copy).back().path);  // killed before its final checkpoint
+    ASSERT_EQ(ResumeRun(copy.string(), Options(copy, -1, 2)), ExitOk);
+    EXPECT_EQ(FinalHash(copy), parentHash);
+    EXPECT_NEAR(ReadCheckpointFile(Checkpoints(copy).back().path).counters.time, 0.1, 1e-12);
+    EXPECT_EQ(ReadFile(copy / "diagnostics.csv"), ReadFile(parent / "diagnostics.csv"));
+    EXPECT_TRUE(replaytest::Contains(ReadFile(copy / "run.log"), "the --until the run was"));
+    // An explicit --until is the run's stop time from then on.
+    ASSERT_EQ(ResumeRun(copy.string(), Options(copy, 0.12, 2)), ExitOk);
+    fs::remove(Checkpoints(copy).back().path);
+    ASSERT_EQ(ResumeRun(copy.string(), Options(copy, -1, 2)), ExitOk);
+    EXPECT_NEAR(ReadCheckpointFile(Checkpoints(copy).back().path).counters.time, 0.12, 1e-12);
+}
+
 TEST_F(ReplayCli, ResumeFromTheEndOfAShorterRunContinuesExactly) {
     // The parent stopped at 0.1 s, an output time: going on equals running further at once.
     ASSERT_EQ(ResumeRun(parent.string(), Options(parent, 0.15)), ExitOk);
