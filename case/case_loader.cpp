@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -228,6 +229,77 @@ std::string EscapeInvalidUtf8(const std::string& s, bool& ok) {
     return out;
 }
 
+/// Deepest nesting a case may use: arrays, inline tables and dotted names together.
+constexpr int MaxNesting = 64;
+
+/// Refuses TOML text nested deeper than MaxNesting (brackets, braces, or dots in a name)
+/// before the parser sees it: toml++ recurses per level, and a header 50 000 levels deep
+/// overflowed the stack (issue 15 item 11). Strings and comments are skipped.
+void CheckNesting(const std::string& text, const std::string& source) {
+    int depth = 0, dots = 0, line = 1, column = 0;
+    enum class In { Code, Basic, Literal, MultiBasic, MultiLiteral, Comment } in = In::Code;
+    const auto starts = [&](std::size_t i, const char* what) {
+        return text.compare(i, 3, what) == 0;
+    };
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char ch = text[i];
+        ++column;
+        if (ch == '\n') {
+            ++line;
+            column = 0;
+            dots = 0;
+            if (in == In::Comment || in == In::Basic || in == In::Literal) in = In::Code;
+            continue;
+        }
+        switch (in) {
+            case In::Comment:
+                continue;
+            case In::Basic:
+                if (ch == '\\')
+                    ++i;
+                else if (ch == '"')
+                    in = In::Code;
+                continue;
+            case In::Literal:
+                if (ch == '\'') in = In::Code;
+                continue;
+            case In::MultiBasic:
+                if (ch == '\\')
+                    ++i;
+                else if (starts(i, "\"\"\""))
+                    in = In::Code, i += 2;
+                continue;
+            case In::MultiLiteral:
+                if (starts(i, "\'\'\'")) in = In::Code, i += 2;
+                continue;
+            case In::Code:
+                break;
+        }
+        if (ch == '#')
+            in = In::Comment;
+        else if (starts(i, "\"\"\""))
+            in = In::MultiBasic, i += 2;
+        else if (starts(i, "\'\'\'"))
+            in = In::MultiLiteral, i += 2;
+        else if (ch == '"')
+            in = In::Basic;
+        else if (ch == '\'')
+            in = In::Literal;
+        else if (ch == '[' || ch == '{')
+            ++depth;
+        else if (ch == ']' || ch == '}')
+            depth = std::max(0, depth - 1);
+        else if (ch == '.' && !(i > 0 && std::isdigit(static_cast<unsigned char>(text[i - 1]))))
+            ++dots;
+        if (depth + dots > MaxNesting) {
+            throw CaseError(source, line, column, "",
+                            fmt::format("nested more than {} levels deep (arrays, inline tables "
+                                        "and dotted names); a case needs a handful",
+                                        MaxNesting));
+        }
+    }
+}
+
 std::string Trim(const std::string& s) {
     const auto first = s.find_first_not_of(" \t");
     if (first == std::string::npos) {
@@ -244,6 +316,7 @@ class Loader final : public casekeys::KeyContext {
 
     Case Load(const std::string& text, const std::vector<std::string>& overrides) {
         toml::table root;
+        CheckNesting(text, source_);
         try {
             root = toml::parse(text, source_);
         } catch (const toml::parse_error& e) {
@@ -454,6 +527,7 @@ class Loader final : public casekeys::KeyContext {
     static void InsertValue(toml::table* target, const std::string& key,
                             const std::string& valueText, const std::string& where) {
         toml::table parsed;
+        CheckNesting(valueText, where);
         try {
             parsed = toml::parse("v = " + valueText, where);
         } catch (const toml::parse_error&) {

@@ -336,6 +336,22 @@ TEST(CaseOverrides, NonUtf8TextIsRefused) {
     EXPECT_TRUE(Contains(ErrorOf(kMinimal, {"name=\xED\xA0\x80"}), "UTF-8"));
 }
 
+// Issue 15 item 11: a dotted table header 50 000 levels deep overflowed the stack in the TOML
+// parser; so would deeply nested arrays, in a file or in a --set value.
+TEST(CaseLoader, DeepNestingIsRefusedBeforeParsing) {
+    std::string header = "[a";
+    for (int k = 0; k < 50000; ++k) header += ".a";
+    header += "]\n";
+    const std::string e = ErrorOf(kMinimal + header);
+    EXPECT_TRUE(Contains(e, "nested more than 64 levels")) << e.substr(0, 200);
+    const std::string arrays = "x = " + std::string(100000, '[') + std::string(100000, ']') + "\n";
+    EXPECT_TRUE(Contains(ErrorOf(arrays + kMinimal), "nested more than")) << ErrorOf(arrays);
+    EXPECT_TRUE(
+        Contains(ErrorOf(kMinimal, {"time.end=" + std::string(100000, '[')}), "nested more than"));
+    // Dots and brackets inside strings and comments do not count.
+    EXPECT_EQ(ErrorOf(kMinimal + "# " + std::string(200, '[') + "\n"), "");
+}
+
 TEST(CaseOverrides, UnknownKeyIsRejectedWithSuggestion) {
     const std::string message = ErrorOf(kMinimal, {"time.ends=2"});
     EXPECT_TRUE(Contains(message, "--set time.ends=2: time.ends: unknown key"));
