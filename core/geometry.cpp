@@ -89,6 +89,33 @@ int DummyLayers(Real re, Real d0) {
     return std::max(1, static_cast<int>(std::ceil(re / d0 - 1e-9)) - 1);
 }
 
+double ParticleEstimate::Total() const {
+    double n = 0;
+    for (const double f : fluid) n += f;
+    for (const double w : walls) n += w;
+    return n;
+}
+
+ParticleEstimate EstimateParticles(const SimulationSettings& s) {
+    const double d0 = s.particles.spacing;
+    const int nd = DummyLayers(2 * s.particles.smoothingRatio * d0, d0);
+    ParticleEstimate e;
+    for (const FluidBlock& b : s.fluidBlocks) {
+        const double ni = std::floor((b.upper.x() - b.lower.x()) / d0 + 1e-6);
+        const double nj = std::floor((b.upper.y() - b.lower.y()) / d0 + 1e-6);
+        double n = std::max(0.0, ni) * std::max(0.0, nj);
+        if (b.limit > 0) n = std::min(n, static_cast<double>(b.limit));
+        e.fluid.push_back(n);
+    }
+    for (const WallPolyline& w : s.walls) {
+        double n = 0;
+        for (std::size_t k = 0; k + 1 < w.points.size(); ++k)
+            n += ((w.points[k + 1] - w.points[k]).norm() / d0 + 2.0 * (nd + 1) + 1) * (nd + 1);
+        e.walls.push_back(n);
+    }
+    return e;
+}
+
 void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
     const Real d0 = s.particles.spacing;
     const Real re = 2 * s.particles.smoothingRatio * d0;
@@ -139,14 +166,17 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
     PointSet fluid(Real(0.5) * d0);
     for (std::size_t bi = 0; bi < s.fluidBlocks.size(); ++bi) {
         const FluidBlock& blk = s.fluidBlocks[bi];
-        const int ni = static_cast<int>(std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6));
-        const int nj = static_cast<int>(std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6));
+        // 64-bit: a block 2^31 spacings long once overflowed into an empty block.
+        const auto ni = static_cast<std::int64_t>(
+            std::max(0.0, std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6)));
+        const auto nj = static_cast<std::int64_t>(
+            std::max(0.0, std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6)));
         // Mixture density rho_l + (rho_s - rho_l) C (turbidity.md §6.1).
         const Real density = (blk.density > 0 ? blk.density : s.fluid.rho0) +
                              (s.sediment.rhoS - s.fluid.rho0) * blk.concentration;
         int placed = 0;
-        for (int j = 0; j < nj; ++j) {
-            for (int i = 0; i < ni; ++i) {
+        for (std::int64_t j = 0; j < nj; ++j) {
+            for (std::int64_t i = 0; i < ni; ++i) {
                 if (blk.limit > 0 && placed >= blk.limit) break;
                 const Vec2 pt = blk.lower + Vec2((i + Real(0.5)) * d0, (j + Real(0.5)) * d0);
                 bool ok = true;

@@ -34,4 +34,14 @@ int DummyLayers(Real re, Real d0);
 /// block, to `particles`.
 void BuildParticles(const SimulationSettings& s, ParticleArrays& particles);
 
+/// What BuildParticles would make, counted without allocating (in double, so a giant case
+/// cannot overflow): an upper estimate of each fluid block's lattice sites and of each wall's
+/// wall and dummy particles.
+struct ParticleEstimate {
+    std::vector<double> fluid;  ///< per fluid block (at most its limit)
+    std::vector<double> walls;  ///< per wall polyline
+    double Total() const;
+};
+ParticleEstimate EstimateParticles(const SimulationSettings& s);
+
 }  // namespace nigori

@@ -1,6 +1,11 @@
 #include "run/start.h"
 
 #include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+
+#include "core/geometry.h"
 
 namespace nigori {
 
@@ -13,7 +18,40 @@ std::string RefusedMessage(const std::vector<KeyChange>& keys) {
         ListKeys(keys));
 }
 
+/// B, what a particle costs at most in a run (state, lists, PPE, multigrid; issue 19 holds the
+/// measured peak RSS per particle under this).
+constexpr double BytesPerParticle = 2048;
+
+std::string Gigabytes(double bytes) { return fmt::format("{:.3g} GB", bytes / 1e9); }
+
 }  // namespace
+
+void CheckParticleBudget(const Case& c) {
+    const ParticleEstimate e = EstimateParticles(c.sim);
+    const double total = e.Total();
+    const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                          static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    const double needed = total * BytesPerParticle;
+    if (memory <= 0 || needed <= 0.9 * memory) return;
+    // The key that drives it: the largest block or wall.
+    std::string driver = "";
+    double largest = 0;
+    for (std::size_t i = 0; i < e.fluid.size(); ++i) {
+        if (e.fluid[i] <= largest) continue;
+        largest = e.fluid[i];
+        driver = fmt::format("fluid[{}].box ('{}')", i, c.sim.fluidBlocks[i].name);
+    }
+    for (std::size_t i = 0; i < e.walls.size(); ++i) {
+        if (e.walls[i] <= largest) continue;
+        largest = e.walls[i];
+        driver = fmt::format("wall[{}].points ('{}')", i, c.sim.walls[i].name);
+    }
+    throw std::runtime_error(fmt::format(
+        "the case would make about {:.3g} particles ({:.3g} from {}), about {} of memory, "
+        "more than this machine's {}: raise particles.spacing (now {:g} m) or shrink {}",
+        total, largest, driver, Gigabytes(needed), Gigabytes(memory),
+        static_cast<double>(c.sim.particles.spacing), driver));
+}
 
 StateKeysRefused::StateKeysRefused(std::vector<KeyChange> keys_)
     : std::runtime_error(RefusedMessage(keys_)), keys(std::move(keys_)) {}
@@ -50,6 +88,7 @@ ChangedCase ApplyOverrides(const Case& base, const std::vector<std::string>& ove
 RunStart StartFromCase(const Case& c) {
     RunStart s;
     s.c = c;
+    CheckParticleBudget(c);
     s.sim = std::make_unique<Simulation>(c.sim);
     return s;
 }
@@ -73,6 +112,7 @@ RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
 
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
                                               const std::string& where) {
+    CheckParticleBudget(c);
     auto sim = std::make_unique<Simulation>(c.sim);
     RestoreCheckpoint(ck, *sim, where);
     return sim;

@@ -55,5 +55,24 @@ TEST(Geometry, SignedDistanceAndLayers) {
     }
 }
 
+TEST(Geometry, EstimateCountsWhatBuildParticlesMakesWithoutOverflow) {
+    SimulationSettings s;
+    s.particles.spacing = 0.01;
+    s.fluidBlocks.push_back({"water", Vec2(0, 0), Vec2(0.5, 0.3), 1000.0});
+    s.walls.push_back({"tank", {Vec2(0, 0.5), Vec2(0, 0), Vec2(0.5, 0), Vec2(0.5, 0.5)}, true});
+    ParticleArrays p;
+    BuildParticles(s, p);
+    std::size_t fluid = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) fluid += p.Type(i) == ParticleType::Fluid;
+    const ParticleEstimate e = EstimateParticles(s);
+    EXPECT_EQ(e.fluid.at(0), 1500.0);
+    EXPECT_LE(static_cast<double>(fluid), e.fluid[0]);
+    EXPECT_GE(e.Total(), static_cast<double>(p.Size()));
+    EXPECT_LE(e.Total(), 1.5 * static_cast<double>(p.Size()));
+    // 2^31 spacings tall: counted, not wrapped round to an empty block.
+    s.fluidBlocks[0].upper = Vec2(0.5, 2147483648.0 * 0.01);
+    EXPECT_GT(EstimateParticles(s).fluid[0], 1e11);
+}
+
 }  // namespace
 }  // namespace nigori

@@ -85,5 +85,23 @@ TEST(CliArgs, TinyOutputIntervalsAreRefused) {
     EXPECT_TRUE(Contains(render.output, "--every")) << render.output;
 }
 
+// Issue 15 item 8: a case too big for the machine ended in a bare std::bad_alloc; a box 2^31
+// spacings tall overflowed into an empty block and ran with 0 fluid.
+TEST(CliArgs, ACaseTooBigForTheMachineIsRefusedBeforeAllocating) {
+    TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    for (const std::string set :
+         {"particles.spacing=1e-7", "fluid.0.box=[0.0, 0.0, 0.5, 2147483648.0]"}) {
+        const fs::path out = dir / "big";
+        const replaytest::Command c = replaytest::RunNigori(
+            {"run", casePath.string(), "-o", out.string(), "--set", set, "-q"}, dir / "log");
+        EXPECT_EQ(c.exitCode, 1) << set;
+        EXPECT_TRUE(Contains(c.output, "particles.spacing")) << c.output;
+        EXPECT_TRUE(Contains(c.output, "fluid[0].box")) << c.output;
+        EXPECT_FALSE(fs::exists(out)) << set;
+    }
+}
+
 }  // namespace
 }  // namespace nigori
