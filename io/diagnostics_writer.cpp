@@ -48,6 +48,25 @@ DiagnosticsWriter::~DiagnosticsWriter() {
     if (file != nullptr) std::fclose(file);
 }
 
+std::FILE* DiagnosticsWriter::OpenTimeCsv(const std::string& path, bool append, double keepUpTo,
+                                          const char* header) {
+    if (append) KeepRowsUpTo(path, keepUpTo);
+    std::FILE* existing = append ? std::fopen(path.c_str(), "r") : nullptr;
+    bool hasHeader = false;
+    if (existing != nullptr) {
+        hasHeader = std::fgetc(existing) != EOF;
+        std::fclose(existing);
+    }
+    std::FILE* file = std::fopen(path.c_str(), hasHeader ? "a" : "w");
+    if (file == nullptr)
+        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
+    if (!hasHeader && (std::fprintf(file, "%s\n", header) < 0 || std::fflush(file) != 0)) {
+        std::fclose(file);
+        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    }
+    return file;
+}
+
 std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double t) {
     std::ifstream in(filePath, std::ios::binary);
     if (!in) return 0;

@@ -11,18 +11,7 @@
 namespace nigori {
 
 EnergyWriter::EnergyWriter(std::string p, bool append, double keepUpTo) : path(std::move(p)) {
-    if (append) DiagnosticsWriter::KeepRowsUpTo(path, keepUpTo);
-    std::FILE* existing = append ? std::fopen(path.c_str(), "r") : nullptr;
-    bool hasHeader = false;
-    if (existing != nullptr) {
-        hasHeader = std::fgetc(existing) != EOF;
-        std::fclose(existing);
-    }
-    file = std::fopen(path.c_str(), hasHeader ? "a" : "w");
-    if (file == nullptr)
-        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
-    if (!hasHeader && (std::fprintf(file, "%s\n", Header()) < 0 || std::fflush(file) != 0))
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    file = DiagnosticsWriter::OpenTimeCsv(path, append, keepUpTo, Header());
 }
 
 EnergyWriter::~EnergyWriter() {

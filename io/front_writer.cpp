@@ -12,18 +12,7 @@
 namespace nigori {
 
 FrontWriter::FrontWriter(std::string p, bool append, double keepUpTo) : path(std::move(p)) {
-    if (append) DiagnosticsWriter::KeepRowsUpTo(path, keepUpTo);
-    std::FILE* existing = append ? std::fopen(path.c_str(), "r") : nullptr;
-    bool hasHeader = false;
-    if (existing != nullptr) {
-        hasHeader = std::fgetc(existing) != EOF;
-        std::fclose(existing);
-    }
-    file = std::fopen(path.c_str(), hasHeader ? "a" : "w");
-    if (file == nullptr)
-        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
-    if (!hasHeader && (std::fputs("time,t_f,x_front\n", file) < 0 || std::fflush(file) != 0))
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    file = DiagnosticsWriter::OpenTimeCsv(path, append, keepUpTo, "time,t_f,x_front");
 }
 
 FrontWriter::~FrontWriter() {
