@@ -231,14 +231,21 @@ void DecodePayload(const char* data, std::size_t size, std::size_t realBytes, st
 
 /// Reads a whole file; throws CheckpointError if it cannot.
 std::string ReadAll(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    // O_NONBLOCK: opening a FIFO would otherwise wait for a writer forever (issue 15 item 13);
+    // it changes nothing for a regular file.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd < 0) Fail(path, fmt::format("cannot open: {}", std::strerror(errno)));
     struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (::fstat(fd, &st) != 0) {
         const int err = errno;
         ::close(fd);
+        Fail(path, fmt::format("cannot read: {}", std::strerror(err)));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        ::close(fd);
         Fail(path, S_ISDIR(st.st_mode) ? "is a directory, not a checkpoint file"
-                                       : fmt::format("cannot read: {}", std::strerror(err)));
+                                       : "is not a regular file (a FIFO, device or socket), not "
+                                         "a checkpoint file");
     }
     std::string out;
     char chunk[1 << 16];
@@ -642,7 +649,7 @@ void ParseHeader(const std::string& bytes, std::uint64_t fileBytes, CheckpointSu
 
 CheckpointSummary ReadCheckpointHeader(const std::string& path) {
     CheckpointSummary s;
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // FIFO: see ReadAll
     if (fd < 0) {
         s.problem = fmt::format("cannot open: {}", std::strerror(errno));
         return s;

@@ -1,5 +1,6 @@
 // Arguments of the run commands that must be refused before anything is written.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 
@@ -101,6 +102,22 @@ TEST(CliArgs, ACaseTooBigForTheMachineIsRefusedBeforeAllocating) {
         EXPECT_TRUE(Contains(c.output, "fluid[0].box")) << c.output;
         EXPECT_FALSE(fs::exists(out)) << set;
     }
+}
+
+// Issue 15 item 13: a FIFO given as a checkpoint blocked inspect and branch forever.
+TEST(CliArgs, AFifoIsNotACheckpoint) {
+    TempDir dir;
+    const fs::path fifo = dir / "checkpoint_0000000001.ckpt";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const replaytest::Command inspect =
+        replaytest::RunNigori({"inspect", fifo.string()}, dir / "log");
+    EXPECT_NE(inspect.exitCode, 0);
+    EXPECT_TRUE(Contains(inspect.output, "not a regular file")) << inspect.output;
+    const replaytest::Command branch = replaytest::RunNigori(
+        {"branch", fifo.string(), "-o", (dir / "b").string(), "-q"}, dir / "log");
+    EXPECT_NE(branch.exitCode, 0);
+    EXPECT_TRUE(Contains(branch.output, "not a regular file")) << branch.output;
+    EXPECT_FALSE(fs::exists(dir / "b"));
 }
 
 }  // namespace
