@@ -34,12 +34,12 @@ bool EndsWithPng(const std::string& path) {
     return ext == ".png" || ext == ".PNG";
 }
 
-/// Index of the snapshot nearest to time t; warns (unless quiet) if it is not close.
-std::size_t Nearest(const std::vector<SnapshotRef>& s, double t, double close, bool quiet) {
+/// Index of the snapshot nearest to time t; warns if asked and it is not close.
+std::size_t Nearest(const std::vector<SnapshotRef>& s, double t, double close, bool warn) {
     std::size_t best = 0;
     for (std::size_t k = 1; k < s.size(); ++k)
         if (std::abs(s[k].time - t) < std::abs(s[best].time - t)) best = k;
-    if (!quiet && std::abs(s[best].time - t) > close) {
+    if (warn && std::abs(s[best].time - t) > close) {
         fmt::print(stderr, "warning: no snapshot at t = {:g} s; using the nearest, t = {:g} s\n", t,
                    s[best].time);
     }
@@ -118,7 +118,8 @@ std::vector<std::size_t> PickSnapshots(const std::vector<SnapshotRef>& all,
     std::vector<std::size_t> pick;
     const std::vector<double>& wanted = opt.panels.empty() ? opt.times : opt.panels;
     if (!wanted.empty()) {
-        for (const double t : wanted) pick.push_back(Nearest(all, t, close, opt.quiet));
+        // A warning even with --quiet (its help: "only warnings and errors").
+        for (const double t : wanted) pick.push_back(Nearest(all, t, close, true));
     } else if (opt.every > 0) {
         // A tiny --every would loop over ~span/every multiples (issue 15 item 2: 1e-12 hung).
         const double multiples = (all.back().time - all.front().time) / opt.every;
@@ -131,7 +132,8 @@ std::vector<std::size_t> PickSnapshots(const std::vector<SnapshotRef>& all,
         const double eps = 1e-6 * opt.every;
         for (double k = std::ceil(all.front().time / opt.every - 1e-6);
              k * opt.every <= all.back().time + eps; k += 1) {
-            const std::size_t i = Nearest(all, k * opt.every, close, opt.quiet);
+            // Multiples between snapshots are expected: no warning.
+            const std::size_t i = Nearest(all, k * opt.every, close, false);
             if (pick.empty() || pick.back() != i) pick.push_back(i);
         }
     } else {

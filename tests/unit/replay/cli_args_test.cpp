@@ -120,5 +120,24 @@ TEST(CliArgs, AFifoIsNotACheckpoint) {
     EXPECT_FALSE(fs::exists(dir / "b"));
 }
 
+// Issue 15 item 13: render --quiet hid the warning that a time asked for has no snapshot,
+// against its help ("Print only warnings and errors").
+TEST(CliArgs, RenderQuietKeepsWarnings) {
+    TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path run = dir / "run";
+    ASSERT_EQ(
+        replaytest::RunNigori(
+            {"run", casePath.string(), "-o", run.string(), "--until", "0.05", "-q"}, dir / "log")
+            .exitCode,
+        0);
+    const replaytest::Command render = replaytest::RunNigori(
+        {"render", run.string(), "-o", (dir / "frames").string(), "--times", "0.2", "-q"},
+        dir / "log");
+    EXPECT_EQ(render.exitCode, 0) << render.output;
+    EXPECT_TRUE(Contains(render.output, "warning: no snapshot at t = 0.2")) << render.output;
+}
+
 }  // namespace
 }  // namespace nigori
