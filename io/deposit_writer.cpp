@@ -11,31 +11,15 @@
 #include <stdexcept>
 #include <vector>
 
+#include "diagnostics_writer.h"
+
 namespace nigori {
 
 DepositWriter::DepositWriter(std::string p, bool append, double keepUpTo, Real bin)
     : path(std::move(p)), binWidth(bin) {
-    std::string kept = "time,x,y,mass_per_area\n";
-    if (append) {
-        if (std::FILE* in = std::fopen(path.c_str(), "r")) {
-            char line[512];
-            bool header = true;
-            while (std::fgets(line, sizeof line, in) != nullptr) {
-                if (header) {
-                    header = false;
-                    continue;
-                }
-                // The time is the first cell; "1e-3" style text reads back exactly.
-                if (std::strtod(line, nullptr) <= keepUpTo) kept += line;
-            }
-            std::fclose(in);
-        }
-    }
-    file = std::fopen(path.c_str(), "w");
-    if (file == nullptr)
-        throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
-    if (std::fputs(kept.c_str(), file) < 0 || std::fflush(file) != 0)
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    // The kept rows are rewritten atomically (a temporary file renamed over it): a kill while
+    // resuming no longer loses them (issue 15 item 13).
+    file = DiagnosticsWriter::OpenTimeCsv(path, append, keepUpTo, "time,x,y,mass_per_area");
 }
 
 DepositWriter::~DepositWriter() {

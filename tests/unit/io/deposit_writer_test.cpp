@@ -61,5 +61,25 @@ TEST(DepositWriter, AreaMassIntegratesToDepositedVolume) {
     fs::remove(path);
 }
 
+// Issue 15 item 13: on resume deposit.csv was read and rewritten in place (a kill in between
+// lost its rows) and a torn last line was kept; now the rows up to the checkpoint are kept
+// through an atomic rewrite, and a partial line is dropped.
+TEST(DepositWriter, ResumeKeepsTheRowsUpToTheCheckpointAndDropsATornLine) {
+    const fs::path path = fs::temp_directory_path() / "nigori_deposit_resume_test.csv";
+    {
+        std::ofstream out(path);
+        out << "time,x,y,mass_per_area\n0,0.1,0,1\n0,0.2,0,2\n0.5,0.1,0,3\n0.5,0.2,0,4\n1,0.1,0,"
+               "5\n0.7,0.";
+    }
+    { DepositWriter writer(path.string(), true, 0.5, 0); }
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_EQ(text.str(),
+              "time,x,y,mass_per_area\n0,0.1,0,1\n0,0.2,0,2\n0.5,0.1,0,3\n0.5,0.2,0,4\n");
+    EXPECT_FALSE(fs::exists(path.string() + ".tmp"));
+    fs::remove(path);
+}
+
 }  // namespace
 }  // namespace nigori
