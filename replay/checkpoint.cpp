@@ -505,6 +505,16 @@ Checkpoint DecodeCheckpoint(const std::string& bytes, const std::string& file) {
         GetLE(bytes, fmtck::OffsetStateHash, 8) != c.stateHash) {
         Fail(file, "damaged: header and payload disagree on step, time, particles or state hash");
     }
+    // Every field holds one value per particle: a count the fields do not carry (a header and
+    // payload claiming 4.6e18 particles read as valid, issue 15 item 13) is damage.
+    for (const StoredField& f : c.fields) {
+        if (f.count != c.particleCount) {
+            Fail(file,
+                 fmt::format("damaged: field '{}' has {} values, but the checkpoint claims {} "
+                             "particles",
+                             f.name, f.count, c.particleCount));
+        }
+    }
     return c;
 }
 

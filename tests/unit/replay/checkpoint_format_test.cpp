@@ -270,6 +270,15 @@ TEST_F(ReplayCheckpointFormat, SameCountButOtherParticleSetIsRefused) {
     EXPECT_EQ(fresh.StateHash(), before);
 }
 
+// Issue 15 item 13: a well-formed file whose header and payload both claim 4.6e18 particles
+// was reported valid by inspect.
+TEST_F(ReplayCheckpointFormat, AParticleCountTheFieldsDoNotHoldIsRejected) {
+    Checkpoint bad = sample;
+    bad.particleCount = 4600000000000000000ull;
+    const std::string e = ErrorOf([&] { DecodeCheckpoint(EncodeCheckpoint(bad), Name); });
+    EXPECT_TRUE(Contains(e, "claims 4600000000000000000 particles")) << e;
+}
+
 TEST_F(ReplayCheckpointFormat, FieldSetMismatchesAreClearErrors) {
     Simulation fresh(testing::DamBreak(5));
     const std::uint64_t before = fresh.StateHash();
