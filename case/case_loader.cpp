@@ -555,7 +555,9 @@ class Loader final : public casekeys::KeyContext {
         struct Issue {
             Location at;
             std::string path;
-            std::string message;
+            std::string message;  ///< empty for an unknown key: made for the one reported
+            std::string table;
+            bool inBlock = false;
         };
         std::vector<Issue> issues;
         const auto unknown = [&](const toml::key& k, const toml::node& node,
@@ -565,15 +567,21 @@ class Loader final : public casekeys::KeyContext {
                 at.line = static_cast<int>(k.source().begin.line);
                 at.column = static_cast<int>(k.source().begin.column);
             }
-            std::string message = "unknown key" + Suggestion(path);
+            // The message (with its edit-distance suggestion) is made only for the issue that
+            // is reported: for every one of 10 MB of unknown keys it took 430 s (issue 15
+            // item 13).
+            issues.push_back({at, path, "", table, inBlock});
+        };
+        const auto unknownMessage = [&](const Issue& i) {
+            std::string message = "unknown key" + Suggestion(i.path);
             if (message == "unknown key") {
-                message += table.empty()
-                               ? "; see cases/README.md for the keys of a case"
-                               : fmt::format("; the keys of {} are: {}",
-                                             inBlock ? "[[" + table + "]]" : "[" + table + "]",
-                                             KeysOf(table, inBlock));
+                message += i.table.empty() ? "; see cases/README.md for the keys of a case"
+                                           : fmt::format("; the keys of {} are: {}",
+                                                         i.inBlock ? "[[" + i.table + "]]"
+                                                                   : "[" + i.table + "]",
+                                                         KeysOf(i.table, i.inBlock));
             }
-            issues.push_back({at, path, message});
+            return message;
         };
         // keyPrefix: the dotted path inside the table of a subtable ("pickup.").
         std::function<void(const toml::table&, const std::string&, const std::string&, bool,
@@ -641,7 +649,8 @@ class Loader final : public casekeys::KeyContext {
                 return std::make_pair(a.at.line, a.at.column) <
                        std::make_pair(b.at.line, b.at.column);
             });
-        FailAt(first->at, first->path, first->message);
+        FailAt(first->at, first->path,
+               first->message.empty() ? unknownMessage(*first) : first->message);
     }
 
     /// Reads, type-checks and validates one key (if present) and stores it into c.

@@ -2,8 +2,10 @@
 // round trip, and that cases/README.md documents every key.
 #include "case/case_loader.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -350,6 +352,20 @@ TEST(CaseLoader, DeepNestingIsRefusedBeforeParsing) {
         Contains(ErrorOf(kMinimal, {"time.end=" + std::string(100000, '[')}), "nested more than"));
     // Dots and brackets inside strings and comments do not count.
     EXPECT_EQ(ErrorOf(kMinimal + "# " + std::string(200, '[') + "\n"), "");
+}
+
+// Issue 15 item 13: 10 MB of unknown keys took 430 s to reject (a suggestion was computed for
+// every one); the first is reported, and within the issue's 20 s hang bound.
+TEST(CaseLoader, MegabytesOfUnknownKeysAreRejectedAtTheFirst) {
+    std::string text = kMinimal + "[particles]\n";
+    for (int i = 0; text.size() < 10'000'000; ++i)
+        text += fmt::format("zz_unknown_{} = {}\n", i, i);
+    const auto started = std::chrono::steady_clock::now();
+    const std::string e = ErrorOf(text);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    EXPECT_TRUE(Contains(e, "particles.zz_unknown_0: unknown key")) << e.substr(0, 300);
+    EXPECT_LT(seconds, 20.0);
 }
 
 TEST(CaseOverrides, UnknownKeyIsRejectedWithSuggestion) {
