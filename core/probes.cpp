@@ -188,12 +188,28 @@ Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArray
     return d;
 }
 
-bool FluidFinite(const ParticleArrays& p) {
+bool FluidFinite(const ParticleArrays& p) { return FirstNonFiniteFluid(p) == p.Size(); }
+
+std::size_t FirstNonFiniteFluid(const ParticleArrays& p) {
     for (std::size_t i = 0; i < p.Size(); ++i) {
         if (!IsFluidType(p.type[i])) continue;
-        if (!p.x[i].allFinite() || !p.u[i].allFinite() || !std::isfinite(p.p[i])) return false;
+        if (!p.x[i].allFinite() || !p.u[i].allFinite() || !std::isfinite(p.p[i])) return i;
     }
-    return true;
+    return p.Size();
+}
+
+std::size_t FastestFluid(const ParticleArrays& p) {
+    std::size_t best = p.Size();
+    Real fastest = -1;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (!IsFluidType(p.type[i])) continue;
+        const Real s = p.u[i].squaredNorm();
+        if (s > fastest) {
+            fastest = s;
+            best = i;
+        }
+    }
+    return best;
 }
 
 }  // namespace nigori

@@ -73,4 +73,11 @@ Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArray
 /// Whether every fluid particle has a finite position, velocity and pressure.
 bool FluidFinite(const ParticleArrays& p);
 
+/// Index of the first fluid particle (in index order) whose position, velocity or pressure is
+/// not finite, else the particle count.
+std::size_t FirstNonFiniteFluid(const ParticleArrays& p);
+
+/// Index of the fastest fluid particle (the first of equals), else the particle count.
+std::size_t FastestFluid(const ParticleArrays& p);
+
 }  // namespace nigori

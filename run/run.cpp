@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "case/case_loader.h"
+#include "core/probes.h"
 #include "io/lineage.h"
 #include "replay/checkpoint.h"
 #include "run/driver.h"
@@ -109,8 +110,8 @@ class RunObserver {
         if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
             if (bar) bar->Finish(sim);
             bar.reset();
-            log.error("stopped at step {}, t = {} s: {}", sim.StepCount(), sim.Time(),
-                      DescribeStepStatus(status));
+            log.error("stopped at step {}, t = {} s: {}{}", sim.StepCount(), sim.Time(),
+                      DescribeStepStatus(status), Culprit(sim, status));
             return;
         }
         if ((status & PressureNotConverged) != 0) WarnNotConverged(sim, status);
@@ -122,6 +123,24 @@ class RunObserver {
     }
 
   private:
+    /// "; particle ..." naming the particle that stopped the run (issue 15 item 13): the first
+    /// non-finite one, or for a collapsed time step the fastest one.
+    static std::string Culprit(const Simulation& sim, StepStatus status) {
+        const ParticleArrays& p = sim.Particles();
+        const bool nonFinite = (status & NonFinite) != 0;
+        const std::size_t i = nonFinite ? FirstNonFiniteFluid(p) : FastestFluid(p);
+        if (i >= p.Size()) return "";
+        const auto& blocks = sim.Settings().fluidBlocks;
+        const std::size_t b = static_cast<std::size_t>(p.group[i]);
+        return fmt::format(
+            "; {} particle: id {} (fluid block '{}') at ({:g}, {:g}) m, u = ({:g}, "
+            "{:g}) m/s, p = {:g} Pa",
+            nonFinite ? "the first non-finite" : "the fastest", p.id[i],
+            b < blocks.size() ? blocks[b].name : std::string("?"), static_cast<double>(p.x[i].x()),
+            static_cast<double>(p.x[i].y()), static_cast<double>(p.u[i].x()),
+            static_cast<double>(p.u[i].y()), static_cast<double>(p.p[i]));
+    }
+
     void WarnNotConverged(const Simulation& sim, StepStatus status) {
         ++notConverged;
         ++pending;

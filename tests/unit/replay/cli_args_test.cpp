@@ -139,5 +139,20 @@ TEST(CliArgs, RenderQuietKeepsWarnings) {
     EXPECT_TRUE(Contains(render.output, "warning: no snapshot at t = 0.2")) << render.output;
 }
 
+// Issue 15 item 13: a run that stops names the particle that stopped it.
+TEST(CliArgs, AStoppedRunNamesTheParticle) {
+    TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    // A smallest step the surge soon needs to go below: the time step collapses.
+    const replaytest::Command c =
+        replaytest::RunNigori({"run", casePath.string(), "-o", (dir / "out").string(), "--set",
+                               "time.max_dt=0.01", "--set", "time.min_dt=0.003", "-q"},
+                              dir / "log");
+    EXPECT_EQ(c.exitCode, 2) << c.output;
+    EXPECT_TRUE(Contains(c.output, "the fastest particle: id ")) << c.output;
+    EXPECT_TRUE(Contains(c.output, "(fluid block 'fluid0') at (")) << c.output;
+}
+
 }  // namespace
 }  // namespace nigori
