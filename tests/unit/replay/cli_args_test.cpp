@@ -14,10 +14,26 @@ using replaytest::TempDir;
 using replaytest::WriteFile;
 namespace fs = std::filesystem;
 
-TEST(CliArgs, UntilMustBeAFiniteTime) {
-    TempDir dir;
+/// dir/dam.toml: the small dam break of replay_test_support.h, written once per test.
+fs::path SmallDamCase(const TempDir& dir) {
     const fs::path casePath = dir / "dam.toml";
     WriteFile(casePath, replaytest::SmallDamBreakToml());
+    return casePath;
+}
+
+/// A finished run of it to t = 0.05 s in dir/run.
+fs::path FinishedSmallRun(const TempDir& dir) {
+    const fs::path run = dir / "run";
+    const replaytest::Command c = replaytest::RunNigori(
+        {"run", SmallDamCase(dir).string(), "-o", run.string(), "--until", "0.05", "-q"},
+        dir / "log");
+    EXPECT_EQ(c.exitCode, 0) << c.output;
+    return run;
+}
+
+TEST(CliArgs, UntilMustBeAFiniteTime) {
+    TempDir dir;
+    const fs::path casePath = SmallDamCase(dir);
     for (const std::string bad : {"nan", "inf", "-1", "0.1s", "x"}) {
         const fs::path out = dir / ("out_" + std::to_string(bad.size()) + bad.substr(0, 1));
         const replaytest::Command c = replaytest::RunNigori(
@@ -40,8 +56,7 @@ TEST(CliArgs, UntilMustBeAFiniteTime) {
 // Issue 15 item 9: --threads 100000 (or OMP_NUM_THREADS=100000) crashed in libgomp.
 TEST(CliArgs, ThreadCountIsLimited) {
     TempDir dir;
-    const fs::path casePath = dir / "dam.toml";
-    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path casePath = SmallDamCase(dir);
     const replaytest::Command many = replaytest::RunNigori(
         {"run", casePath.string(), "-o", (dir / "many").string(), "--threads", "100000", "-q"},
         dir / "log");
@@ -61,8 +76,7 @@ TEST(CliArgs, ThreadCountIsLimited) {
 // 1e-12.
 TEST(CliArgs, TinyOutputIntervalsAreRefused) {
     TempDir dir;
-    const fs::path casePath = dir / "dam.toml";
-    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path casePath = SmallDamCase(dir);
     for (const std::string set :
          {"output.diagnostics_every=1e-320", "output.checkpoint_every=5e-324",
           "output.field_every=1e-15", "output.frame_every=1e-300"}) {
@@ -74,12 +88,7 @@ TEST(CliArgs, TinyOutputIntervalsAreRefused) {
         EXPECT_TRUE(Contains(c.output, "time.min_dt")) << c.output;
         EXPECT_FALSE(fs::exists(out)) << set;
     }
-    const fs::path run = dir / "run";
-    ASSERT_EQ(
-        replaytest::RunNigori(
-            {"run", casePath.string(), "-o", run.string(), "--until", "0.05", "-q"}, dir / "log")
-            .exitCode,
-        0);
+    const fs::path run = FinishedSmallRun(dir);
     const replaytest::Command render = replaytest::RunNigori(
         {"render", run.string(), "-o", (dir / "frames").string(), "--every", "1e-12"}, dir / "log");
     EXPECT_NE(render.exitCode, 0);
@@ -90,8 +99,7 @@ TEST(CliArgs, TinyOutputIntervalsAreRefused) {
 // spacings tall overflowed into an empty block and ran with 0 fluid.
 TEST(CliArgs, ACaseTooBigForTheMachineIsRefusedBeforeAllocating) {
     TempDir dir;
-    const fs::path casePath = dir / "dam.toml";
-    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path casePath = SmallDamCase(dir);
     for (const std::string set :
          {"particles.spacing=1e-7", "fluid.0.box=[0.0, 0.0, 0.5, 2147483648.0]"}) {
         const fs::path out = dir / "big";
@@ -124,14 +132,7 @@ TEST(CliArgs, AFifoIsNotACheckpoint) {
 // against its help ("Print only warnings and errors").
 TEST(CliArgs, RenderQuietKeepsWarnings) {
     TempDir dir;
-    const fs::path casePath = dir / "dam.toml";
-    WriteFile(casePath, replaytest::SmallDamBreakToml());
-    const fs::path run = dir / "run";
-    ASSERT_EQ(
-        replaytest::RunNigori(
-            {"run", casePath.string(), "-o", run.string(), "--until", "0.05", "-q"}, dir / "log")
-            .exitCode,
-        0);
+    const fs::path run = FinishedSmallRun(dir);
     const replaytest::Command render = replaytest::RunNigori(
         {"render", run.string(), "-o", (dir / "frames").string(), "--times", "0.2", "-q"},
         dir / "log");
@@ -142,8 +143,7 @@ TEST(CliArgs, RenderQuietKeepsWarnings) {
 // Issue 15 item 13: a run that stops names the particle that stopped it.
 TEST(CliArgs, AStoppedRunNamesTheParticle) {
     TempDir dir;
-    const fs::path casePath = dir / "dam.toml";
-    WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path casePath = SmallDamCase(dir);
     // A smallest step the surge soon needs to go below: the time step collapses.
     const replaytest::Command c =
         replaytest::RunNigori({"run", casePath.string(), "-o", (dir / "out").string(), "--set",
