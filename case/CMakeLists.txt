@@ -5,6 +5,7 @@ add_library(nigori_case STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/case_keys.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/case_loader.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/slope_tank.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/toml_text.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/keys/builders.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/keys/top_level.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/keys/particles.cpp

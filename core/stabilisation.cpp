@@ -131,7 +131,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     gradC.assign(n, Vec2::Zero());
     dr.assign(n, Vec2::Zero());
     du.assign(n, Vec2::Zero());
-    dc.assign(n, 0);
+    if (taylorC) dc.assign(n, 0);
     ux.resize(n);
     uy.resize(n);
     const auto present = [&](std::int32_t j) {
