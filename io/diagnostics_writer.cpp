@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -65,6 +66,21 @@ std::FILE* DiagnosticsWriter::OpenTimeCsv(const std::string& path, bool append, 
         throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
     }
     return file;
+}
+
+double DiagnosticsWriter::LastRowTime(const std::string& filePath) {
+    std::ifstream in(filePath, std::ios::binary);
+    std::string line, last;
+    bool header = true;
+    while (std::getline(in, line)) {
+        if (in.eof()) break;  // a partial last line (no newline)
+        if (!header) last = line;
+        header = false;
+    }
+    const char* first = last.c_str();
+    char* after = nullptr;
+    const double time = std::strtod(first, &after);
+    return after == first || *after != ',' ? std::nan("") : time;
 }
 
 std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double t) {

@@ -44,6 +44,9 @@ class DiagnosticsWriter {
     /// Rewrites the file atomically; a missing file is left missing. Returns the rows kept.
     /// Throws std::runtime_error on an I/O error.
     static std::size_t KeepRowsUpTo(const std::string& path, double t);
+    /// The time (first column) of the last complete row of a CSV file keyed by time; NaN for
+    /// a missing file or one without rows.
+    static double LastRowTime(const std::string& path);
     /// Opens a CSV file of rows keyed by time: creates it with header (a line, without
     /// newline), or with append keeps its header and the rows with time <= keepUpTo (s) and
     /// opens it for appending (writing the header if the file is missing or empty). Throws

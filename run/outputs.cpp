@@ -43,6 +43,18 @@ class PeriodicOutput : public Output {
   protected:
     /// Writes the current state.
     virtual void Write(RunContext& run) = 0;
+    /// Resume: whether the run it continues wrote this output of the start state. A kill
+    /// between the final checkpoint and the final outputs leaves it unwritten (issue 15 item
+    /// 3); Finish then writes it, even when the resumed run takes no step.
+    void StartStateWritten(bool written) {
+        if (!written) lastStep = -1;
+    }
+    /// Whether the CSV file at path ends with a row of the current time.
+    static bool EndsAtNow(const std::filesystem::path& path, RunContext& run) {
+        const double last = DiagnosticsWriter::LastRowTime(path.string());
+        const double t = run.sim.Time();
+        return std::abs(last - t) <= run.tol(t);
+    }
 
   private:
     void Written(RunContext& run) {
@@ -71,6 +83,7 @@ class DiagnosticsOutput final : public PeriodicOutput {
         writer = std::make_unique<DiagnosticsWriter>(
             dir.Diagnostics().string(),
             resume ? DiagnosticsWriter::Mode::Append : DiagnosticsWriter::Mode::Create);
+        if (resume) StartStateWritten(EndsAtNow(dir.Diagnostics(), run));
     }
     std::string Summary() const override { return "diagnostics.csv"; }
 
@@ -86,6 +99,7 @@ class EnergyOutput final : public PeriodicOutput {
     EnergyOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
         : PeriodicOutput(run, run.c.output.diagnosticsEvery, mode),
           writer(dir.Energy().string(), mode == StartMode::Resume, run.sim.Time()) {
+        if (mode == StartMode::Resume) StartStateWritten(EndsAtNow(dir.Energy(), run));
         const EnergyCounters& e = run.sim.Counters().energy;
         if (e.since > 0 && run.log)
             run.log->info(
@@ -106,7 +120,9 @@ class FrontOutput final : public PeriodicOutput {
   public:
     FrontOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
         : PeriodicOutput(run, run.c.output.diagnosticsEvery, mode),
-          writer(dir.Front().string(), mode == StartMode::Resume, run.sim.Time()) {}
+          writer(dir.Front().string(), mode == StartMode::Resume, run.sim.Time()) {
+        if (mode == StartMode::Resume) StartStateWritten(EndsAtNow(dir.Front(), run));
+    }
     static bool Wanted(const Simulation& sim) {
         return FrontWriter::ProbeIndex(sim.Settings()) >= 0;
     }
@@ -129,6 +145,8 @@ class FieldsOutput final : public PeriodicOutput {
         if (const int dropped = writer.DropAfter(step); dropped > 0 && run.log)
             run.log->info("removed {} field file(s) after step {} (they are written again)",
                           dropped, step);
+        std::error_code ec;
+        StartStateWritten(std::filesystem::exists(dir.Fields() / FieldWriter::FileName(step), ec));
     }
     void Failed(RunContext& run) override { Finish(run, false); }
     std::string Summary() const override {
@@ -155,7 +173,9 @@ class DepositOutput final : public PeriodicOutput {
     DepositOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
         : PeriodicOutput(run, run.c.output.fieldEvery, mode),
           writer(dir.Deposit().string(), mode == StartMode::Resume, run.sim.Time(),
-                 run.c.output.depositBinWidth) {}
+                 run.c.output.depositBinWidth) {
+        if (mode == StartMode::Resume) StartStateWritten(EndsAtNow(dir.Deposit(), run));
+    }
     void Failed(RunContext& run) override { Finish(run, false); }
     std::string Summary() const override { return "deposit.csv"; }
 
@@ -246,6 +266,7 @@ void CheckpointOutput::Write(RunContext& run, const char* why) {
     newest = path.string();
     newestTime = sim.Time();
     ++written;
+    if (written == 1 && onFirst) onFirst();
     if (run.log)
         run.log->debug("checkpoint ({}): step {}, t = {} s, state {} -> {}{}", why, sim.StepCount(),
                        sim.Time(), HashText(ck.stateHash), path.filename().string(),

@@ -5,6 +5,7 @@
 /// there once.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -99,6 +100,8 @@ class CheckpointOutput final : public Output {
     const std::string& Newest() const { return newest; }
     double NewestTime() const { return newestTime; }
     int Written() const { return written; }
+    /// Called once, after the first checkpoint this run writes (ReplacedRun::Discard).
+    void OnFirstWritten(std::function<void()> f) { onFirst = std::move(f); }
 
   private:
     void Write(RunContext& run, const char* why);
@@ -112,6 +115,7 @@ class CheckpointOutput final : public Output {
     std::string newest;
     double newestTime;
     int written = 0;
+    std::function<void()> onFirst;
 };
 
 /// The outputs of a run directory, in the order they are called.

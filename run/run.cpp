@@ -53,11 +53,12 @@ struct Launch {
 
 /// What Execute did to the directory before the log existed.
 struct Prepared {
-    int staleFields = 0;
-    int staleCheckpoints = 0;
+    int temporaries = 0;  ///< Resume: *.tmp files a killed run left, removed
     std::vector<std::string> movedAside;
     std::string lineageWarning;
-    std::string lockNote;  ///< a stale lock taken over
+    std::string lockNote;      ///< a stale lock taken over
+    std::string replacedNote;  ///< --overwrite: where the earlier run is kept (ReplacedRun)
+    ReplacedRun* replaced = nullptr;
     /// s, the stop time: --until, else (resume) the --until the run was started with, else
     /// time.end (< 0).
     double until = -1;
@@ -68,12 +69,10 @@ void LogStart(spdlog::logger& log, const Launch& l, const RunDirectory& dir, con
     const Case& c = l.start.c;
     log.info("nigori {}: case '{}' from {}", NIGORI_VERSION, c.name, c.sourcePath);
     log.info("output directory {}", dir.Root().string());
-    if (prep.staleFields > 0)
-        log.info("removed {} field file(s) of an earlier run from {}", prep.staleFields,
-                 dir.Fields().string());
-    if (prep.staleCheckpoints > 0)
-        log.info("removed {} checkpoint(s) of an earlier run from {}", prep.staleCheckpoints,
-                 dir.Checkpoints().string());
+    if (!prep.replacedNote.empty()) log.info("{}", prep.replacedNote);
+    if (prep.temporaries > 0)
+        log.info("removed {} temporary file(s) (*.tmp) left by the run that stopped",
+                 prep.temporaries);
     for (const std::string& moved : prep.movedAside)
         log.warn("damaged checkpoint set aside as {}", moved);
     if (!prep.lineageWarning.empty()) log.warn("{}", prep.lineageWarning);
@@ -249,6 +248,15 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
     }
 
     RunOutputs outputs = MakeRunOutputs(dir, run, l.mode, l.parent, l.from);
+    if (prepared.replaced != nullptr)
+        outputs.checkpoints->OnFirstWritten([&] {
+            prepared.replaced->Discard();
+            log.info(
+                "the first checkpoint is written, so the earlier run's files are removed "
+                "({})",
+                dir.Replaced().string());
+            if (!prepared.replaced->Note().empty()) log.warn("{}", prepared.replaced->Note());
+        });
     if (l.mode != StartMode::Resume)
         for (auto& o : outputs.all) o->Start(run);
     StepSchedule schedule(c, tStart);
@@ -291,14 +299,25 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
     return r.interrupted ? ExitInterrupted : ExitOk;
 }
 
+/// Why a fresh run does not write into dir, which holds an earlier run (issue 15 item 1).
+std::string HoldsRunMessage(const RunDirectory& dir) {
+    std::error_code ec;
+    const std::string out = ShellQuote(dir.Root().string());
+    if (!fs::is_directory(dir.Root(), ec))
+        return fmt::format("{}: exists and is not a directory; choose another -o", out);
+    const bool resumable = !dir.ListCheckpoints().empty();
+    return fmt::format(
+        "{} holds an earlier run; pass --overwrite to replace it (its files are kept until the "
+        "new run has written its first checkpoint){}, or choose another -o (nothing was "
+        "changed)",
+        out, resumable ? fmt::format(", continue it with: nigori resume {}", out) : "");
+}
+
 /// Prepares the directory (stale files, damaged checkpoints, lineage, resolved case).
-Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir) {
-    Prepared prepared;
+Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir,
+                 Prepared prepared) {
     dir.Create();
-    if (l.mode == StartMode::Fresh) {
-        prepared.staleFields = dir.RemoveStaleFields();
-        prepared.staleCheckpoints = dir.RemoveStaleCheckpoints();
-    }
+    if (l.mode == StartMode::Resume) prepared.temporaries = dir.RemoveTemporaries();
     for (const std::string& damaged : l.damaged) {
         const std::string aside = damaged + ".damaged";
         fs::rename(damaged, aside);
@@ -353,33 +372,59 @@ int Execute(Launch& l, const RunOptions& opt) {
         fmt::print(stderr, "error: {}\n", e.what());
         return ExitError;
     }
+    if (l.mode == StartMode::Fresh && !opt.overwrite && RunDirectory::HoldsRun(dir.Root())) {
+        fmt::print(stderr, "error: {}\n", HoldsRunMessage(dir));
+        return ExitError;
+    }
+    std::optional<ReplacedRun> replaced;  // --overwrite: the earlier run, until a checkpoint
     Prepared prepared;
     try {
-        prepared = Prepare(l, opt, dir);
+        if (l.mode == StartMode::Fresh && opt.overwrite) {
+            std::error_code ec;
+            if (RunDirectory::HoldsRun(dir.Root()) || fs::exists(dir.Replaced(), ec)) {
+                replaced.emplace(dir);
+                prepared.replaced = &*replaced;
+            }
+        }
+        prepared = Prepare(l, opt, dir, prepared);
         prepared.lockNote = lock->TakenOver();
+        if (replaced) prepared.replacedNote = replaced->Note();
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return ExitError;
     }
+    // A run that ends before its first checkpoint puts the earlier run back.
+    const auto putBack = [&](int code) {
+        if (replaced && !replaced->Done()) {
+            const bool ok = replaced->Restore();
+            fmt::print(stderr, "{}: {}\n", ok ? "note" : "error", replaced->Note());
+            if (!ok && code == ExitOk) return ExitError;
+        }
+        return code;
+    };
     auto line = std::make_shared<ConsoleLine>();
     std::shared_ptr<spdlog::logger> logger;
     try {
         logger = OpenRunLog(dir.Log().string(), l.mode == StartMode::Resume, opt.quiet, line);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: cannot open {}: {}\n", dir.Log().string(), e.what());
-        return ExitError;
+        return putBack(ExitError);
     }
-    DefaultLoggerGuard defaultLogger(logger);
-    try {
-        return DriveAndReport(l, opt, dir, *logger, line, prepared);
-    } catch (const std::exception& e) {
-        {
-            std::lock_guard guard(line->mutex);
-            line->EraseLocked();
+    int code = ExitError;
+    {
+        DefaultLoggerGuard defaultLogger(logger);
+        try {
+            code = DriveAndReport(l, opt, dir, *logger, line, prepared);
+        } catch (const std::exception& e) {
+            {
+                std::lock_guard guard(line->mutex);
+                line->EraseLocked();
+            }
+            logger->error("{}", e.what());
         }
-        logger->error("{}", e.what());
-        return ExitError;
+        logger->flush();
     }
+    return putBack(code);
 }
 
 void SetThreads(const RunOptions& opt) {
@@ -447,6 +492,15 @@ std::string ShellQuote(const std::string& s) {
 }
 
 int RunCase(const Case& c, const RunOptions& opt) {
+    // Refused before the case is built (it may take long, or all the memory).
+    if (const std::string busy = RunDirectoryLock::Busy(RunDirectory(opt.outDir)); !busy.empty()) {
+        fmt::print(stderr, "error: {}\n", busy);
+        return ExitError;
+    }
+    if (!opt.overwrite && RunDirectory::HoldsRun(opt.outDir)) {
+        fmt::print(stderr, "error: {}\n", HoldsRunMessage(RunDirectory(opt.outDir)));
+        return ExitError;
+    }
     Launch l;
     l.mode = StartMode::Fresh;
     SetThreads(opt);
@@ -470,6 +524,10 @@ int ResumeRun(const std::string& outDir, const RunOptions& options) {
     if (!fs::is_directory(dir.Root(), ec)) {
         fmt::print(stderr, "error: {}: not a directory (expected the OUT of an earlier run)\n",
                    outDir);
+        return ExitError;
+    }
+    if (const std::string busy = RunDirectoryLock::Busy(dir); !busy.empty()) {
+        fmt::print(stderr, "error: {}\n", busy);
         return ExitError;
     }
     const auto files = dir.ListCheckpoints();

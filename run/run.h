@@ -23,6 +23,9 @@ struct RunOptions {
     /// Stop after the step at which the front (the first current_front probe) reaches
     /// diagnostics.front_reference_x, with the usual last outputs and checkpoint.
     bool stopAtFront = false;
+    /// nigori run only: OUT may hold an earlier run, which is replaced; its files are kept in
+    /// OUT/.replaced until the new run has written its first checkpoint (ReplacedRun).
+    bool overwrite = false;
 };
 
 /// Run a case to the end (or opt.until) and write into opt.outDir:
@@ -36,9 +39,10 @@ struct RunOptions {
 ///                       output.checkpoint_every (and every output.checkpoint_wall_minutes
 ///                       of wall time), at the end, and on SIGINT/SIGTERM; only the newest
 ///                       output.checkpoint_keep are kept (0: all)
-/// Earlier fields_*.h5 and checkpoint files in OUT are removed first. Steps are capped so that
-/// they land on the field and diagnostics times; this schedule is a function of the simulated
-/// time and the settings alone, so a resumed run steps exactly as the uninterrupted one.
+/// OUT must be new or empty, unless opt.overwrite: then the earlier run stays in OUT/.replaced
+/// until this run has written its first checkpoint, and comes back if it ends before. Steps are
+/// capped so that they land on the field and diagnostics times; this schedule is a function of the
+/// simulated time and the settings alone, so a resumed run steps exactly as the uninterrupted one.
 /// Returns the process exit code (ExitOk, ExitError, ExitStopped: non-finite values or a
 /// too-small time step, a last field file is written but no checkpoint; ExitInterrupted:
 /// SIGINT or SIGTERM, after writing fields and a checkpoint, with the resume command in the

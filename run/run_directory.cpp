@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <stdexcept>
 
 namespace nigori {
@@ -60,20 +59,6 @@ std::vector<CheckpointFile> ListCheckpoints(const std::string& dir) {
     return files;
 }
 
-int RemoveCheckpoints(const std::string& dir) {
-    int removed = 0;
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) return 0;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (entry.is_regular_file(ec) && (StepOf(name, "") || StepOf(name, ".tmp"))) {
-            fs::remove(entry.path());
-            ++removed;
-        }
-    }
-    return removed;
-}
-
 int PruneCheckpoints(const std::string& dir, int keep) {
     if (keep <= 0) return 0;
     const auto files = ListCheckpoints(dir);
@@ -101,16 +86,14 @@ void RunDirectory::Create() const {
     fs::create_directories(Checkpoints());
 }
 
-int RunDirectory::RemoveStaleFields() const {
-    static const std::regex pattern(R"(fields_\d{8,}\.h5(\.tmp)?|fields\.xmf(\.tmp)?)");
+int RunDirectory::RemoveTemporaries() const {
     int removed = 0;
-    std::error_code ec;
-    if (!fs::is_directory(Fields(), ec)) return 0;
-    for (const auto& entry : fs::directory_iterator(Fields())) {
-        if (entry.is_regular_file() &&
-            std::regex_match(entry.path().filename().string(), pattern)) {
-            fs::remove(entry.path());
-            ++removed;
+    for (const fs::path& folder : {Root(), Fields(), Checkpoints(), Frames()}) {
+        std::error_code ec;
+        for (const auto& entry : fs::directory_iterator(folder, ec)) {
+            if (entry.is_regular_file(ec) && entry.path().extension() == ".tmp" &&
+                fs::remove(entry.path(), ec))
+                ++removed;
         }
     }
     return removed;
@@ -119,6 +102,124 @@ int RunDirectory::RemoveStaleFields() const {
 bool RunDirectory::IsNewOrEmpty(const fs::path& path) {
     std::error_code ec;
     return !fs::exists(path, ec) || (fs::is_directory(path, ec) && fs::is_empty(path, ec));
+}
+
+bool RunDirectory::HoldsRun(const fs::path& path) {
+    std::error_code ec;
+    if (!fs::is_directory(path, ec)) return fs::exists(path, ec);
+    const RunDirectory dir(path);
+    auto it = fs::recursive_directory_iterator(path, ec);
+    for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        const fs::path& p = it->path();
+        if (it.depth() == 0 && p == dir.Replaced()) {
+            it.disable_recursion_pending();
+            continue;
+        }
+        if (it.depth() == 0 && p == RunDirectoryLock::PathOf(dir)) continue;
+        if (!it->is_directory(ec)) return true;
+    }
+    return false;
+}
+
+namespace {
+
+/// The top-level entries of OUT that belong to a run (all but .lock and .replaced).
+std::vector<fs::path> RunEntries(const RunDirectory& dir) {
+    std::vector<fs::path> entries;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir.Root(), ec)) {
+        const fs::path& p = entry.path();
+        if (p != dir.Replaced() && p != RunDirectoryLock::PathOf(dir)) entries.push_back(p);
+    }
+    if (ec)
+        throw std::runtime_error(
+            fmt::format("cannot list {}: {}", dir.Root().string(), ec.message()));
+    std::sort(entries.begin(), entries.end());
+    return entries;
+}
+
+/// Moves every entry of from into to (which exists); throws on the first failure.
+void MoveEntries(const std::vector<fs::path>& entries, const fs::path& to) {
+    for (const fs::path& p : entries) {
+        std::error_code ec;
+        fs::rename(p, to / p.filename(), ec);
+        if (ec)
+            throw std::runtime_error(
+                fmt::format("cannot move {} to {}: {}", p.string(), to.string(), ec.message()));
+    }
+}
+
+std::vector<fs::path> EntriesOf(const fs::path& folder) {
+    std::vector<fs::path> entries;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(folder, ec)) entries.push_back(entry.path());
+    std::sort(entries.begin(), entries.end());
+    return entries;
+}
+
+}  // namespace
+
+ReplacedRun::ReplacedRun(const RunDirectory& dir_) : dir(dir_) {
+    std::error_code ec;
+    const fs::path aside = dir.Replaced();
+    if (fs::exists(aside, ec)) {
+        // Left by an --overwrite run that was killed: before its first checkpoint, the
+        // folder is the earlier run (keep it, drop the partial new files); after, it is stale.
+        if (dir.ListCheckpoints().empty()) {
+            for (const fs::path& p : RunEntries(dir)) fs::remove_all(p);
+            note = fmt::format(
+                "{} holds the files of the run before an --overwrite run that ended before its "
+                "first checkpoint; the partial files of that run were removed and the earlier "
+                "run is kept there until this one has a checkpoint",
+                aside.string());
+            return;
+        }
+        fs::remove_all(aside);
+    }
+    const std::vector<fs::path> entries = RunEntries(dir);
+    fs::create_directory(aside);
+    try {
+        MoveEntries(entries, aside);
+    } catch (...) {
+        for (const fs::path& p : EntriesOf(aside)) fs::rename(p, dir.Root() / p.filename(), ec);
+        fs::remove(aside, ec);
+        throw;
+    }
+    note = fmt::format(
+        "--overwrite: the earlier run's files are kept in {} until this run has written its "
+        "first checkpoint",
+        aside.string());
+}
+
+ReplacedRun::~ReplacedRun() {
+    if (!done) Restore();
+}
+
+void ReplacedRun::Discard() {
+    if (done) return;
+    done = true;
+    std::error_code ec;
+    fs::remove_all(dir.Replaced(), ec);
+    note = ec ? fmt::format("cannot remove {}: {}", dir.Replaced().string(), ec.message()) : "";
+}
+
+bool ReplacedRun::Restore() {
+    if (done) return true;
+    done = true;
+    try {
+        for (const fs::path& p : RunEntries(dir)) fs::remove_all(p);
+        MoveEntries(EntriesOf(dir.Replaced()), dir.Root());
+        fs::remove(dir.Replaced());
+    } catch (const std::exception& e) {
+        note =
+            fmt::format("{}; the earlier run's files are in {}", e.what(), dir.Replaced().string());
+        return false;
+    }
+    note = fmt::format(
+        "the run ended before its first checkpoint, so the earlier run in {} was put back "
+        "(--overwrite replaces it only once the new run has a checkpoint)",
+        dir.Root().string());
+    return true;
 }
 
 void WriteTextFile(const fs::path& path, const std::string& text) {
@@ -156,7 +257,28 @@ std::string UtcText() {
     return text;
 }
 
+std::string InUse(const RunDirectory& dir, const std::string& holder) {
+    return fmt::format(
+        "{} is in use by another nigori ({}); wait for it to end, or write to another "
+        "directory (nothing was changed)",
+        dir.Root().string(), holder.empty() ? "holder unknown" : holder);
+}
+
 }  // namespace
+
+std::string RunDirectoryLock::Busy(const RunDirectory& dir) {
+    const fs::path path = PathOf(dir);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return "";
+    std::string busy;
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EWOULDBLOCK) busy = InUse(dir, Holder(fd));
+    } else {
+        flock(fd, LOCK_UN);
+    }
+    ::close(fd);
+    return busy;
+}
 
 RunDirectoryLock::RunDirectoryLock(const RunDirectory& dir) {
     fs::create_directories(dir.Root());
@@ -170,11 +292,7 @@ RunDirectoryLock::RunDirectoryLock(const RunDirectory& dir) {
         const std::string holder = Holder(fd);
         ::close(fd);
         fd = -1;
-        if (err == EWOULDBLOCK)
-            throw std::runtime_error(fmt::format(
-                "{} is in use by another nigori ({}); wait for it to end, or write to another "
-                "directory (nothing was changed)",
-                dir.Root().string(), holder.empty() ? "holder unknown" : holder));
+        if (err == EWOULDBLOCK) throw std::runtime_error(InUse(dir, holder));
         throw std::runtime_error(
             fmt::format("cannot lock {}: {}", path.string(), std::strerror(err)));
     }

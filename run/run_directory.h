@@ -8,6 +8,8 @@
 ///   checkpoints/checkpoint_<step, 10 digits>.ckpt   (file names sort in step = time order)
 ///   frames/frame_NNNNN.png
 ///   .lock                (RunDirectoryLock: the process writing it, empty when none)
+///   .replaced/           (ReplacedRun: an earlier run's files, while an --overwrite run has
+///                         no checkpoint yet)
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -26,9 +28,6 @@ std::string CheckpointFileName(std::int64_t step);
 /// The checkpoint files in dir, oldest (lowest step) first; none if dir does not exist.
 /// Other files (temporaries, *.damaged) are ignored.
 std::vector<CheckpointFile> ListCheckpoints(const std::string& dir);
-
-/// Removes every checkpoint file and leftover temporary in dir; returns how many.
-int RemoveCheckpoints(const std::string& dir);
 
 /// Removes the oldest checkpoint files until at most keep remain (keep 0: keep all); returns
 /// how many were removed.
@@ -59,13 +58,18 @@ class RunDirectory {
 
     /// Creates the directory with fields/ and checkpoints/. Throws on an I/O error.
     void Create() const;
-    /// Removes the field files (and temporaries) of an earlier run; returns how many.
-    int RemoveStaleFields() const;
-    /// Removes the checkpoints (and temporaries) of an earlier run; returns how many.
-    int RemoveStaleCheckpoints() const { return RemoveCheckpoints(Checkpoints().string()); }
+
+    /// Removes the temporaries (*.tmp) a killed run left in OUT, fields/, checkpoints/ and
+    /// frames/; returns how many. Call it holding the lock.
+    int RemoveTemporaries() const;
+    /// "OUT/.replaced": where `nigori run --overwrite` keeps the earlier run (ReplacedRun).
+    std::filesystem::path Replaced() const { return root / ".replaced"; }
 
     /// Whether path does not exist or is an empty directory (a new run directory).
     static bool IsNewOrEmpty(const std::filesystem::path& path);
+    /// Whether path holds files of a run: a file other than .lock, in any folder but
+    /// .replaced (empty folders do not count).
+    static bool HoldsRun(const std::filesystem::path& path);
 
   private:
     std::filesystem::path root;
@@ -86,12 +90,47 @@ class RunDirectoryLock {
     /// "the lock of pid 123 on host h (since ...) was left by a process that ended; taken
     /// over", or "" when the lock was free.
     const std::string& TakenOver() const { return takenOver; }
+    /// The message a lock would throw because another process holds it, or "" when it is
+    /// free (or OUT has no lock file); changes nothing.
+    static std::string Busy(const RunDirectory& dir);
     /// "OUT/.lock".
     static std::filesystem::path PathOf(const RunDirectory& dir) { return dir.Root() / ".lock"; }
 
   private:
     int fd = -1;
     std::string takenOver;
+};
+
+/// `nigori run --overwrite`: nothing already written is removed before the new run has
+/// produced its first checkpoint. The earlier run's entries are moved into OUT/.replaced/
+/// (a rename each: no copy); Discard removes them once the new run has a checkpoint; if the
+/// new run ends without one (a failure at step 0, an exception), Restore (also the destructor)
+/// removes the new run's files and moves the earlier ones back. A .replaced/ left by a killed
+/// process is taken as the earlier run when OUT has no checkpoint, else removed as stale.
+/// Construct it while holding the directory's lock.
+class ReplacedRun {
+  public:
+    /// Moves the earlier run aside. Throws std::runtime_error on an I/O error (after putting
+    /// back what was moved).
+    explicit ReplacedRun(const RunDirectory& dir);
+    ~ReplacedRun();
+    ReplacedRun(const ReplacedRun&) = delete;
+    ReplacedRun& operator=(const ReplacedRun&) = delete;
+    /// The new run has its first checkpoint: the earlier run's files are removed.
+    void Discard();
+    /// The new run ended without a checkpoint: its files go, the earlier ones come back.
+    /// Returns false (with a message in Note) if that failed; the earlier files then stay in
+    /// OUT/.replaced.
+    bool Restore();
+    /// Whether Discard or Restore has run.
+    bool Done() const { return done; }
+    /// What was done to the directory, for the log ("" for nothing).
+    const std::string& Note() const { return note; }
+
+  private:
+    RunDirectory dir;
+    bool done = false;
+    std::string note;
 };
 
 /// Writes a whole text file (truncating). Throws std::runtime_error if it cannot.

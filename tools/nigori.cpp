@@ -212,6 +212,7 @@ struct RunArgs {
     int threads = 0;
     bool quiet = false;
     bool stopAtFront = false;
+    bool overwrite = false;
 };
 
 int Run(const RunArgs& args) {
@@ -233,6 +234,7 @@ int Run(const RunArgs& args) {
     opt.threads = args.threads;
     opt.quiet = args.quiet;
     opt.stopAtFront = args.stopAtFront;
+    opt.overwrite = args.overwrite;
     if (opt.stopAtFront && nigori::FrontWriter::ProbeIndex(c.sim) < 0) {
         fmt::print(stderr,
                    "error: --stop-at-front needs a [[probe]] of kind = \"current_front\" in {}\n",
@@ -314,6 +316,10 @@ CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
                   "Stop after the step at which the density-current front (the first "
                   "current_front probe) reaches diagnostics.front_reference_x, e.g. the "
                   "shoreline, writing a checkpoint there to branch from");
+    run->add_flag("--overwrite", args.overwrite,
+                  "Replace an earlier run in OUT (refused without it). Its files are kept in "
+                  "OUT/.replaced until the new run has written its first checkpoint, and are put "
+                  "back if it ends before");
     run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
     return run;
 }

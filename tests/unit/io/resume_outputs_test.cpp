@@ -115,8 +115,6 @@ TEST(ResumeOutputs, CheckpointFilesSortByStepAndArePruned) {
     EXPECT_EQ(PruneCheckpoints(ck.string(), 0), 0);
     EXPECT_EQ(RunDirectoryOf((ck / "x.ckpt").string()), dir.path.string());
     EXPECT_EQ(RunDirectoryOf("elsewhere/x.ckpt"), "");
-    EXPECT_EQ(RemoveCheckpoints(ck.string()), 3);  // two checkpoints and the temporary
-    EXPECT_TRUE(fs::exists(ck / "checkpoint_0000000002.ckpt.damaged"));
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ TEST(RunLock, ASecondRunOnABusyDirectoryIsRefusedAndAKilledHoldersLockTakenOver)
     ASSERT_GT(first, 0);
     const fs::path lock = RunDirectoryLock::PathOf(RunDirectory(out));
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!(fs::exists(out / "checkpoints") && !fs::is_empty(out / "checkpoints")) &&
+    while (RunDirectory(out).ListCheckpoints().empty() &&
            std::chrono::steady_clock::now() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     ASSERT_TRUE(Contains(ReadFile(lock), "pid " + std::to_string(first))) << ReadFile(lock);
@@ -71,7 +71,8 @@ TEST(RunLock, ASecondRunOnABusyDirectoryIsRefusedAndAKilledHoldersLockTakenOver)
     int status = 0;
     waitpid(first, &status, 0);
     const replaytest::Command third = replaytest::RunNigori(
-        {"run", casePath.string(), "-o", out.string(), "--until", "0.01", "--threads", "1"},
+        {"run", casePath.string(), "-o", out.string(), "--until", "0.01", "--threads", "1",
+         "--overwrite"},
         dir / "third.log");
     EXPECT_EQ(third.exitCode, 0) << third.output;
     EXPECT_TRUE(Contains(third.output, "was left by a process that ended")) << third.output;

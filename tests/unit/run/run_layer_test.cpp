@@ -84,10 +84,22 @@ TEST(RunDirectory, NamesItsFilesAndRemovesOnlyStaleOnes) {
     EXPECT_EQ(listed[0].step, 1);
     EXPECT_EQ(listed[1].step, 3);
     EXPECT_EQ(RunDirectoryOf(listed[0].path), dir.Root().string());
-    EXPECT_EQ(dir.RemoveStaleFields(), 2);
-    EXPECT_TRUE(fs::exists(dir.Fields() / "notes.txt"));
-    EXPECT_EQ(dir.RemoveStaleCheckpoints(), 2);
-    EXPECT_TRUE(fs::exists(dir.Checkpoints() / "checkpoint_0000000002.ckpt.damaged"));
+    EXPECT_TRUE(RunDirectory::HoldsRun(dir.Root()));
+}
+
+TEST(RunDirectory, HoldsARunWhenAnyFileButTheLockIsInIt) {
+    TempDir tmp;
+    const RunDirectory dir(tmp.path / "out");
+    EXPECT_FALSE(RunDirectory::HoldsRun(dir.Root()));  // not there
+    dir.Create();
+    Touch(RunDirectoryLock::PathOf(dir));
+    fs::create_directories(dir.Replaced());
+    Touch(dir.Replaced() / "diagnostics.csv");
+    EXPECT_FALSE(RunDirectory::HoldsRun(dir.Root()));  // empty folders, the lock, .replaced
+    Touch(dir.Fields() / "fields_00000001.h5");
+    EXPECT_TRUE(RunDirectory::HoldsRun(dir.Root()));
+    Touch(tmp.path / "file");
+    EXPECT_TRUE(RunDirectory::HoldsRun(tmp.path / "file"));  // a file is not a new directory
 }
 
 TEST(RunDirectoryLock, OneWriterAtATimeAndAStaleLockIsTakenOver) {
