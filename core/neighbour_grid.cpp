@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace nigori {
 
@@ -17,11 +18,37 @@ int NeighbourGrid::CellY(Real py) const {
 
 void NeighbourGrid::Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned,
                         const Vec2& lo, const Vec2& up, Real cell) {
-    lower = lo;
-    cellSize = cell;
-    nx = std::max(1, static_cast<int>(std::ceil((up.x() - lo.x()) / cell)));
-    ny = std::max(1, static_cast<int>(std::ceil((up.y() - lo.y()) / cell)));
     const std::size_t n = x.size();
+    Vec2 low = lo, high = up;
+    // ceil((b - a) / side), at least 1, capped at 1e30, without overflowing for any box.
+    const auto count = [](Real a, Real b, Real side) {
+        const double half = 0.5 * static_cast<double>(b) - 0.5 * static_cast<double>(a);
+        if (!(half <= 0.5e30 * static_cast<double>(side))) return 1e30;
+        return std::max(1.0, std::ceil(2 * half / static_cast<double>(side)));
+    };
+    const auto cells = [&](const Vec2& a, const Vec2& b, Real side) {
+        return count(a.x(), b.x(), side) * count(a.y(), b.y(), side);
+    };
+    if (!(cells(low, high, cell) <= MaxCells(n))) {
+        // Far more cells than particles: only the particles' box matters.
+        Vec2 pmin = Vec2::Constant(std::numeric_limits<Real>::max());
+        Vec2 pmax = Vec2::Constant(std::numeric_limits<Real>::lowest());
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!binned[i] || !x[i].allFinite()) continue;
+            pmin = pmin.cwiseMin(x[i]);
+            pmax = pmax.cwiseMax(x[i]);
+        }
+        if (pmin.x() <= pmax.x()) {
+            low = pmin.cwiseMax(lo);
+            high = pmax.cwiseMin(up).cwiseMax(low);
+        }
+        const double ratio = cells(low, high, cell) / MaxCells(n);
+        if (!(ratio <= 1)) cell *= static_cast<Real>(std::sqrt(ratio)) * Real(1.01);
+    }
+    lower = low;
+    cellSize = cell;
+    nx = static_cast<int>(std::min(count(low.x(), high.x(), cell), MaxCells(n)));
+    ny = static_cast<int>(std::min(count(low.y(), high.y(), cell), std::floor(MaxCells(n) / nx)));
     cellOf.resize(n);
     cellStart.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
 #pragma omp parallel for schedule(static)

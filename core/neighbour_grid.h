@@ -5,6 +5,7 @@
 /// counting sort (ties keep index order), then each "centre" particle scans the 3x3 cells
 /// around it. Lists are built in two passes (count, prefix sum, fill) so the result -- and
 /// its order -- does not depend on the number of OpenMP threads.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -16,7 +17,9 @@ class NeighbourGrid {
   public:
     /// Bin the positions with binned[i] != 0 into cells of side `cell` covering
     /// [lower, upper]; positions outside are clamped into the border cells. Particles not
-    /// binned are never anyone's neighbour.
+    /// binned are never anyone's neighbour. A box of more than MaxCells(n) cells (a domain of
+    /// +-1e300 m) is clipped to the binned particles' bounding box, with larger cells if that
+    /// too is too big, so that the search stays linear (issue 15 item 8).
     void Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned, const Vec2& lower,
              const Vec2& upper, Real cell);
 
@@ -30,6 +33,10 @@ class NeighbourGrid {
     std::int64_t End(std::size_t i) const { return offset[i + 1]; }
     const std::int32_t* Data() const { return list.data(); }
     std::size_t TotalPairs() const { return list.size(); }
+    /// Cells of the last Bin() (nx * ny).
+    std::size_t NumCells() const { return static_cast<std::size_t>(nx) * ny; }
+    /// The most cells Bin() makes for n particles.
+    static double MaxCells(std::size_t n) { return std::max(4194304.0, 16.0 * n); }
 
     /// Every particle j within radius of point y (any type), in deterministic order.
     void Query(const std::vector<Vec2>& x, const Vec2& y, Real radius,

@@ -142,6 +142,12 @@ void Simulation::BuildStepNeighbours(Real dt) {
 }
 
 StepStatus Simulation::Step(Real dtCap) {
+    timers.begun = Stage::Count;
+    nonFiniteStage = Stage::Count;
+    // The first stage after which a measure of the state is non-finite (blow-up messages).
+    const auto watch = [&](double measure, Stage stage) {
+        if (nonFiniteStage == Stage::Count && !std::isfinite(measure)) nonFiniteStage = stage;
+    };
     const Real dt = EvenOut(StableTimeStep(), dtCap);
     if (dt < settings.time.minDt && !(dtCap > 0 && dtCap < settings.time.minDt))
         return TimeStepTooSmall;
@@ -169,6 +175,7 @@ StepStatus Simulation::Step(Real dtCap) {
     const Vec2 g = settings.fluid.gravity;
     const PredictorEnergy predicted =
         MeasurePredictor(particles, projection.PredictedVelocities(), ref.d0, g, dt);
+    watch(predicted.kineticStar, turbulent ? Stage::Turbulence : Stage::Predict);
     energy.viscous += static_cast<Real>(predicted.gravity - predicted.dKinetic);
     energy.gravity += static_cast<Real>(predicted.gravity);
     {
@@ -181,12 +188,14 @@ StepStatus Simulation::Step(Real dtCap) {
         ctr.lastIterations = r.iterations;
         ctr.lastResidual = r.residual;
         ctr.lastConverged = r.converged;
+        watch(r.residual, Stage::PpeSolve);
     }
     {
         StageTimer t(timers, Stage::Correct);
         projection.Correct(ctx, particles, dt);
     }
     MechanicalEnergy before = MechanicalEnergyNow();
+    watch(before.Total(), Stage::Correct);
     energy.pressure += static_cast<Real>(predicted.kineticStar - before.kinetic);
     // Adds what the stage just run took out of KE + PE to `term`.
     const auto removed = [&](Real& term) {
@@ -203,11 +212,13 @@ StepStatus Simulation::Step(Real dtCap) {
                                                                               : energy.other);
                             });
     }
+    watch(before.Total(), Stage::Stabilise);
     if (sediment.Active()) {
         StageTimer t(timers, Stage::Sediment);
         sediment.Advance(ctx, particles, dt);
         ctr.sedimentRetired = RetiredVolume();
         removed(energy.sediment);
+        watch(before.Total(), Stage::Sediment);
     }
     const StepStatus status = Verdict();
     ctr.time += dt;

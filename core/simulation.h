@@ -82,6 +82,9 @@ class Simulation {
     /// energy.since < 0 (a checkpoint older than the energy budget) start the budget at the
     /// restored state.
     void Restore(const SimulationCounters& c);
+    /// The stage after which the last step's state was first seen non-finite (its energy,
+    /// or the pressure residual), Stage::Count when it stayed finite: for blow-up messages.
+    Stage NonFiniteStage() const { return nonFiniteStage; }
     const StageTimers& Timers() const { return timers; }
     StageTimers& Timers() { return timers; }
     const WendlandKernel& Kernel() const { return kernel; }
@@ -139,6 +142,7 @@ class Simulation {
     Stabilisation stabilisation;
     SedimentStage sediment;
     StageTimers timers;
+    Stage nonFiniteStage = Stage::Count;  ///< NonFiniteStage(); not state
 
     SimulationCounters ctr;
 };

@@ -28,13 +28,18 @@ constexpr const char* StageName(Stage s) {
 /// Accumulated wall-clock seconds per stage.
 struct StageTimers {
     std::array<double, static_cast<int>(Stage::Count)> seconds{};
+    /// The stage last begun (Count before any): the one an exception or a failure came from
+    /// when it escapes a step.
+    Stage begun = Stage::Count;
     void Reset() { seconds.fill(0.0); }
 };
 
 class StageTimer {
   public:
     StageTimer(StageTimers& t, Stage s)
-        : timers(t), stage(s), start(std::chrono::steady_clock::now()) {}
+        : timers(t), stage(s), start(std::chrono::steady_clock::now()) {
+        timers.begun = s;
+    }
     ~StageTimer() {
         timers.seconds[static_cast<int>(stage)] +=
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,7 +1,10 @@
 #include "run/driver.h"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
+#include <new>
 
 namespace nigori {
 
@@ -21,8 +24,19 @@ DriveResult Drive(RunContext& run, StepSchedule& schedule,
         const double target = schedule.Next(limits.tEnd);
         const std::int64_t before = sim.StepCount();
         const auto started = Clock::now();
-        const StepStatus status =
-            sim.Step(std::isfinite(target) ? static_cast<Real>(target - t) : 0);
+        StepStatus status = StepOk;
+        try {
+            status = sim.Step(std::isfinite(target) ? static_cast<Real>(target - t) : 0);
+        } catch (const std::exception& e) {  // std::bad_alloc above all (issue 15 item 6)
+            const Stage stage = sim.Timers().begun;
+            const bool memory = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
+            r.failed = true;
+            r.error = fmt::format("{} in stage {} of step {} (t = {} s)",
+                                  memory ? std::string("out of memory") : std::string(e.what()),
+                                  stage == Stage::Count ? "time_step" : StageName(stage),
+                                  sim.StepCount() + 1, sim.Time());
+            break;
+        }
         r.stepSeconds += std::chrono::duration<double>(Clock::now() - started).count();
         if (sim.StepCount() > before) {
             ++r.steps;

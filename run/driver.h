@@ -31,6 +31,9 @@ struct DriveResult {
     bool interrupted = false;
     bool failed = false;          ///< a step gave non-finite values or a too-small dt
     StepStatus failure = StepOk;  ///< that step's status
+    /// A step threw (std::bad_alloc, ...): what, with the stage; the state is then that of an
+    /// unfinished step and no output is written of it. failed is set too.
+    std::string error;
 };
 
 /// Called after every step with its status (before the outputs when it failed).
@@ -38,7 +41,8 @@ using StepObserver = std::function<void(const Simulation&, StepStatus)>;
 
 /// Steps run.sim from its time until a limit; the steps land on schedule's times and on
 /// limits.tEnd. After every step the outputs' AfterStep; at the end their Finish (not after
-/// a failed step: their Failed). The outputs' Start is the caller's (a resumed run has none).
+/// a failed step: their Failed; not after a step that threw). The outputs' Start is the caller's (a
+/// resumed run has none).
 DriveResult Drive(RunContext& run, StepSchedule& schedule,
                   std::vector<std::unique_ptr<Output>>& outputs, const DriveLimits& limits,
                   const StepObserver& observe = {});

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <new>
 #include <optional>
 #include <string_view>
 
@@ -109,8 +110,13 @@ class RunObserver {
         if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
             if (bar) bar->Finish(sim);
             bar.reset();
-            log.error("stopped at step {}, t = {} s: {}{}", sim.StepCount(), sim.Time(),
-                      DescribeStepStatus(status), Culprit(sim, status));
+            const Stage stage = sim.NonFiniteStage();
+            log.error("stopped at step {}, t = {} s: {}{}{}", sim.StepCount(), sim.Time(),
+                      DescribeStepStatus(status),
+                      (status & NonFinite) != 0 && stage != Stage::Count
+                          ? fmt::format(" (first after stage {})", StageName(stage))
+                          : std::string(),
+                      Culprit(sim, status));
             return;
         }
         if ((status & PressureNotConverged) != 0) WarnNotConverged(sim, status);
@@ -278,9 +284,21 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
     const DriveResult r =
         Drive(run, schedule, outputs.all, limits,
               [&](const Simulation& s, StepStatus status) { observer(s, status); });
-    if (!r.failed) observer.Finish(sim);
+    if (!r.failed || !r.error.empty()) observer.Finish(sim);
     const CheckpointOutput& ck = *outputs.checkpoints;
-    if (r.interrupted) {
+    if (!r.error.empty()) {
+        log.error("{}: the run cannot go on, and no output is written of the unfinished step",
+                  r.error);
+        if (!ck.Newest().empty())
+            log.warn(
+                "the newest checkpoint is {} (t = {} s); continue from it where more memory "
+                "is free with: nigori resume {}",
+                ck.Newest(), ck.NewestTime(), ShellQuote(dir.Root().string()));
+        else
+            log.warn(
+                "no checkpoint was written before; run the case again where more memory "
+                "is free, or raise particles.spacing");
+    } else if (r.interrupted) {
         log.warn(
             "interrupted by {} at step {}, t = {} s; the current state was written to {}. "
             "Continue with: nigori resume {}",
@@ -295,6 +313,7 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
             static_cast<double>(c.sim.time.cfl) / 2);
     }
     LogSummary(log, sim, r, outputs, dir, Seconds(started), setupSeconds);
+    if (!r.error.empty()) return ExitError;
     if (r.failed) return ExitStopped;
     return r.interrupted ? ExitInterrupted : ExitOk;
 }
@@ -335,7 +354,7 @@ Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir
         try {
             if (auto earlier = ReadLineage(dir.Root().string())) lineage = std::move(*earlier);
         } catch (const std::exception& e) {
-            prepared.lineageWarning = fmt::format("{}; writing it anew", e.what());
+            prepared.lineageWarning = fmt::format("{}; writing it anew", ErrorText(e));
         }
         // Without --until a resume continues the run it was: to its own --until (issue 15
         // item 12); with one, that is the run's stop time from now on.
@@ -369,7 +388,7 @@ int Execute(Launch& l, const RunOptions& opt) {
     try {
         lock.emplace(dir);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
+        fmt::print(stderr, "error: {}\n", ErrorText(e));
         return ExitError;
     }
     if (l.mode == StartMode::Fresh && !opt.overwrite && RunDirectory::HoldsRun(dir.Root())) {
@@ -390,7 +409,7 @@ int Execute(Launch& l, const RunOptions& opt) {
         prepared.lockNote = lock->TakenOver();
         if (replaced) prepared.replacedNote = replaced->Note();
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
+        fmt::print(stderr, "error: {}\n", ErrorText(e));
         return ExitError;
     }
     // A run that ends before its first checkpoint puts the earlier run back.
@@ -407,7 +426,7 @@ int Execute(Launch& l, const RunOptions& opt) {
     try {
         logger = OpenRunLog(dir.Log().string(), l.mode == StartMode::Resume, opt.quiet, line);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: cannot open {}: {}\n", dir.Log().string(), e.what());
+        fmt::print(stderr, "error: cannot open {}: {}\n", dir.Log().string(), ErrorText(e));
         return putBack(ExitError);
     }
     int code = ExitError;
@@ -420,7 +439,7 @@ int Execute(Launch& l, const RunOptions& opt) {
                 std::lock_guard guard(line->mutex);
                 line->EraseLocked();
             }
-            logger->error("{}", e.what());
+            logger->error("{}", ErrorText(e));
         }
         logger->flush();
     }
@@ -441,7 +460,7 @@ std::optional<Checkpoint> NewestValidCheckpoint(const RunDirectory& dir, std::st
             from = it->path;
             return ck;
         } catch (const CheckpointError& e) {
-            fmt::print(stderr, "warning: {}; {}\n", e.what(),
+            fmt::print(stderr, "warning: {}; {}\n", ErrorText(e),
                        std::next(it) != files.rend() ? "using the checkpoint before it"
                                                      : "no older checkpoint is left");
             damaged.push_back(it->path);
@@ -473,12 +492,19 @@ bool BelongsTo(const RunDirectory& dir, const Case& c, const std::string& from) 
                        "settings are used\n",
                        dir.Resolved().string(), from, ListKeys(changes));
     } catch (const std::exception& e) {
-        fmt::print(stderr, "warning: {}; the checkpoint's settings are used\n", e.what());
+        fmt::print(stderr, "warning: {}; the checkpoint's settings are used\n", ErrorText(e));
     }
     return true;
 }
 
 }  // namespace
+
+std::string ErrorText(const std::exception& e) {
+    if (dynamic_cast<const std::bad_alloc*>(&e) != nullptr)
+        return "out of memory (std::bad_alloc): free memory, raise the process's limit (ulimit "
+               "-v) or make the case smaller";
+    return e.what();
+}
 
 std::string ShellQuote(const std::string& s) {
     const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) {
@@ -506,9 +532,9 @@ int RunCase(const Case& c, const RunOptions& opt) {
     SetThreads(opt);
     const auto started = Clock::now();
     try {
-        l.start = StartFromCase(c);
+        l.start = StartFromCase(c, opt.maxMemory);
     } catch (const std::exception& e) {  // e.g. std::bad_alloc for a huge case
-        fmt::print(stderr, "error: case '{}': {}; nothing was changed\n", c.name, e.what());
+        fmt::print(stderr, "error: case '{}': {}; nothing was changed\n", c.name, ErrorText(e));
         return ExitError;
     }
     l.setupSeconds = Seconds(started);
@@ -550,15 +576,15 @@ int ResumeRun(const std::string& outDir, const RunOptions& options) {
     try {
         c = LoadCaseString(ck->caseText, l.from);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}: its settings do not load: {}\n", l.from, e.what());
+        fmt::print(stderr, "error: {}: its settings do not load: {}\n", l.from, ErrorText(e));
         return ExitError;
     }
     if (!BelongsTo(dir, c, l.from)) return ExitError;
     SetThreads(opt);
     try {
-        l.start = StartFromCheckpoint(*ck, l.from);
+        l.start = StartFromCheckpoint(*ck, l.from, {}, opt.maxMemory);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}; nothing was changed\n", e.what());
+        fmt::print(stderr, "error: {}; nothing was changed\n", ErrorText(e));
         return ExitError;
     }
     l.parent = l.start.inherited;
@@ -585,7 +611,7 @@ int BranchRun(const std::string& checkpointPath, const std::vector<std::string>&
     try {
         ck = ReadCheckpointFile(checkpointPath);
     } catch (const CheckpointError& e) {
-        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        fmt::print(stderr, "error: {}; {} was not created\n", ErrorText(e), opt.outDir);
         return ExitError;
     }
     const std::string absolute = fs::absolute(checkpointPath).lexically_normal().string();
@@ -594,7 +620,7 @@ int BranchRun(const std::string& checkpointPath, const std::vector<std::string>&
     l.from = checkpointPath;
     SetThreads(opt);
     try {
-        l.start = StartFromCheckpoint(ck, absolute, overrides);
+        l.start = StartFromCheckpoint(ck, absolute, overrides, opt.maxMemory);
     } catch (const StateKeysRefused& e) {
         for (const KeyChange& k : e.keys) {
             fmt::print(stderr,
@@ -607,7 +633,7 @@ int BranchRun(const std::string& checkpointPath, const std::vector<std::string>&
                    opt.outDir);
         return ExitError;
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}; {} was not created\n", e.what(), opt.outDir);
+        fmt::print(stderr, "error: {}; {} was not created\n", ErrorText(e), opt.outDir);
         return ExitError;
     }
     l.start.c.sourcePath = checkpointPath;

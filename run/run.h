@@ -2,6 +2,7 @@
 /// The commands behind `nigori run`, `nigori resume` and `nigori branch`: output directory,
 /// logging, progress and the final summary, over the run layer (start.h, outputs.h,
 /// driver.h). It only calls the Simulation API (no physics here).
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct RunOptions {
     /// nigori run only: OUT may hold an earlier run, which is replaced; its files are kept in
     /// OUT/.replaced until the new run has written its first checkpoint (ReplacedRun).
     bool overwrite = false;
+    /// B: refuse a case whose estimated memory exceeds it (`--max-memory`); 0: only the
+    /// machine's memory and the process limits (CheckParticleBudget).
+    double maxMemory = 0;
 };
 
 /// Run a case to the end (or opt.until) and write into opt.outDir:
@@ -68,6 +72,10 @@ int ResumeRun(const std::string& outDir, const RunOptions& opt);
 /// state-describing overrides, OUT2 not empty, a checkpoint that does not fit its case.
 int BranchRun(const std::string& checkpointPath, const std::vector<std::string>& overrides,
               const RunOptions& opt);
+
+/// What an exception says, for a message: e.what(), but for std::bad_alloc (whose what() is
+/// only "std::bad_alloc") what ran out and what to do.
+std::string ErrorText(const std::exception& e);
 
 /// A shell word for a path in a printed command ('quoted' if it needs it).
 std::string ShellQuote(const std::string& s);

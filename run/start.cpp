@@ -1,9 +1,14 @@
 #include "run/start.h"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <utility>
 
 #include "core/geometry.h"
 
@@ -26,13 +31,78 @@ std::string Gigabytes(double bytes) { return fmt::format("{:.3g} GB", bytes / 1e
 
 }  // namespace
 
-void CheckParticleBudget(const Case& c) {
+namespace {
+
+/// The first number of a one-line file ("max" and unreadable files: negative).
+double ReadNumber(const char* path) {
+    std::ifstream in(path);
+    double v = -1;
+    if (!(in >> v)) return -1;
+    return v;
+}
+
+/// B the process maps (virtual size) and its data segment, from /proc/self/statm.
+std::pair<double, double> MappedBytes() {
+    std::ifstream in("/proc/self/statm");
+    double size = 0, resident = 0, shared = 0, text = 0, lib = 0, data = 0;
+    in >> size >> resident >> shared >> text >> lib >> data;
+    const double page = static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    return {size * page, data * page};
+}
+
+}  // namespace
+
+MemoryBudget AvailableMemory(double maxMemory) {
+    MemoryBudget b;
+    b.bytes = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+              static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    b.limit = "this machine's memory";
+    const auto consider = [&](double bytes, const char* what) {
+        if (bytes >= 0 && (b.bytes <= 0 || bytes < b.bytes)) {
+            b.bytes = std::max(bytes, 0.0);
+            b.limit = what;
+        }
+    };
+    const auto [mapped, data] = MappedBytes();
+    rlimit lim{};
+    if (getrlimit(RLIMIT_AS, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY)
+        consider(static_cast<double>(lim.rlim_cur) - mapped, "the address-space limit (ulimit -v)");
+    if (getrlimit(RLIMIT_DATA, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY)
+        consider(static_cast<double>(lim.rlim_cur) - data, "the data-size limit (ulimit -d)");
+    if (const double max = ReadNumber("/sys/fs/cgroup/memory.max"); max > 0)
+        consider(max - std::max(ReadNumber("/sys/fs/cgroup/memory.current"), 0.0),
+                 "the cgroup's memory.max");
+    if (maxMemory > 0) consider(maxMemory, "--max-memory");
+    return b;
+}
+
+double ParseMemorySize(const std::string& text) {
+    std::size_t used = 0;
+    double v = -1;
+    try {
+        v = std::stod(text, &used);
+    } catch (const std::exception&) {
+        return -1;
+    }
+    if (!std::isfinite(v) || v <= 0) return -1;
+    std::string unit = text.substr(used);
+    for (char& ch : unit) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    if (unit.size() > 1 && unit.back() == 'B') unit.pop_back();
+    if (unit.size() > 1 && unit.back() == 'I') unit.pop_back();
+    static const std::string units = "KMGT";
+    if (unit.empty() || unit == "B") return v;
+    const std::size_t k = units.find(unit);
+    if (unit.size() != 1 || k == std::string::npos) return -1;
+    return v * std::pow(1024.0, static_cast<double>(k + 1));
+}
+
+void CheckParticleBudget(const Case& c, double maxMemory) {
     const ParticleEstimate e = EstimateParticles(c.sim);
     const double total = e.Total();
-    const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
-                          static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    const MemoryBudget memory = AvailableMemory(maxMemory);
     const double needed = total * BytesPerParticle;
-    if (memory <= 0 || needed <= 0.9 * memory) return;
+    if (memory.bytes <= 0 && memory.limit == "this machine's memory") return;  // unknown
+    if (needed <= 0.9 * memory.bytes) return;
     // The key that drives it: the largest block or wall.
     std::string driver = "";
     double largest = 0;
@@ -48,8 +118,8 @@ void CheckParticleBudget(const Case& c) {
     }
     throw std::runtime_error(fmt::format(
         "the case would make about {:.3g} particles ({:.3g} from {}), about {} of memory, "
-        "more than this machine's {}: raise particles.spacing (now {:g} m) or shrink {}",
-        total, largest, driver, Gigabytes(needed), Gigabytes(memory),
+        "more than the {} free under {}: raise particles.spacing (now {:g} m) or shrink {}",
+        total, largest, driver, Gigabytes(needed), Gigabytes(memory.bytes), memory.limit,
         static_cast<double>(c.sim.particles.spacing), driver));
 }
 
@@ -85,16 +155,16 @@ ChangedCase ApplyOverrides(const Case& base, const std::vector<std::string>& ove
     return out;
 }
 
-RunStart StartFromCase(const Case& c) {
+RunStart StartFromCase(const Case& c, double maxMemory) {
     RunStart s;
     s.c = c;
-    CheckParticleBudget(c);
+    CheckParticleBudget(c, maxMemory);
     s.sim = std::make_unique<Simulation>(c.sim);
     return s;
 }
 
 RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
-                             const std::vector<std::string>& overrides) {
+                             const std::vector<std::string>& overrides, double maxMemory) {
     RunStart s;
     const Case base = LoadCaseString(ck.caseText, where);
     if (overrides.empty()) {
@@ -104,15 +174,15 @@ RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
         s.c = std::move(changed.c);
         s.changes = std::move(changed.changes);
     }
-    s.sim = RestoreSimulation(s.c, ck, where);
+    s.sim = RestoreSimulation(s.c, ck, where, maxMemory);
     s.asParent = ParentRecord(ck, where, s.changes);
     s.inherited = ck.parent;
     return s;
 }
 
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
-                                              const std::string& where) {
-    CheckParticleBudget(c);
+                                              const std::string& where, double maxMemory) {
+    CheckParticleBudget(c, maxMemory);
     auto sim = std::make_unique<Simulation>(c.sim);
     RestoreCheckpoint(ck, *sim, where);
     return sim;

@@ -57,22 +57,37 @@ struct RunStart {
 /// estimated before anything is allocated, naming the block or wall that drives it (issue 15
 /// item 8: a giant box or spacing = 1e-7 ended in a bare std::bad_alloc). StartFromCase and
 /// RestoreSimulation call it.
-void CheckParticleBudget(const Case& c);
+/// The budget is the least of: this machine's memory, the address-space and data limits
+/// (ulimit -v, -d) less what the process maps already, the cgroup's memory.max less its use,
+/// and maxMemory (B, `--max-memory`; 0: no such limit).
+void CheckParticleBudget(const Case& c, double maxMemory = 0);
 
-/// The case's initial state.
-RunStart StartFromCase(const Case& c);
+/// The memory a run may use (B) and what sets it ("this machine's memory", "the address-space
+/// limit (ulimit -v)", ...), as CheckParticleBudget counts it.
+struct MemoryBudget {
+    double bytes = 0;
+    std::string limit;
+};
+MemoryBudget AvailableMemory(double maxMemory = 0);
+
+/// Parses a memory size, "4G", "512M", "1.5GB", "2000000" (B): k, M, G, T are powers of 1024
+/// (an optional trailing "B" or "iB"). Returns a negative number if text is not one.
+double ParseMemorySize(const std::string& text);
+
+/// The case's initial state; maxMemory as CheckParticleBudget.
+RunStart StartFromCase(const Case& c, double maxMemory = 0);
 
 /// The checkpoint's case with overrides (as ApplyOverrides: CaseError, StateKeysRefused) and
 /// a simulation restored to its state, so the next Step() continues bit for bit. where names
 /// the checkpoint in the parent record and in messages (an absolute path, or what the shell
 /// calls an in-memory state). Throws CheckpointError if the state does not fit its case.
 RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
-                             const std::vector<std::string>& overrides = {});
+                             const std::vector<std::string>& overrides = {}, double maxMemory = 0);
 
 /// A simulation with settings c (which describe ck's particle set) restored to the state of
 /// ck; where names ck in messages. Throws CheckpointError if the state does not fit.
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
-                                              const std::string& where);
+                                              const std::string& where, double maxMemory = 0);
 
 /// The record of checkpoint ck (named where) as the parent of a run with these changes.
 CheckpointParent ParentRecord(const Checkpoint& ck, const std::string& where,

@@ -1,10 +1,13 @@
 // nigori: command-line front end of the 2-D incompressible SPH water simulator.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 #include <variant>
 #include <vector>
@@ -19,6 +22,7 @@
 #include "run/lineage_tree.h"
 #include "run/render_cli.h"
 #include "run/run.h"
+#include "run/start.h"
 #include "run/threads.h"
 #include "shell_cli.h"
 #include "tune_malloc.h"
@@ -213,6 +217,7 @@ struct RunArgs {
     bool quiet = false;
     bool stopAtFront = false;
     bool overwrite = false;
+    double maxMemory = 0;  ///< B; 0: no limit of its own
 };
 
 int Run(const RunArgs& args) {
@@ -220,7 +225,7 @@ int Run(const RunArgs& args) {
     try {
         c = nigori::LoadCaseFile(args.casePath, args.overrides);
     } catch (const std::exception& e) {  // CaseError, or a failure to read the file
-        fmt::print(stderr, "error: {}\n", e.what());
+        fmt::print(stderr, "error: {}\n", nigori::ErrorText(e));
         return 1;
     }
     nigori::RunOptions opt;
@@ -235,6 +240,7 @@ int Run(const RunArgs& args) {
     opt.quiet = args.quiet;
     opt.stopAtFront = args.stopAtFront;
     opt.overwrite = args.overwrite;
+    opt.maxMemory = args.maxMemory;
     if (opt.stopAtFront && nigori::FrontWriter::ProbeIndex(c.sim) < 0) {
         fmt::print(stderr,
                    "error: --stop-at-front needs a [[probe]] of kind = \"current_front\" in {}\n",
@@ -248,6 +254,7 @@ struct ResumeArgs {
     std::string outDir;
     double until = -1;
     int threads = 0;
+    double maxMemory = 0;
     bool quiet = false;
     bool stopAtFront = false;
 };
@@ -258,6 +265,7 @@ struct BranchArgs {
     std::vector<std::string> overrides;
     double until = -1;
     int threads = 0;
+    double maxMemory = 0;
     bool quiet = false;
 };
 
@@ -275,7 +283,7 @@ int Lineage(const std::vector<std::string>& dirs) {
     try {
         fmt::print("{}", nigori::LineageTree(dirs));
     } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
+        fmt::print(stderr, "error: {}\n", nigori::ErrorText(e));
         return 1;
     }
     return 0;
@@ -285,6 +293,23 @@ struct InspectArgs {
     std::string path;
     bool json = false;
 };
+
+/// `--max-memory SIZE` of run, resume and branch, into bytes.
+void AddMaxMemory(CLI::App* app, double& bytes) {
+    app->add_option_function<std::string>(
+           "--max-memory",
+           [&bytes](const std::string& text) { bytes = nigori::ParseMemorySize(text); },
+           "Refuse a case whose estimated memory exceeds SIZE (e.g. 4G, 512M; k, M, G, T "
+           "are powers of 1024); the machine's memory and ulimit -v are always checked")
+        ->type_name("SIZE")
+        ->check(CLI::Validator(
+            [](std::string& text) {
+                return nigori::ParseMemorySize(text) > 0
+                           ? std::string()
+                           : "not a memory size: " + text + " (e.g. 4G, 512M, 2000000)";
+            },
+            "SIZE"));
+}
 
 /// Adds `run` with its options and help to app.
 CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
@@ -311,6 +336,7 @@ CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
                     "cores (default)")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
+    AddMaxMemory(run, args.maxMemory);
     run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     run->add_flag("--stop-at-front", args.stopAtFront,
                   "Stop after the step at which the density-current front (the first "
@@ -343,6 +369,7 @@ CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
                      "cores (default)")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
+    AddMaxMemory(resume, args.maxMemory);
     resume->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     resume->add_flag("--stop-at-front", args.stopAtFront,
                      "Stop once the density-current front has reached "
@@ -380,6 +407,7 @@ CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
                      "cores (default)")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
+    AddMaxMemory(branch, args.maxMemory);
     branch->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
     branch->footer(BranchFooter);
     return branch;
@@ -409,6 +437,7 @@ int Resume(const ResumeArgs& args) {
     opt.threads = args.threads;
     opt.quiet = args.quiet;
     opt.stopAtFront = args.stopAtFront;
+    opt.maxMemory = args.maxMemory;
     return nigori::ResumeRun(args.outDir, opt);
 }
 
@@ -418,6 +447,7 @@ int Branch(const BranchArgs& args) {
     opt.until = args.until;
     opt.threads = args.threads;
     opt.quiet = args.quiet;
+    opt.maxMemory = args.maxMemory;
     return nigori::BranchRun(args.checkpoint, args.overrides, opt);
 }
 
@@ -469,7 +499,47 @@ int Dispatch(const Commands& c) {
 
 }  // namespace
 
+namespace {
+
+/// An exception cannot leave an OpenMP parallel region: one thrown inside a stage (out of
+/// memory, above all) ends in std::terminate. That becomes a message (on the console and in
+/// run.log) and exit 1 instead of an abort (issue 15 item 6); a run directory keeps its newest
+/// checkpoint. The run layer catches what a step throws outside the parallel regions itself,
+/// naming the stage.
+[[noreturn]] void Terminated() {
+    const char* what = "an internal error";
+    std::string text;
+    if (const std::exception_ptr e = std::current_exception()) {
+        try {
+            std::rethrow_exception(e);
+        } catch (const std::bad_alloc&) {
+            what = "out of memory";
+        } catch (const std::exception& x) {
+            try {
+                text = x.what();
+                what = text.c_str();
+            } catch (...) {
+            }
+        } catch (...) {
+        }
+    }
+    try {
+        spdlog::default_logger_raw()->error(
+            "{} inside a parallel stage: the run cannot go on; a run directory keeps its newest "
+            "checkpoint (continue it where more memory is free with: nigori resume OUT)",
+            what);
+        spdlog::default_logger_raw()->flush();
+    } catch (...) {
+        const char fallback[] = "error: out of memory or an internal error; stopped\n";
+        (void)!write(STDERR_FILENO, fallback, sizeof fallback - 1);
+    }
+    std::_Exit(1);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+    std::set_terminate(Terminated);
     nigori::TuneMalloc();
     CLI::App app{
         "nigori " NIGORI_VERSION

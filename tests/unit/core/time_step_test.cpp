@@ -2,7 +2,9 @@
 #include "core/time_step.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <cfenv>
 #include <cmath>
 #include <limits>
 
@@ -107,6 +109,34 @@ TEST(TimeStep, SedimentStageLimit) {
     EXPECT_TRUE(st.Active());
     EXPECT_EQ(st.TimeStepLimit(s, k, 1e-3),
               s.time.viscousNumber * k.H() * k.H() / (1e-3 / 0.5 + 1e-4));
+}
+
+}  // namespace
+}  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// Issue 15 item 13: a blow-up report names the stage after which the state was first
+// non-finite. A NaN velocity put into one fluid particle shows after the prediction.
+TEST(TimeStep, ANonFiniteStepNamesTheFirstStageThatSawIt) {
+    // NaN on purpose: no traps, and one thread (the pool's threads keep their traps).
+    const int traps = fedisableexcept(FE_ALL_EXCEPT);
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    Simulation sim(nigori::testing::Hydrostatic(0.05));
+    EXPECT_EQ(sim.Step() & NonFinite, 0u);
+    EXPECT_EQ(sim.NonFiniteStage(), Stage::Count);
+    ParticleArrays& p = sim.Particles();
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        p.u[i] = Vec2(std::numeric_limits<Real>::quiet_NaN(), 0);
+        break;
+    }
+    EXPECT_NE(sim.Step() & NonFinite, 0u);
+    EXPECT_EQ(sim.NonFiniteStage(), Stage::Predict);
+    omp_set_num_threads(threads);
+    feenableexcept(traps);
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // Arguments of the run commands that must be refused before anything is written.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
 
@@ -154,5 +157,82 @@ TEST(CliArgs, AStoppedRunNamesTheParticle) {
     EXPECT_TRUE(Contains(c.output, "(fluid block 'fluid0') at (")) << c.output;
 }
 
+// Issue 15 item 8: --max-memory refuses a case over it before anything is allocated, naming
+// the key that drives it; a size that is not one is a usage error.
+TEST(CliArgs, MaxMemoryRefusesACaseOverIt) {
+    TempDir dir;
+    const fs::path casePath = SmallDamCase(dir);
+    const fs::path out = dir / "out";
+    const replaytest::Command c = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", out.string(), "--max-memory", "100k", "-q"}, dir / "log");
+    EXPECT_EQ(c.exitCode, 1) << c.output;
+    EXPECT_TRUE(Contains(c.output, "free under --max-memory")) << c.output;
+    EXPECT_TRUE(Contains(c.output, "wall[0].points")) << c.output;  // the largest part
+    EXPECT_FALSE(fs::exists(out));
+    const replaytest::Command bad = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", out.string(), "--max-memory", "lots"}, dir / "log");
+    EXPECT_NE(bad.exitCode, 0);
+    EXPECT_TRUE(Contains(bad.output, "not a memory size: lots")) << bad.output;
+    const replaytest::Command fits =
+        replaytest::RunNigori({"run", casePath.string(), "-o", out.string(), "--max-memory", "1G",
+                               "--until", "0.01", "-q"},
+                              dir / "log");
+    EXPECT_EQ(fits.exitCode, 0) << fits.output;
+}
+
+/// Runs bin/nigori under an address-space limit (B), as `ulimit -v` does.
+replaytest::Command RunNigoriLimited(const std::vector<std::string>& args, const fs::path& log,
+                                     rlim_t bytes) {
+    std::vector<std::string> all = {replaytest::NigoriPath()};
+    all.insert(all.end(), args.begin(), args.end());
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const rlimit lim{bytes, bytes};
+        setrlimit(RLIMIT_AS, &lim);
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        std::vector<char*> argv;
+        for (std::string& a : all) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    return replaytest::WaitNigori(pid, log);
+}
+
+// Issue 15 item 6: running out of memory during a step aborted inside OpenMP (exit 134, an
+// empty run.log). Over a sweep of address-space limits every run now ends as a refusal, a
+// message naming what ran out, or a finished run; never a signal.
+TEST(CliArgs, OutOfMemoryAtAnyLimitEndsAsAMessage) {
+    TempDir dir;
+    const std::string casePath = std::string(NIGORI_SOURCE_DIR) + "/cases/dambreak_ko1996.toml";
+    int refused = 0, outOfMemory = 0, finished = 0;
+    for (rlim_t mb = 260; mb <= 620; mb += 20) {
+        SCOPED_TRACE("ulimit -v " + std::to_string(mb * 1024));
+        const fs::path out = dir / ("out_" + std::to_string(mb));
+        const replaytest::Command c = RunNigoriLimited(
+            {"run", casePath, "-o", out.string(), "--set", "particles.spacing=0.001", "--until",
+             "0.004", "--threads", "2", "-q"},
+            dir / "log", mb << 20);
+        ASSERT_TRUE(c.exitCode == 0 || c.exitCode == 1) << c.exitCode << "\n" << c.output;
+        if (c.exitCode == 0) {
+            ++finished;
+        } else if (Contains(c.output, "would make about")) {
+            ++refused;
+        } else {
+            EXPECT_TRUE(Contains(c.output, "out of memory") || Contains(c.output, "cannot"))
+                << c.output;
+            ++outOfMemory;
+            if (fs::exists(out / "run.log"))
+                EXPECT_TRUE(Contains(replaytest::ReadFile(out / "run.log"), "out of memory"));
+        }
+        fs::remove_all(out);
+    }
+    std::cout << "[ memory sweep ] " << refused << " refused, " << outOfMemory << " out of memory, "
+              << finished << " finished\n";
+    EXPECT_GT(finished, 0);
+    EXPECT_GT(refused + outOfMemory, 0);
+}
 }  // namespace
 }  // namespace nigori
