@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
-#include <stdexcept>
 #include <vector>
 
 #include "diagnostics_writer.h"
@@ -58,8 +57,7 @@ void DepositWriter::Write(const Simulation& sim) {
             block += fmt::format("{},{},{},{}\n", sim.Time(), p.x[i].x(), p.x[i].y(),
                                  perArea * p.deposit[i]);
     }
-    if (std::fputs(block.c_str(), file) < 0 || std::fflush(file) != 0)
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    DiagnosticsWriter::AppendRows(file, path, block);
 }
 
 }  // namespace nigori

@@ -1,6 +1,9 @@
 #include "diagnostics_writer.h"
 
 #include <fmt/format.h>
+#include <stdio_ext.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -60,11 +63,29 @@ std::FILE* DiagnosticsWriter::OpenTimeCsv(const std::string& path, bool append, 
     std::FILE* file = std::fopen(path.c_str(), hasHeader ? "a" : "w");
     if (file == nullptr)
         throw std::runtime_error(fmt::format("cannot create '{}': {}", path, std::strerror(errno)));
-    if (!hasHeader && (std::fprintf(file, "%s\n", header) < 0 || std::fflush(file) != 0)) {
-        std::fclose(file);
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    if (!hasHeader) {
+        try {
+            AppendRows(file, path, std::string(header) + "\n");
+        } catch (...) {
+            std::fclose(file);
+            throw;
+        }
     }
     return file;
+}
+
+void DiagnosticsWriter::AppendRows(std::FILE* file, const std::string& path,
+                                   const std::string& text) {
+    // Every call flushes, so nothing is buffered here and the file's size is where it ends.
+    struct stat before {};
+    const bool sized = ::fstat(::fileno(file), &before) == 0;
+    if (std::fputs(text.c_str(), file) >= 0 && std::fflush(file) == 0) return;
+    const int err = errno;
+    __fpurge(file);  // what did not reach the file is dropped, not written at fclose
+    std::string cut;
+    if (sized && ::ftruncate(::fileno(file), before.st_size) != 0)
+        cut = fmt::format("; it may end in a partial row ({})", std::strerror(errno));
+    throw std::runtime_error(fmt::format("cannot write '{}': {}{}", path, std::strerror(err), cut));
 }
 
 std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double t) {
@@ -95,17 +116,26 @@ std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double 
         ++rows;
     }
     const std::string tmp = filePath + ".tmp";
+    errno = 0;
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         out << kept;
         out.flush();
-        if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", tmp));
+        if (out) out.close();
+        if (!out) {
+            const int err = errno;
+            std::error_code ec;
+            std::filesystem::remove(tmp, ec);  // the file keeps all its rows
+            throw std::runtime_error(fmt::format("cannot write '{}': {}", filePath,
+                                                 err != 0 ? std::strerror(err) : "I/O error"));
+        }
     }
     std::error_code ec;
     std::filesystem::rename(tmp, filePath, ec);
     if (ec) {
-        throw std::runtime_error(
-            fmt::format("cannot rename '{}' to '{}': {}", tmp, filePath, ec.message()));
+        const std::string why = ec.message();
+        std::filesystem::remove(tmp, ec);
+        throw std::runtime_error(fmt::format("cannot rename '{}' to '{}': {}", tmp, filePath, why));
     }
     return rows;
 }
@@ -131,14 +161,10 @@ std::string DiagnosticsWriter::Row(const Diagnostics& d) {
 }
 
 void DiagnosticsWriter::Write(const Diagnostics& d) {
+    std::string text;
     if (!headerWritten) {
         for (const auto& [name, value] : d.probes) probeNames.push_back(name);
-        const std::string header = Header(d) + "\n";
-        if (std::fputs(header.c_str(), file) < 0) {
-            throw std::runtime_error(
-                fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
-        }
-        headerWritten = true;
+        text = Header(d) + "\n";
     } else {
         bool same = d.probes.size() == probeNames.size();
         for (std::size_t i = 0; same && i < probeNames.size(); ++i) {
@@ -149,10 +175,9 @@ void DiagnosticsWriter::Write(const Diagnostics& d) {
                 fmt::format("'{}': a row's probes differ from the header's", path));
         }
     }
-    const std::string row = Row(d) + "\n";
-    if (std::fputs(row.c_str(), file) < 0 || std::fflush(file) != 0) {
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
-    }
+    text += Row(d) + "\n";
+    AppendRows(file, path, text);
+    headerWritten = true;
 }
 
 }  // namespace nigori

@@ -50,6 +50,10 @@ class DiagnosticsWriter {
     /// std::runtime_error if it cannot.
     static std::FILE* OpenTimeCsv(const std::string& path, bool append, double keepUpTo,
                                   const char* header);
+    /// Appends text (whole rows) to file, opened on path, and flushes it. On a failure (a full
+    /// disk) the file is cut back to where it was, so it never ends in a partial row, and
+    /// std::runtime_error is thrown naming path.
+    static void AppendRows(std::FILE* file, const std::string& path, const std::string& text);
 
   private:
     std::string path;

@@ -4,7 +4,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <stdexcept>
 
 #include "io/diagnostics_writer.h"
 
@@ -33,9 +32,7 @@ std::string EnergyWriter::Row(const EnergyReport& r) {
 }
 
 void EnergyWriter::Write(const EnergyReport& r) {
-    const std::string row = Row(r) + "\n";
-    if (std::fputs(row.c_str(), file) < 0 || std::fflush(file) != 0)
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    DiagnosticsWriter::AppendRows(file, path, Row(r) + "\n");
 }
 
 }  // namespace nigori

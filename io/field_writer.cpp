@@ -1,10 +1,14 @@
 #include "field_writer.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <hdf5.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -163,6 +167,40 @@ std::string DataItem(const std::string& file, const std::string& dataset, std::i
                        EscapeXml(dataset));
 }
 
+/// Writes bytes to tmpPath and renames it to finalPath; on any failure removes tmpPath (an
+/// earlier finalPath stays as it was) and throws std::runtime_error naming finalPath.
+void WriteImage(const std::vector<char>& bytes, const fs::path& tmpPath,
+                const fs::path& finalPath) {
+    const auto fail = [&](const std::string& what, int err) {
+        ::unlink(tmpPath.c_str());
+        throw std::runtime_error(
+            fmt::format("cannot write '{}': {}: {}", finalPath.string(), what, std::strerror(err)));
+    };
+    const int fd = ::open(tmpPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        const int err = errno;
+        throw std::runtime_error(fmt::format("cannot write '{}': cannot create {}: {}",
+                                             finalPath.string(), tmpPath.string(),
+                                             std::strerror(err)));
+    }
+    const char* data = bytes.data();
+    std::size_t left = bytes.size();
+    while (left > 0) {
+        const ssize_t put = ::write(fd, data, left);
+        if (put < 0 && errno == EINTR) continue;
+        if (put <= 0) {
+            const int err = put < 0 ? errno : ENOSPC;
+            ::close(fd);
+            fail(fmt::format("{} of {} bytes written", bytes.size() - left, bytes.size()), err);
+        }
+        data += put;
+        left -= static_cast<std::size_t>(put);
+    }
+    if (::close(fd) != 0) fail("closing it", errno);
+    if (::rename(tmpPath.c_str(), finalPath.c_str()) != 0)
+        fail("renaming " + tmpPath.string() + " to it", errno);
+}
+
 }  // namespace
 
 FieldWriter::FieldWriter(std::string fieldsDir) : dir(std::move(fieldsDir)) {
@@ -219,14 +257,36 @@ void FieldWriter::Write(ParticleArrays& p, double time, std::int64_t step) {
     grid.time = time;
     grid.numPoints = static_cast<std::int64_t>(n);
     grid.fileName = name;
-    try {
+    // The file is built in memory (HDF5's core driver, no backing store) and written out by
+    // WriteImage: HDF5 never writes to the disk itself. On a full disk, HDF5's own writes failed
+    // part-way through closing the file and crashed in its cleanup at exit (issue 15 item 7),
+    // or closed a file with datasets missing without an error; a failed write of the image is
+    // an ordinary I/O error instead, and no HDF5 object is left open.
+    std::vector<char> image;
+    {
         QuietHdf5 quiet;
+        // The file's size, so the core driver allocates it in one piece: float64 per Real,
+        // two per Vec2, int32 per integer, a header per dataset.
+        std::size_t bytes = 65536 + 4 * n;  // superblock, root group, connectivity
+        for (const FieldInfo& f : p.Fields()) {
+            std::visit(
+                [&](auto* vec) {
+                    using T = typename std::remove_pointer_t<decltype(vec)>::value_type;
+                    const std::size_t each = std::is_same_v<T, Vec2>   ? 16
+                                             : std::is_same_v<T, Real> ? 8
+                                                                       : 4;
+                    bytes += each * vec->size() + 1024;
+                },
+                f.data);
+        }
+        Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, where);
+        Check(H5Pset_fapl_core(fapl.Get(), bytes, false), where);
         // Track creation order so a later scan lists datasets in registry order.
         Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, where);
         Check(H5Pset_link_creation_order(fcpl.Get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
               where);
-        Handle file(H5Fcreate(tmpPath.string().c_str(), H5F_ACC_TRUNC, fcpl.Get(), H5P_DEFAULT),
-                    H5Fclose, "cannot create " + tmpPath.string());
+        Handle file(H5Fcreate(where.c_str(), H5F_ACC_TRUNC, fcpl.Get(), fapl.Get()), H5Fclose,
+                    "cannot create " + where + " in memory");
         WriteScalarAttribute(file.Get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time, where);
         WriteScalarAttribute(file.Get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step, where);
 
@@ -266,18 +326,15 @@ void FieldWriter::Write(ParticleArrays& p, double time, std::int64_t step) {
         std::iota(buffer.begin(), buffer.end(), 0);
         WriteDataset(file.Get(), "connectivity", H5T_STD_I32LE, H5T_NATIVE_INT32, buffer.data(), n,
                      1, "", where);
+        buffer = {};
         Check(H5Fflush(file.Get(), H5F_SCOPE_LOCAL), where);
-    } catch (...) {
-        std::error_code removeError;
-        fs::remove(tmpPath, removeError);  // no partial file is left behind
-        throw;
+        const ssize_t size = H5Fget_file_image(file.Get(), nullptr, 0);
+        if (size <= 0) hdf5::Throw(where + ": no file image");
+        image.resize(static_cast<std::size_t>(size));
+        if (H5Fget_file_image(file.Get(), image.data(), image.size()) != size)
+            hdf5::Throw(where + ": cannot copy the file image");
     }
-    std::error_code ec;
-    fs::rename(tmpPath, finalPath, ec);
-    if (ec) {
-        throw std::runtime_error(
-            fmt::format("cannot rename '{}' to '{}': {}", tmpPath.string(), where, ec.message()));
-    }
+    WriteImage(image, tmpPath, finalPath);
 
     // Superseded later steps (a run resumed from an earlier point) leave the index.
     std::erase_if(grids, [&](const XdmfGrid& g) { return g.step >= step; });
@@ -333,17 +390,27 @@ std::string FieldWriter::XdmfDocument(const std::vector<XdmfGrid>& grids) {
 void FieldWriter::WriteXdmf() const {
     const fs::path finalPath = XdmfPath();
     const fs::path tmpPath = fs::path(dir) / (std::string(XdmfName) + ".tmp");
+    errno = 0;
     {
         std::ofstream out(tmpPath, std::ios::binary | std::ios::trunc);
         out << XdmfDocument(grids);
         out.flush();
-        if (!out) throw std::runtime_error("cannot write " + tmpPath.string());
+        if (out) out.close();
+        if (!out) {
+            const int err = errno;
+            std::error_code ec;
+            fs::remove(tmpPath, ec);  // the old index stays as it was
+            throw std::runtime_error(fmt::format("cannot write '{}': {}", finalPath.string(),
+                                                 err != 0 ? std::strerror(err) : "I/O error"));
+        }
     }
     std::error_code ec;
     fs::rename(tmpPath, finalPath, ec);
     if (ec) {
+        const std::string why = ec.message();
+        fs::remove(tmpPath, ec);
         throw std::runtime_error(fmt::format("cannot rename '{}' to '{}': {}", tmpPath.string(),
-                                             finalPath.string(), ec.message()));
+                                             finalPath.string(), why));
     }
 }
 

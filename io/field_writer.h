@@ -32,7 +32,9 @@ struct XdmfGrid {
 /// Vec2 -> float64 [N x 2], uint8 and int32 -> int32 [N]), each with a string attribute
 /// `unit`; an int32 dataset `/connectivity` = 0..N-1 (ParaView's Xdmf3 reader needs it for
 /// Polyvertex cells); and the root attributes `time` (float64, s) and `step` (int64).
-/// Files are written under a temporary name and renamed, so a listed file is always complete.
+/// Files are built in memory (HDF5's core driver, so HDF5 itself never writes to the disk) and
+/// written under a temporary name, then renamed: a listed file is always complete, and a failed
+/// write (a full disk) removes the temporary file and leaves every earlier file as it was.
 ///
 /// The XDMF file is a Temporal collection of Uniform Polyvertex grids (Geometry XY from
 /// /position; Scalar or Vector node attributes), with file references relative to the XDMF

@@ -28,9 +28,11 @@ FrameWriter::FrameWriter(const Case& c, std::string dir_, double tStart)
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", dir, ec.message()));
-    // Frames of an earlier run in this directory from tStart on would be stale.
+    // Frames of an earlier run in this directory after tStart would be stale. The one at
+    // tStart is of the state this run starts from: a resumed run keeps it (it does not draw
+    // its starting state again), a new run or a branch draws it anew over it.
     static const std::regex pattern(R"(frame_(\d{5,})\.png)");
-    const auto first = static_cast<std::int64_t>(std::ceil(tStart / every - 1e-6));
+    const auto first = static_cast<std::int64_t>(std::floor(tStart / every + 1e-6)) + 1;
     for (const auto& entry : fs::directory_iterator(dir)) {
         std::smatch m;
         const std::string name = entry.path().filename().string();

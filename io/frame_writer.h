@@ -16,9 +16,10 @@ class FrameRenderer;
 
 class FrameWriter {
   public:
-    /// Frames of case c into dir (created). Frames of an earlier run in dir from tStart on are
-    /// removed (a continued run keeps the ones before). Throws std::runtime_error if dir cannot
-    /// be made or OSMesa cannot start.
+    /// Frames of case c into dir (created). Frames of an earlier run in dir after tStart are
+    /// removed (a continued run keeps the ones before, and the one at tStart). Frames are
+    /// written under a temporary name and renamed. Throws std::runtime_error if dir cannot be
+    /// made or OSMesa cannot start.
     FrameWriter(const Case& c, std::string dir, double tStart);
     ~FrameWriter();
     FrameWriter(const FrameWriter&) = delete;

@@ -5,7 +5,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
 
 #include "io/diagnostics_writer.h"
 
@@ -35,8 +34,7 @@ void FrontWriter::Write(const Diagnostics& d, int k, Real passed) {
     const Real x = d.probes[static_cast<std::size_t>(k)].second;
     const std::string row =
         fmt::format("{},{},{}\n", d.time, tf, std::isnan(x) ? std::string() : fmt::format("{}", x));
-    if (std::fputs(row.c_str(), file) < 0 || std::fflush(file) != 0)
-        throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    DiagnosticsWriter::AppendRows(file, path, row);
 }
 
 }  // namespace nigori

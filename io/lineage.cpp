@@ -4,6 +4,8 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -84,19 +86,29 @@ void WriteLineage(const std::string& runDir, const Lineage& l) {
     }
     const fs::path path = LineagePath(runDir);
     const fs::path tmp = path.string() + ".tmp";
+    errno = 0;
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         out << "# nigori lineage: where this run came from (`nigori lineage OUT...` draws the "
                "tree)\n"
             << t << "\n";
         out.flush();
-        if (!out) throw std::runtime_error("cannot write " + tmp.string());
+        if (out) out.close();
+        if (!out) {
+            const int err = errno;
+            std::error_code ec;
+            fs::remove(tmp, ec);  // the old lineage.toml stays as it was
+            throw std::runtime_error(fmt::format("cannot write '{}': {}", path.string(),
+                                                 err != 0 ? std::strerror(err) : "I/O error"));
+        }
     }
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) {
-        throw std::runtime_error(fmt::format("cannot rename '{}' to '{}': {}", tmp.string(),
-                                             path.string(), ec.message()));
+        const std::string why = ec.message();
+        fs::remove(tmp, ec);
+        throw std::runtime_error(
+            fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), why));
     }
 }
 

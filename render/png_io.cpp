@@ -5,17 +5,12 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <memory>
 #include <stdexcept>
 #include <vector>
 
 namespace nigori::render {
 
 namespace {
-
-struct FileCloser {
-    void operator()(std::FILE* f) const { std::fclose(f); }
-};
 
 [[noreturn]] void PngError(png_structp png, png_const_charp message) {
     // libpng requires this not to return; the message is kept for the exception.
@@ -26,13 +21,8 @@ struct FileCloser {
 
 void PngWarning(png_structp, png_const_charp) {}
 
-}  // namespace
-
-void WritePng(const Image& img, const std::string& path, int zlibLevel) {
-    std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
-    if (!file) {
-        throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-    }
+/// Writes img as a PNG into an open file; throws std::runtime_error naming path.
+void WritePngTo(std::FILE* file, const Image& img, const std::string& path, int zlibLevel) {
     std::string message;
     png_structp png =
         png_create_write_struct(PNG_LIBPNG_VER_STRING, &message, PngError, PngWarning);
@@ -45,9 +35,12 @@ void WritePng(const Image& img, const std::string& path, int zlibLevel) {
     std::vector<png_byte> row(3 * static_cast<std::size_t>(img.width));
     if (setjmp(png_jmpbuf(png))) {
         png_destroy_write_struct(&png, &info);
-        throw std::runtime_error("cannot write " + path + ": " + message);
+        // libpng's "Write Error" is a short write: errno says why (a full disk).
+        const int err = errno;
+        throw std::runtime_error("cannot write " + path + ": " + message +
+                                 (err != 0 ? std::string(" (") + std::strerror(err) + ")" : ""));
     }
-    png_init_io(png, file.get());
+    png_init_io(png, file);
     png_set_compression_level(png, zlibLevel);
     // Frames are mostly flat colour, where the "up" filter alone compresses about as well as
     // libpng's adaptive choice at a fraction of its cost.
@@ -67,8 +60,39 @@ void WritePng(const Image& img, const std::string& path, int zlibLevel) {
     }
     png_write_end(png, nullptr);
     png_destroy_write_struct(&png, &info);
-    if (std::fflush(file.get()) != 0 || std::ferror(file.get())) {
+}
+
+}  // namespace
+
+void WritePng(const Image& img, const std::string& path, int zlibLevel) {
+    // Written under a temporary name and renamed: a frame that was there stays whole until its
+    // new version is complete, and a failed write (a full disk) leaves no partial file.
+    const std::string tmp = path + ".tmp";
+    std::FILE* file = std::fopen(tmp.c_str(), "wb");
+    if (file == nullptr) {
         throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    }
+    try {
+        errno = 0;
+        WritePngTo(file, img, path, zlibLevel);
+        if (std::fflush(file) != 0 || std::ferror(file)) {
+            throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+        }
+    } catch (...) {
+        std::fclose(file);
+        std::remove(tmp.c_str());
+        throw;
+    }
+    if (std::fclose(file) != 0) {
+        const int err = errno;
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot write " + path + ": " + std::strerror(err));
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const int err = errno;
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " +
+                                 std::strerror(err));
     }
 }
 

@@ -94,7 +94,8 @@ class RunDirectoryLock {
     std::string takenOver;
 };
 
-/// Writes a whole text file (truncating). Throws std::runtime_error if it cannot.
+/// Writes a whole text file atomically (a temporary file renamed over it; removed if the write
+/// fails, so the old file stays). Throws std::runtime_error naming the file if it cannot.
 void WriteTextFile(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace nigori
