@@ -6,6 +6,11 @@ python3-matplotlib; `tools/install-deps --python`).
 
 Reads per run: front.csv, deposit.csv, diagnostics.csv, case.resolved.toml, lineage.toml.
 Writes into DIR: front.png, deposit.png, panels_<run>.png, report.md.
+
+The settings compared are the resolved ones: `nigori report` passes, per run, its
+case.resolved.toml as this nigori resolves it (--resolved), so a key that an older run's file
+lacks reads as its current default rather than as missing. Paths in report.md are relative to
+DIR.
 """
 
 import argparse
@@ -70,7 +75,9 @@ def flatten(table, prefix=""):
 
 
 class Run:
-    def __init__(self, path):
+    def __init__(self, path, resolved_by_nigori=None):
+        """resolved_by_nigori: the run's settings as this nigori resolves them (a TOML file;
+        None: the run's own case.resolved.toml as it stands)."""
         self.path = os.path.normpath(path)
         self.name = os.path.basename(self.path)
         resolved = os.path.join(self.path, "case.resolved.toml")
@@ -79,11 +86,12 @@ class Run:
                 "error: {} is not a run directory (no case.resolved.toml); pass directories "
                 "written by nigori run or nigori branch".format(path)
             )
-        with open(resolved, "rb") as f:
+        with open(resolved_by_nigori or resolved, "rb") as f:
             self.case = tomllib.load(f)
         self.settings = flatten(self.case)
         self.model = self.settings.get("sediment.model", "none")
-        self.label = "{} ({})".format(self.model, self.name)
+        # "model_1", not "model_1 (model_1)", where the run is named after its model.
+        self.label = self.name if self.name == self.model else "{} ({})".format(self.model, self.name)
         self.front = read_csv(os.path.join(self.path, "front.csv"))
         self.deposit = read_csv(os.path.join(self.path, "deposit.csv"))
         self.diagnostics = read_csv(os.path.join(self.path, "diagnostics.csv"))
@@ -119,6 +127,28 @@ class Run:
         rho_s = s.get("sediment.rho_s", 2650.0)
         c0 = (s["slope_tank.release_density"] - rho_l) / (rho_s - rho_l)
         return s["slope_tank.release_volume"] * c0 * rho_s
+
+
+def relative_to(path, out_dir):
+    """path as seen from the report directory (a machine's absolute paths stay out of it)."""
+    return os.path.relpath(os.path.abspath(path), os.path.abspath(out_dir))
+
+
+def parent_checkpoint(r, out_dir):
+    """The parent checkpoint of r relative to the report directory, or None for a root run.
+    lineage.toml holds it as given to nigori branch; a relative one is found in the parent
+    run's checkpoints/ (its absolute directory is in [parent] run)."""
+    if not r.parent:
+        return None
+    ck = r.parent.get("checkpoint", "")
+    if not os.path.isabs(ck):
+        parent_run = r.parent.get("run", "")
+        candidate = os.path.join(parent_run, "checkpoints", os.path.basename(ck))
+        if parent_run and os.path.exists(candidate):
+            ck = candidate
+        elif not os.path.exists(ck):
+            return ck  # where it was, as given; nothing on this machine to relate it to
+    return relative_to(ck, out_dir)
 
 
 def fmt(v, digits=3, unit=""):
@@ -215,7 +245,7 @@ def differing_settings(runs):
 
 def write_report(runs, out_dir, panels):
     lines = ["# nigori report", ""]
-    lines.append("Runs: " + ", ".join("`{}`".format(r.path) for r in runs) + ".")
+    lines.append("Runs: " + ", ".join("`{}`".format(relative_to(r.path, out_dir)) for r in runs) + ".")
     lines.append("")
     lines.append("## Front position")
     lines.append("")
@@ -294,7 +324,7 @@ def write_report(runs, out_dir, panels):
         s = r.settings
         parent = "—"
         if r.parent:
-            parent = "`{}` (t = {:.4g} s)".format(r.parent.get("checkpoint", "?"), r.parent.get("time", float("nan")))
+            parent = "`{}` (t = {:.4g} s)".format(parent_checkpoint(r, out_dir), r.parent.get("time", float("nan")))
         lines.append("| {} | {} | {} | {} | {} | {} |".format(
             r.name, r.model, s.get("sediment.d50"), s.get("particles.spacing"), s.get("time.end"), parent))
     diff = differing_settings(runs)
@@ -319,8 +349,14 @@ def main():
     ap.add_argument("runs", nargs="+", metavar="RUN", help="run directories")
     ap.add_argument("-o", "--out", required=True, metavar="DIR", help="report directory (created)")
     ap.add_argument("--nigori", default=None, help="nigori binary that draws the panels")
+    ap.add_argument("--resolved", action="append", default=None, metavar="TOML",
+                    help="per RUN, in order: its settings as nigori resolves them (\"\": its "
+                    "case.resolved.toml as it stands)")
     a = ap.parse_args()
-    runs = [Run(p) for p in a.runs]
+    if a.resolved is not None and len(a.resolved) != len(a.runs):
+        sys.exit("error: {} --resolved files for {} runs".format(len(a.resolved), len(a.runs)))
+    resolved = a.resolved or [None] * len(a.runs)
+    runs = [Run(p, t or None) for p, t in zip(a.runs, resolved)]
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         sys.exit("error: two runs have the same directory name ({}); their panels would "

@@ -8,7 +8,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "case/case_loader.h"
 #include "report_script.h"
 
 namespace nigori::cli {
@@ -81,6 +85,34 @@ int RunReportCommand(const ReportArgs& args) {
         argv.push_back("--nigori");
         argv.push_back(self.string());
     }
+    // Each run's settings as this nigori resolves them: a key that an older run's
+    // case.resolved.toml lacks has its current default, so the runs compare by what they ran
+    // with, not by which keys their files happen to spell out.
+    std::vector<fs::path> resolvedFiles;
+    for (std::size_t k = 0; k < args.runs.size(); ++k) {
+        const fs::path own = fs::path(args.runs[k]) / "case.resolved.toml";
+        std::string resolvedArg;
+        if (fs::exists(own, ec)) {
+            try {
+                const std::string text = ResolvedToml(LoadCaseFile(own.string()));
+                const fs::path file =
+                    fs::path(args.outDir) / fmt::format(".nigori_resolved_{}.toml", k);
+                std::ofstream out(file, std::ios::binary | std::ios::trunc);
+                out << text;
+                out.flush();
+                if (!out) throw std::runtime_error("cannot write " + file.string());
+                resolvedFiles.push_back(file);
+                resolvedArg = file.string();
+            } catch (const std::exception& e) {
+                fmt::print(stderr,
+                           "warning: {}; its settings are compared as the file spells them "
+                           "(keys it lacks show as None)\n",
+                           e.what());
+            }
+        }
+        argv.push_back("--resolved");
+        argv.push_back(resolvedArg);
+    }
     for (const std::string& r : args.runs) argv.push_back(r);
     std::vector<char*> cargv;
     for (std::string& a : argv) cargv.push_back(a.data());
@@ -98,6 +130,7 @@ int RunReportCommand(const ReportArgs& args) {
     int status = 0;
     waitpid(pid, &status, 0);
     fs::remove(script, ec);
+    for (const fs::path& f : resolvedFiles) fs::remove(f, ec);
     if (WIFEXITED(status)) return WEXITSTATUS(status) == 0 ? 0 : 1;
     return 1;
 }

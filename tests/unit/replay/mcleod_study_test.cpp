@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -266,6 +267,12 @@ void McLeodStudy::ReportHasTheFiguresAndNumbers() {
     EXPECT_TRUE(Contains(md, "peak deposit")) << md;
     EXPECT_TRUE(Contains(md, "`sediment.model` | `model_1` | `model_2`")) << md;
     EXPECT_TRUE(Contains(md, "2.90235")) << md;  // the released mass in the budget table
+    // Issue 15 item 14: a run named after its model is not "model_1 (model_1)"; the resolved
+    // settings are compared (no key shows as None); no absolute path of this machine.
+    EXPECT_FALSE(Contains(md, "model_1 (model_1)")) << md;
+    EXPECT_FALSE(Contains(md, "`None`")) << md;
+    EXPECT_FALSE(Contains(md, fs::absolute(dir->path).string())) << md;
+    EXPECT_TRUE(Contains(md, "`../shoreline/checkpoints/checkpoint_")) << md;
 }
 
 TEST_F(McLeodStudy, CoarseStudy) {
@@ -293,6 +300,61 @@ TEST_F(McLeodStudy, CoarseStudy) {
         SCOPED_TRACE("ReportHasTheFiguresAndNumbers");
         ReportHasTheFiguresAndNumbers();
     }
+}
+
+/// Deletes the lines of a TOML file that set key (a key a run written before it existed lacks).
+void DropKey(const fs::path& toml, const std::string& key) {
+    std::stringstream in(ReadFile(toml));
+    std::string kept;
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind(key + " =", 0) != 0) kept += line + "\n";
+    replaytest::WriteFile(toml, kept);
+}
+
+TEST(Report, ComparesResolvedSettingsWithPathsRelativeToIt) {
+    // Issue 15 item 14, on two small runs: model_1 (a run made before scheme.ds_zone existed:
+    // the key is gone from its case.resolved.toml) and model_2 branched from its checkpoint.
+    replaytest::TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    replaytest::WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path m1 = dir / "model_1", m2 = dir / "model_2", report = dir / "report";
+    replaytest::Command c =
+        replaytest::RunNigori({"run", casePath.string(), "-o", m1.string(), "--until", "0.05",
+                               "--set", "sediment.model=model_1", "-q"},
+                              dir / "log");
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    std::string checkpoint;
+    for (const auto& e : fs::directory_iterator(m1 / "checkpoints"))
+        checkpoint = std::max(checkpoint, e.path().string());
+    c = replaytest::RunNigori({"branch", checkpoint, "-o", m2.string(), "--until", "0.075", "--set",
+                               "sediment.model=model_2", "-q"},
+                              dir / "log");
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    const std::string resolved = ReadFile(m1 / "case.resolved.toml");
+    ASSERT_TRUE(Contains(resolved, "ds_zone = ")) << resolved;
+    DropKey(m1 / "case.resolved.toml", "ds_zone");
+    ASSERT_FALSE(Contains(ReadFile(m1 / "case.resolved.toml"), "ds_zone = "));
+
+    c = replaytest::RunNigori({"report", m1.string(), m2.string(), "-o", report.string()},
+                              dir / "log");
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    const std::string md = ReadFile(report / "report.md");
+    // The one setting that differs; ds_zone is the default in both.
+    EXPECT_TRUE(Contains(md, "| `sediment.model` | `model_1` | `model_2` |")) << md;
+    EXPECT_FALSE(Contains(md, "ds_zone")) << md;
+    EXPECT_FALSE(Contains(md, "`None`")) << md;
+    // Named once where the directory is named after the model.
+    EXPECT_FALSE(Contains(md, "model_1 (model_1)")) << md;
+    EXPECT_FALSE(Contains(md, "model_2 (model_2)")) << md;
+    // Paths relative to the report: the runs and model_2's parent checkpoint.
+    EXPECT_FALSE(Contains(md, dir.path.string())) << md;
+    EXPECT_TRUE(Contains(md, "`../model_1`, `../model_2`")) << md;
+    EXPECT_TRUE(
+        Contains(md, "`../model_1/checkpoints/" + fs::path(checkpoint).filename().string() + "`"))
+        << md;
+    // The resolved copies it compared are not left in the report directory.
+    for (const auto& e : fs::directory_iterator(report))
+        EXPECT_FALSE(Contains(e.path().filename().string(), "resolved")) << e.path();
 }
 
 }  // namespace
