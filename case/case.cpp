@@ -1,6 +1,8 @@
 /// Definitions of case/case.h.
 #include "case/case.h"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <string_view>
 
@@ -19,9 +21,17 @@ bool ParseFrameSize(const std::string& text, int& width, int& height) {
     if (!parse(std::string_view(text).substr(0, x), w) ||
         !parse(std::string_view(text).substr(x + 1), h))
         return false;
+    if (static_cast<long long>(w) * h > MaxFramePixels) return false;
     width = w;
     height = h;
     return true;
+}
+
+std::string FrameSizeLimits() {
+    return fmt::format(
+        "each {}..{} and at most {} pixels in all (the largest: {}x{}, {}x{} or 11585x11585)",
+        MinFrameSize, MaxFrameSize, MaxFramePixels, MaxFrameSize, MaxFramePixels / MaxFrameSize,
+        MaxFramePixels / MaxFrameSize, MaxFrameSize);
 }
 
 }  // namespace nigori

@@ -64,11 +64,19 @@ struct GeneratedBlocks {
     std::size_t fluid = 0, walls = 0, probes = 0;
 };
 
-/// Frame sizes "WxH" accept 16..16384 px on each side.
+/// Frame sizes "WxH" accept 16..16384 px on each side and at most MaxFramePixels in all: the
+/// interpolated style sums the kernel into a float framebuffer of 8 bytes a pixel, and OSMesa
+/// (llvmpipe) makes none over 1 GiB, so 16384x8192 is the largest full-width frame
+/// (render/frame_renderer.h checks the same).
 constexpr int MinFrameSize = 16, MaxFrameSize = 16384;
+constexpr long long MaxFramePixels = 1LL << 27;
+
+/// The limits in words for messages: "each 16..16384 and at most 134217728 pixels in all (the
+/// largest: 16384x8192, 8192x16384 or 11585x11585)".
+std::string FrameSizeLimits();
 
 /// Parses a frame size "WxH" (e.g. "1600x600"); false unless both are integers in
-/// [MinFrameSize, MaxFrameSize].
+/// [MinFrameSize, MaxFrameSize] and W * H <= MaxFramePixels.
 bool ParseFrameSize(const std::string& text, int& width, int& height);
 
 struct Case {

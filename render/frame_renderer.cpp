@@ -27,6 +27,16 @@ double Since(Clock::time_point t0) {
 constexpr Rgba8 InkColour{26, 26, 26, 255};
 constexpr Rgba8 OutlineColour{60, 60, 60, 255};
 constexpr int MaxSize = 16384;
+/// The most pixels of a frame: the interpolated style's float framebuffer (two float32 a
+/// pixel) of a larger one is over the 1 GiB OSMesa's llvmpipe allows a texture (case/case.h's
+/// MaxFramePixels, the same limit for --size and output.frame_size).
+constexpr long long MaxPixels = 1LL << 27;
+
+/// "the largest frame is 134217728 pixels (16384x8192, 8192x16384 or 11585x11585)".
+std::string LargestFrame() {
+    return fmt::format("the largest frame is {} pixels ({}x{}, {}x{} or 11585x11585)", MaxPixels,
+                       MaxSize, MaxPixels / MaxSize, MaxPixels / MaxSize, MaxSize);
+}
 
 /// Where everything of a figure goes (px, top-left origin).
 struct Layout {
@@ -39,7 +49,11 @@ struct Layout {
     std::vector<PlotArea> plots;
     int barX = 0, barY = 0, barW = 0, barH = 0;
     int bottomRow = 0;  ///< y of the middle of the scale-bar row
+    int rowBottom = 0;  ///< px, height of that row
     int labelX = 0, labelY = 0;
+    int scaleLength = 0;  ///< px, of the length scale
+    int legendRow = 0;    ///< y of the middle of the deposit legend's row (bottomRow if shared)
+    int legendX = 0;      ///< x of the legend's swatch
 };
 
 /// A round length (1, 2 or 5 x 10^k m) of at most a quarter of the view width.
@@ -58,8 +72,10 @@ std::string BarLabel(const ScalarField& f) {
     return f.label + (f.unit.empty() ? " [–]" : " [" + f.unit + "]");
 }
 
-Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, TextRenderer& text,
-                     const std::vector<std::string>& tickLabels) {
+/// The layout with the scale bar's row under the plots and, with legendRow, one more row under
+/// it for the deposit legend.
+Layout ComputeLayoutRows(int width, int height, int panels, const ViewBox& view, TextRenderer& text,
+                         const std::vector<std::string>& tickLabels, bool legendRow) {
     Layout L;
     L.width = width;
     const double vw = view.x1 - view.x0, vh = view.y1 - view.y0;
@@ -78,14 +94,22 @@ Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, Tex
     for (const std::string& t : tickLabels)
         tickWidth = std::max(tickWidth, text.Measure(t, L.tickFont).width);
 
-    const int fixedY = 2 * margin + panels * rowTime + (panels - 1) * panelGap + rowBottom;
+    const int bottomRows = legendRow ? 2 : 1;
+    const int fixedY =
+        2 * margin + panels * rowTime + (panels - 1) * panelGap + bottomRows * rowBottom;
     const int fxA =
         2 * margin + L.gap + F + L.tickLength + L.gap / 2 + tickWidth + L.gap + labelRow;
     const int fyA = fixedY;
     const int barThick = static_cast<int>(std::lround(0.9 * F));
     const int fxB = 2 * margin;
-    const int fyB = fixedY + L.gap + barThick + L.tickLength +
-                    static_cast<int>(std::lround(1.3 * L.tickFont)) + labelRow;
+    // A horizontal bar: its tick labels (gap / 3 under the ticks) and under them the field's
+    // label, rows as tall as the font's ascent and descent.
+    const TextRenderer::Extent tickExtent = text.Measure("0", L.tickFont);
+    const TextRenderer::Extent labelExtent = text.Measure("0", F);
+    const int tickRowB = std::max(static_cast<int>(std::lround(1.3 * L.tickFont)),
+                                  L.gap / 3 + tickExtent.ascent + tickExtent.descent);
+    const int labelRowB = std::max(labelRow, labelExtent.ascent + labelExtent.descent + 2);
+    const int fyB = fixedY + L.gap + barThick + L.tickLength + tickRowB + labelRowB;
     const auto scaleFor = [&](int fx, int fy) {
         double s = (width - fx) / vw;
         if (height > 0) s = std::min(s, (height - fy) / (panels * vh));
@@ -113,6 +137,8 @@ Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, Tex
     const PlotArea& last = L.plots.back();
     const int plotsBottom = last.y + last.height;
     L.bottomRow = plotsBottom + rowBottom / 2;
+    L.legendRow = legendRow ? L.bottomRow + rowBottom : L.bottomRow;
+    L.rowBottom = rowBottom;
     if (L.verticalBar) {
         L.barX = x0 + pw + L.gap;
         L.barY = L.plots.front().y;
@@ -123,11 +149,43 @@ Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, Tex
     } else {
         L.barW = std::min(pw, std::max(static_cast<int>(0.6 * pw), 12 * F));
         L.barX = x0 + (pw - L.barW) / 2;
-        L.barY = plotsBottom + rowBottom + L.gap;
+        L.barY = plotsBottom + bottomRows * rowBottom + L.gap;
         L.barH = barThick;
         L.labelX = L.barX + L.barW / 2;
-        L.labelY = L.barY + L.barH + L.tickLength +
-                   static_cast<int>(std::lround(1.3 * L.tickFont)) + labelRow / 2;
+        // The label's top one pixel under the tick labels' row (its anchor is its middle).
+        L.labelY = L.barY + L.barH + L.tickLength + tickRowB + 1 + labelExtent.ascent -
+                   (labelExtent.ascent - labelExtent.descent) / 2;
+    }
+    return L;
+}
+
+/// The swatch of the deposit legend (px) at font size F.
+int SwatchWidth(int F) { return static_cast<int>(std::lround(1.4 * F)); }
+
+/// The layout of a figure; legend is the deposit legend's text ("" for none). The legend goes
+/// at the right of the scale bar's row where it fits there beside the scale bar and its label,
+/// else on a row of its own under it: at small sizes the two never overlap (issue 15 item 14).
+Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, TextRenderer& text,
+                     const std::vector<std::string>& tickLabels, const std::string& legend) {
+    Layout L = ComputeLayoutRows(width, height, panels, view, text, tickLabels, false);
+    const auto place = [&](Layout& l) {
+        const PlotArea& a = l.plots.back();
+        const double metres = ScaleLength(view.x1 - view.x0);
+        l.scaleLength =
+            std::max(1, static_cast<int>(std::lround(metres * a.width / (view.x1 - view.x0))));
+        if (legend.empty()) return true;
+        const int legendWidth = SwatchWidth(l.font) + l.gap + text.Measure(legend, l.font).width;
+        const int scaleRight =
+            a.x + l.scaleLength + l.gap + text.Measure(LengthLabel(metres), l.font).width;
+        l.legendX = a.x + a.width - legendWidth;
+        if (l.legendRow == l.bottomRow) return l.legendX >= scaleRight + 2 * l.gap;
+        // A row of its own: under the plot's left edge, kept inside the frame where it can be.
+        l.legendX = std::max(0, std::min(a.x, l.width - legendWidth - l.font / 2));
+        return true;
+    };
+    if (!place(L)) {
+        L = ComputeLayoutRows(width, height, panels, view, text, tickLabels, true);
+        place(L);
     }
     return L;
 }
@@ -192,8 +250,13 @@ void CheckPanels(const std::vector<Snapshot>& panels, const FrameOptions& opt) {
         if (s.particles == nullptr) throw std::invalid_argument("snapshot without particles");
     if (opt.width < 16 || opt.width > MaxSize || (opt.height != 0 && opt.height < 16) ||
         opt.height > MaxSize) {
-        throw std::invalid_argument(fmt::format("frame size {}x{} px is out of range (16..{})",
-                                                opt.width, opt.height, MaxSize));
+        throw std::invalid_argument(
+            fmt::format("frame size {}x{} px is out of range (16..{} a side; {})", opt.width,
+                        opt.height, MaxSize, LargestFrame()));
+    }
+    if (static_cast<long long>(opt.width) * opt.height > MaxPixels) {
+        throw std::invalid_argument(fmt::format("frame size {}x{} px is too large: {}", opt.width,
+                                                opt.height, LargestFrame()));
     }
 }
 
@@ -323,23 +386,49 @@ void DrawShapes(GlCanvas& canvas, const PanelShapes& shapes, const FigureSetting
     timings.render += Since(tp);
 }
 
+/// The box that TextRenderer::Draw covers with these arguments (the font's ascent to descent
+/// across, the advance along).
+PixelBox TextBox(TextRenderer& text, int x, int y, const std::string& s, int size, HAlign h,
+                 VAlign v, bool rotated = false) {
+    const TextRenderer::Extent e = text.Measure(s, size);
+    const int u0 = h == HAlign::Left ? 0 : h == HAlign::Centre ? -e.width / 2 : -e.width;
+    const int base = v == VAlign::Top      ? e.ascent
+                     : v == VAlign::Middle ? (e.ascent - e.descent) / 2
+                     : v == VAlign::Bottom ? -e.descent
+                                           : 0;
+    const int w0 = base - e.ascent, w1 = base + e.descent;
+    if (rotated) return {x + w0, y - u0 - e.width, x + w1, y - u0};
+    return {x + u0, y + w0, x + u0 + e.width, y + w1};
+}
+
+/// Draws text as TextRenderer::Draw does and records its box in out.
+void DrawText(Image& img, TextRenderer& text, std::vector<Decoration>& out, std::string what, int x,
+              int y, const std::string& s, int size, HAlign h, VAlign v, bool rotated = false) {
+    text.Draw(img, x, y, s, size, InkColour, h, v, rotated);
+    out.push_back({std::move(what), TextBox(text, x, y, s, size, h, v, rotated)});
+}
+
 /// The time label above each panel.
 void DrawTimeLabels(Image& img, TextRenderer& text, const Layout& L,
-                    const std::vector<Snapshot>& panels, int timeDecimals) {
+                    const std::vector<Snapshot>& panels, int timeDecimals,
+                    std::vector<Decoration>& out) {
     const int F = L.font;
     for (std::size_t k = 0; k < panels.size(); ++k) {
         const PlotArea& a = L.plots[k];
-        text.Draw(img, a.x, a.y - F / 3,
-                  fmt::format("t = {:.{}f} s", panels[k].time, std::max(0, timeDecimals)), F,
-                  InkColour, HAlign::Left, VAlign::Bottom);
+        DrawText(img, text, out, fmt::format("time label {}", k), a.x, a.y - F / 3,
+                 fmt::format("t = {:.{}f} s", panels[k].time, std::max(0, timeDecimals)), F,
+                 HAlign::Left, VAlign::Bottom);
     }
 }
 
 /// The colour bar with an outline, outward ticks with their labels, and the field's label.
 void DrawColourBar(Image& img, TextRenderer& text, const Layout& L, const Colormap& map,
                    const ValueRange& range, const std::vector<double>& ticks,
-                   const std::vector<std::string>& tickLabels, const std::string& label) {
+                   const std::vector<std::string>& tickLabels, const std::string& label,
+                   std::vector<Decoration>& out) {
     const int F = L.font;
+    out.push_back(
+        {"colour bar", {L.barX - 1, L.barY - 1, L.barX + L.barW + 1, L.barY + L.barH + 1}});
     for (int y = 0; y < L.barH; ++y) {
         for (int x = 0; x < L.barW; ++x) {
             const double t = L.verticalBar ? 1 - (y + 0.5) / L.barH : (x + 0.5) / L.barW;
@@ -358,51 +447,61 @@ void DrawColourBar(Image& img, TextRenderer& text, const Layout& L, const Colorm
             const int y = L.barY + static_cast<int>(std::lround((1 - t) * (L.barH - 1)));
             img.FillRect(L.barX + L.barW, y - lineWidth / 2, L.barX + L.barW + L.tickLength,
                          y - lineWidth / 2 + lineWidth, OutlineColour);
-            text.Draw(img, L.barX + L.barW + L.tickLength + L.gap / 2, y, tickLabels[i], L.tickFont,
-                      InkColour, HAlign::Left, VAlign::Middle);
+            DrawText(img, text, out, "tick label " + tickLabels[i],
+                     L.barX + L.barW + L.tickLength + L.gap / 2, y, tickLabels[i], L.tickFont,
+                     HAlign::Left, VAlign::Middle);
         } else {
             const int x = L.barX + static_cast<int>(std::lround(t * (L.barW - 1)));
             img.FillRect(x - lineWidth / 2, L.barY + L.barH, x - lineWidth / 2 + lineWidth,
                          L.barY + L.barH + L.tickLength, OutlineColour);
-            text.Draw(img, x, L.barY + L.barH + L.tickLength + L.gap / 3, tickLabels[i], L.tickFont,
-                      InkColour, HAlign::Centre, VAlign::Top);
+            DrawText(img, text, out, "tick label " + tickLabels[i], x,
+                     L.barY + L.barH + L.tickLength + L.gap / 3, tickLabels[i], L.tickFont,
+                     HAlign::Centre, VAlign::Top);
         }
     }
-    text.Draw(img, L.labelX, L.labelY, label, F, InkColour, HAlign::Centre, VAlign::Middle,
-              L.verticalBar);
+    DrawText(img, text, out, "colour-bar label", L.labelX, L.labelY, label, F, HAlign::Centre,
+             VAlign::Middle, L.verticalBar);
 }
 
 /// The length scale under the last panel.
-void DrawScaleBar(Image& img, TextRenderer& text, const Layout& L, const ViewBox& view) {
+void DrawScaleBar(Image& img, TextRenderer& text, const Layout& L, const ViewBox& view,
+                  std::vector<Decoration>& out) {
     const int F = L.font;
     const int lineWidth = std::max(1, F / 16);
     const PlotArea& a = L.plots.back();
     const double metres = ScaleLength(view.x1 - view.x0);
-    const int length =
-        std::max(1, static_cast<int>(std::lround(metres * a.width / (view.x1 - view.x0))));
+    const int length = L.scaleLength;
     const int thick = std::max(2, F / 5), cap = F / 2;
     img.FillRect(a.x, L.bottomRow - thick / 2, a.x + length, L.bottomRow - thick / 2 + thick,
                  InkColour);
     img.FillRect(a.x, L.bottomRow - cap / 2, a.x + lineWidth + 1, L.bottomRow + cap / 2, InkColour);
     img.FillRect(a.x + length - lineWidth - 1, L.bottomRow - cap / 2, a.x + length,
                  L.bottomRow + cap / 2, InkColour);
-    text.Draw(img, a.x + length + L.gap, L.bottomRow, LengthLabel(metres), F, InkColour,
-              HAlign::Left, VAlign::Middle);
+    const int half = std::max(thick, cap) / 2 + 1;
+    out.push_back({"scale bar",
+                   {std::min(a.x, a.x + length - lineWidth - 1), L.bottomRow - half,
+                    std::max(a.x + length, a.x + lineWidth + 1), L.bottomRow + half}});
+    DrawText(img, text, out, "scale label", a.x + length + L.gap, L.bottomRow, LengthLabel(metres),
+             F, HAlign::Left, VAlign::Middle);
 }
 
-/// The deposit legend at the right under the last panel: a swatch and its exaggeration.
-void DrawDepositLegend(Image& img, TextRenderer& text, const Layout& L, double depositScale) {
+/// The deposit legend (a swatch and its exaggeration) where the layout put it: at the right of
+/// the scale bar's row, or on a row of its own under it.
+void DrawDepositLegend(Image& img, TextRenderer& text, const Layout& L, const std::string& legend,
+                       std::vector<Decoration>& out) {
     const int F = L.font;
-    const PlotArea& a = L.plots.back();
-    const std::string legend = depositScale > 1
-                                   ? fmt::format("deposit (thickness ×{:g})", depositScale)
-                                   : std::string("deposit");
-    const int right = a.x + a.width;
-    const int textWidth = text.Measure(legend, F).width;
-    const int swatch = static_cast<int>(std::lround(1.4 * F));
-    const int sx = right - textWidth - L.gap - swatch;
-    img.FillRect(sx, L.bottomRow - F / 3, sx + swatch, L.bottomRow + F / 3, DepositColour);
-    text.Draw(img, right, L.bottomRow, legend, F, InkColour, HAlign::Right, VAlign::Middle);
+    const int swatch = SwatchWidth(F);
+    const int sx = L.legendX;
+    img.FillRect(sx, L.legendRow - F / 3, sx + swatch, L.legendRow + F / 3, DepositColour);
+    out.push_back({"deposit swatch", {sx, L.legendRow - F / 3, sx + swatch, L.legendRow + F / 3}});
+    DrawText(img, text, out, "deposit label", sx + swatch + L.gap, L.legendRow, legend, F,
+             HAlign::Left, VAlign::Middle);
+}
+
+/// The deposit legend's text for an exaggeration.
+std::string DepositLegend(double depositScale) {
+    return depositScale > 1 ? fmt::format("deposit (thickness ×{:g})", depositScale)
+                            : std::string("deposit");
 }
 
 /// The labels of the colour-bar ticks.
@@ -482,27 +581,39 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
     s.depositScale = PanelDepositScale(panels, opt, s.d0);
     s.porosity = opt.porosity;
 
+    // The shapes of every panel first: whether there is a deposit decides the legend, and so
+    // the layout.
+    std::vector<PanelShapes> shapes;
+    bool anyDeposit = false;
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+        shapes.push_back(GatherShapes(*panels[k].particles, fields[k].values, s));
+        anyDeposit = anyDeposit || shapes.back().anyDeposit;
+    }
+    const std::string legend = anyDeposit ? DepositLegend(s.depositScale) : std::string();
+
     const std::vector<double> ticks = Ticks(range.lo, range.hi, 5);
     const std::vector<std::string> tickLabels = TickLabels(ticks, range);
     TextRenderer& text = impl->text;
     const Layout L = ComputeLayout(opt.width, opt.height, static_cast<int>(panels.size()), view,
-                                   text, tickLabels);
-    geometry = {L.plots, L.verticalBar, L.barX, L.barY, L.barW,
-                L.barH,  view,          range,  s.d0,   s.depositScale};
+                                   text, tickLabels, legend);
+    if (L.height > MaxSize || static_cast<long long>(L.width) * L.height > MaxPixels) {
+        // The height follows from the width for stacked panels.
+        throw std::invalid_argument(fmt::format(
+            "the figure would be {}x{} px ({} panels at width {}): {}; give a smaller width or "
+            "fewer panels",
+            L.width, L.height, panels.size(), L.width, LargestFrame()));
+    }
+    geometry = {L.plots, L.verticalBar, L.barX, L.barY,         L.barW, L.barH,
+                view,    range,         s.d0,   s.depositScale, {}};
     timings.prepare += Since(t0);
 
     // The particles.
     GlCanvas& canvas = impl->canvas;
     canvas.Begin(L.width, L.height, BackgroundColour);
     canvas.SetColormap(map);
-    bool anyDeposit = false;
     for (std::size_t k = 0; k < panels.size(); ++k) {
-        const auto tp = Clock::now();
-        const PanelShapes shapes = GatherShapes(*panels[k].particles, fields[k].values, s);
-        anyDeposit = anyDeposit || shapes.anyDeposit;
-        timings.prepare += Since(tp);
         canvas.SetArea(L.plots[k]);
-        DrawShapes(canvas, shapes, s, timings);
+        DrawShapes(canvas, shapes[k], s, timings);
     }
 
     const auto tr = Clock::now();
@@ -513,11 +624,12 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
     const auto td = Clock::now();
     {
         FpTrapsOff fp;  // FreeType's rasteriser
-        DrawTimeLabels(img, text, L, panels, opt.timeDecimals);
-        DrawColourBar(img, text, L, map, range, ticks, tickLabels, BarLabel(fields.front()));
-        // Length scale under the last panel, deposit legend at its right.
-        DrawScaleBar(img, text, L, view);
-        if (anyDeposit) DrawDepositLegend(img, text, L, s.depositScale);
+        std::vector<Decoration>& drawn = geometry.decorations;
+        DrawTimeLabels(img, text, L, panels, opt.timeDecimals, drawn);
+        DrawColourBar(img, text, L, map, range, ticks, tickLabels, BarLabel(fields.front()), drawn);
+        // Length scale under the last panel, deposit legend at its right or under it.
+        DrawScaleBar(img, text, L, view, drawn);
+        if (anyDeposit) DrawDepositLegend(img, text, L, legend, drawn);
     }
     timings.decorate = Since(td);
     return img;

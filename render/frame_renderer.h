@@ -53,6 +53,24 @@ struct Snapshot {
     double time = 0;  ///< s
 };
 
+/// A rectangle of a frame (px, top-left origin; x1 and y1 exclusive).
+struct PixelBox {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool Empty() const { return x1 <= x0 || y1 <= y0; }
+    /// Whether the two share a pixel.
+    bool Overlaps(const PixelBox& o) const {
+        return !Empty() && !o.Empty() && x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1;
+    }
+};
+
+/// One decoration of a frame ("time label 0", "colour bar", "tick label 0.5",
+/// "colour-bar label", "scale bar", "scale label", "deposit swatch", "deposit label") and the
+/// box it was drawn in (text: its advance and the font's ascent to descent).
+struct Decoration {
+    std::string what;
+    PixelBox box;
+};
+
 /// Where the last frame put its parts (px, top-left origin).
 struct FrameGeometry {
     std::vector<PlotArea> plots;  ///< one per snapshot, top to bottom
@@ -62,6 +80,7 @@ struct FrameGeometry {
     ValueRange range;    ///< of the colour bar
     double spacing = 0;  ///< m, d0 used
     double depositScale = 1;
+    std::vector<Decoration> decorations;  ///< in the order drawn
 };
 
 /// Seconds spent in each stage of the last frame.
@@ -83,7 +102,8 @@ class FrameRenderer {
     FrameRenderer& operator=(const FrameRenderer&) = delete;
 
     /// One frame of p at time t (s). Throws std::invalid_argument for a bad option (unknown
-    /// field or colour map, empty view or range, size out of 16..16384).
+    /// field or colour map, empty view or range, size out of 16..16384 a side or over 2^27
+    /// pixels in all, e.g. 16384x16384; 16384x8192 is the largest full-width frame).
     Image Render(const ParticleArrays& p, double time, const FrameOptions& opt);
 
     /// The snapshots stacked top to bottom, each labelled with its time, sharing view, range

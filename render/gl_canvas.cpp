@@ -281,7 +281,11 @@ struct GlCanvas::Impl {
         glBindFramebuffer(GL_FRAMEBUFFER, sumsFramebuffer);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, sumsTexture, 0);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-            throw std::runtime_error("OSMesa has no float (RG32F) framebuffer");
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            throw std::runtime_error(
+                "OSMesa has no float (RG32F) framebuffer of " + std::to_string(width) + "x" +
+                std::to_string(height) +
+                " px for the interpolated style; draw a smaller frame (--size) or --style discs");
         }
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         sumsWidth = width;

@@ -333,9 +333,9 @@ render::ValueRange ParseRange(const std::string& text) {
 
 void ParseSize(const std::string& text, int& width, int& height) {
     if (!ParseFrameSize(text, width, height)) {
-        throw std::invalid_argument(fmt::format(
-            "--size expects WxH in pixels, each {}..{} (e.g. --size 1600x600), got '{}'",
-            MinFrameSize, MaxFrameSize, text));
+        throw std::invalid_argument(
+            fmt::format("--size expects WxH in pixels, {} (e.g. --size 1600x600), got '{}'",
+                        FrameSizeLimits(), text));
     }
 }
 

@@ -79,12 +79,13 @@ KeyDef FrameField() {
 /// output.frame_size: "WxH", stored as frameWidth and frameHeight.
 KeyDef FrameSize() {
     KeyDef size = Base("output.frame_size", KeyType::String, "px", "width x height of the frames");
-    size.allowedText = fmt::format("\"WxH\", each {}..{}", MinFrameSize, MaxFrameSize);
+    size.allowedText = fmt::format("\"WxH\", each {}..{}, W x H <= {}", MinFrameSize, MaxFrameSize,
+                                   MaxFramePixels);
     size.check = [](const Case&, std::size_t, const KeyValue& v) -> std::string {
         int w = 0, h = 0;
         if (ParseFrameSize(std::get<std::string>(v), w, h)) return "";
-        return fmt::format("expected \"WxH\" in pixels, each {}..{}, e.g. \"1600x600\"; got \"{}\"",
-                           MinFrameSize, MaxFrameSize, std::get<std::string>(v));
+        return fmt::format("expected \"WxH\" in pixels, {}, e.g. \"1600x600\"; got \"{}\"",
+                           FrameSizeLimits(), std::get<std::string>(v));
     };
     size.set = [](Case& c, std::size_t, const KeyValue& v) {
         ParseFrameSize(std::get<std::string>(v), c.output.frameWidth, c.output.frameHeight);

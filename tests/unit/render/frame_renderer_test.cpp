@@ -3,8 +3,10 @@
 // linear field. Every test runs with DISPLAY unset (render_test_support.h).
 #include "render/frame_renderer.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -252,6 +254,116 @@ TEST(FrameRenderer, BadOptionsSayWhatIsExpected) {
     o.range = ValueRange{1, 1};
     EXPECT_THROW(r.Render(p, 0, o), std::invalid_argument);
     EXPECT_THROW(ParseFrameStyle("smooth"), std::invalid_argument);
+}
+
+/// The settling column of cases/settling_column.toml (0.05 m wide, 0.1 m of water, d0 = 2.5 mm)
+/// with a deposit on its bed: a tall, narrow plot, where the scale bar's label and the deposit
+/// legend share little room.
+ParticleArrays SettlingColumn() {
+    constexpr double d0 = 0.0025;
+    ParticleArrays p = testing::Tank(0.05, 0.1, d0, [](double, double y) { return 0.1 * y; });
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Wall) p.deposit[i] = static_cast<Real>(0.2 * d0 * 0.6);
+    return p;
+}
+
+/// Every decoration of the last frame lies inside it and no two share a pixel.
+void ExpectDecorationsApart(const FrameGeometry& g, const Image& img, const std::string& what) {
+    ASSERT_FALSE(g.decorations.empty()) << what;
+    for (std::size_t i = 0; i < g.decorations.size(); ++i) {
+        const Decoration& a = g.decorations[i];
+        EXPECT_FALSE(a.box.Empty()) << what << ": " << a.what;
+        EXPECT_TRUE(a.box.x0 >= 0 && a.box.y0 >= 0 && a.box.x1 <= img.width &&
+                    a.box.y1 <= img.height)
+            << what << ": " << a.what << " [" << a.box.x0 << ", " << a.box.x1 << ") x [" << a.box.y0
+            << ", " << a.box.y1 << ") is outside the " << img.width << "x" << img.height
+            << " frame";
+        for (std::size_t j = i + 1; j < g.decorations.size(); ++j) {
+            const Decoration& b = g.decorations[j];
+            EXPECT_FALSE(a.box.Overlaps(b.box))
+                << what << ": " << a.what << " [" << a.box.x0 << ", " << a.box.x1 << ") x ["
+                << a.box.y0 << ", " << a.box.y1 << ") overlaps " << b.what << " [" << b.box.x0
+                << ", " << b.box.x1 << ") x [" << b.box.y0 << ", " << b.box.y1 << ")";
+        }
+        // Nor a decoration a plot.
+        for (const PlotArea& plot : g.plots) {
+            const PixelBox inside{plot.x, plot.y, plot.x + plot.width, plot.y + plot.height};
+            EXPECT_FALSE(a.box.Overlaps(inside)) << what << ": " << a.what << " is on a plot";
+        }
+    }
+}
+
+TEST(FrameRenderer, LegendItemsNeverOverlapAtSmallSizes) {
+    // Issue 15 item 14: at 640x360 the deposit legend ran over the scale bar's label.
+    FrameRenderer r;
+    const ParticleArrays column = SettlingColumn();
+    const ParticleArrays wide = testing::Tank(0.4, 0.1, D0, [](double, double) { return 0.3; });
+    ParticleArrays wideDeposit = wide;
+    for (std::size_t i = 0; i < wideDeposit.Size(); ++i)
+        if (wideDeposit.Type(i) == ParticleType::Wall)
+            wideDeposit.deposit[i] = static_cast<Real>(0.2 * D0 * 0.6);
+    struct Case {
+        const ParticleArrays* p;
+        const char* name;
+        int width, height;
+    };
+    for (const Case& c : std::vector<Case>{{&column, "column", 640, 360},
+                                           {&column, "column", 480, 270},
+                                           {&column, "column", 320, 180},
+                                           {&column, "column", 1600, 600},
+                                           {&column, "column", 360, 640},
+                                           {&wideDeposit, "wide tank", 640, 360},
+                                           {&wideDeposit, "wide tank", 320, 240},
+                                           {&wideDeposit, "wide tank", 1600, 600},
+                                           {&wide, "wide tank without deposit", 320, 180}}) {
+        FrameOptions o;
+        o.width = c.width;
+        o.height = c.height;
+        o.spacing = c.p == &column ? 0.0025 : D0;
+        const std::string what = fmt::format("{} at {}x{}", c.name, c.width, c.height);
+        const Image img = r.Render(*c.p, 12.5, o);
+        const FrameGeometry& g = r.Geometry();
+        const bool legend =
+            std::any_of(g.decorations.begin(), g.decorations.end(),
+                        [](const Decoration& d) { return d.what == "deposit label"; });
+        EXPECT_EQ(legend, c.p != &wide) << what;
+        ExpectDecorationsApart(g, img, what);
+    }
+    // Stacked panels of the column (the height follows from the width).
+    FrameOptions o;
+    o.width = 640;
+    o.height = 0;
+    o.spacing = 0.0025;
+    const Image img = r.RenderPanels({{&column, 1}, {&column, 2}}, o);
+    ExpectDecorationsApart(r.Geometry(), img, "two panels of the column at width 640");
+}
+
+TEST(FrameRenderer, SizeOverTheLargestFrameIsRefused) {
+    // Issue 15 item 13: 16384x16384 passed the checks, then failed in OSMesa ("no float
+    // framebuffer"). The refusal names the largest frame.
+    FrameRenderer r;
+    const ParticleArrays p = testing::Tank(0.1, 0.1, D0, [](double, double) { return 0.0; });
+    FrameOptions o = Options("interpolated");
+    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{16384, 16384}, {16384, 8193}}) {
+        o.width = w;
+        o.height = h;
+        try {
+            r.Render(p, 0, o);
+            FAIL() << w << "x" << h << " was not refused";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("16384x8192"), std::string::npos) << e.what();
+        }
+    }
+    // Panels whose height follows from the width: refused by the figure's size.
+    o.width = 16384;
+    o.height = 0;
+    const ParticleArrays tall = testing::Tank(0.05, 0.2, D0, [](double, double) { return 0.0; });
+    try {
+        r.RenderPanels({{&tall, 1}, {&tall, 2}}, o);
+        FAIL() << "a figure taller than 16384 px was not refused";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("smaller width"), std::string::npos) << e.what();
+    }
 }
 
 TEST(FieldValues, SpacingFromNearestNeighbours) {

@@ -140,6 +140,31 @@ TEST(CliArgs, RenderQuietKeepsWarnings) {
     EXPECT_TRUE(Contains(render.output, "warning: no snapshot at t = 0.2")) << render.output;
 }
 
+// Issue 15 item 13: --size 16384x16384 passed the option checks, then failed in OSMesa ("no
+// float framebuffer"). The checks are the real limit now, and say the largest size; so does
+// output.frame_size.
+TEST(CliArgs, RenderSizeOverTheLargestFrameIsRefused) {
+    TempDir dir;
+    const fs::path run = FinishedSmallRun(dir);
+    for (const std::string size : {"16384x16384", "16384x8193", "12000x12000"}) {
+        const replaytest::Command render =
+            replaytest::RunNigori({"render", run.string(), "-o", (dir / "big.png").string(),
+                                   "--times", "0.05", "--size", size, "-q"},
+                                  dir / "log");
+        EXPECT_EQ(render.exitCode, 1) << size << "\n" << render.output;
+        EXPECT_TRUE(Contains(render.output, "got '" + size + "'")) << render.output;
+        EXPECT_TRUE(Contains(render.output, "16384x8192")) << render.output;
+        EXPECT_FALSE(fs::exists(dir / "big.png")) << size;
+    }
+    const replaytest::Command c = replaytest::RunNigori(
+        {"run", SmallDamCase(dir).string(), "-o", (dir / "frames_run").string(), "--until", "0.01",
+         "--set", "output.frame_every=0.01", "--set", "output.frame_size=16384x16384", "-q"},
+        dir / "log");
+    EXPECT_EQ(c.exitCode, 1) << c.output;
+    EXPECT_TRUE(Contains(c.output, "output.frame_size")) << c.output;
+    EXPECT_TRUE(Contains(c.output, "16384x8192")) << c.output;
+}
+
 // Issue 15 item 13: a run that stops names the particle that stopped it.
 TEST(CliArgs, AStoppedRunNamesTheParticle) {
     TempDir dir;
