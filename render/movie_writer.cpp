@@ -8,6 +8,8 @@
 
 #include <cerrno>
 #include <csignal>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -55,6 +57,48 @@ std::string ReadTail(int fd) {
     return text;
 }
 
+/// "" if the file at path is a whole MP4: top-level boxes that end exactly at its end, among
+/// them "moov" (the index, written last); else what is wrong. ffmpeg can exit 0 with a file cut
+/// short by a full disk.
+std::string Mp4Problem(const std::string& path) {
+    const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return std::string("cannot read it back: ") + std::strerror(errno);
+    const off_t size = lseek(fd, 0, SEEK_END);
+    off_t at = 0;
+    bool index = false;
+    std::string problem;
+    while (problem.empty() && at < size) {
+        unsigned char head[16];
+        if (pread(fd, head, 8, at) != 8) {
+            problem = fmt::format("it ends inside a box header at byte {}", at);
+            break;
+        }
+        std::uint64_t box = 0;
+        for (int k = 0; k < 4; ++k) box = box << 8 | head[k];
+        const std::string type(reinterpret_cast<const char*>(head + 4), 4);
+        if (box == 1) {
+            if (pread(fd, head + 8, 8, at + 8) != 8) {
+                problem = fmt::format("it ends inside a box header at byte {}", at);
+                break;
+            }
+            box = 0;
+            for (int k = 8; k < 16; ++k) box = box << 8 | head[k];
+        } else if (box == 0) {
+            box = static_cast<std::uint64_t>(size - at);  // to the end of the file
+        }
+        if (box < 8 || box > static_cast<std::uint64_t>(size - at)) {
+            problem =
+                fmt::format("its '{}' box at byte {} runs past its end ({} bytes)", type, at, size);
+            break;
+        }
+        if (type == "moov") index = true;
+        at += static_cast<off_t>(box);
+    }
+    close(fd);
+    if (problem.empty() && !index) problem = "it has no index ('moov' box)";
+    return problem;
+}
+
 }  // namespace
 
 std::string FindFfmpeg() {
@@ -72,7 +116,7 @@ std::string FindFfmpeg() {
 }
 
 MovieWriter::MovieWriter(const std::string& path_, int width_, int height_, double fps)
-    : path(path_), width(width_), height(height_) {
+    : path(path_), tmpPath(path_ + ".tmp"), width(width_), height(height_) {
     if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0) {
         throw std::invalid_argument(fmt::format(
             "movie frames must have even sizes (H.264 in yuv420p), not {}x{}", width, height));
@@ -119,7 +163,9 @@ MovieWriter::MovieWriter(const std::string& path_, int width_, int height_, doub
                                            "yuv420p",
                                            "-movflags",
                                            "+faststart",
-                                           path};
+                                           "-f",
+                                           "mp4",
+                                           tmpPath};
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -139,10 +185,15 @@ MovieWriter::MovieWriter(const std::string& path_, int width_, int height_, doub
 }
 
 MovieWriter::~MovieWriter() {
-    try {
-        if (child > 0) Close();
-    } catch (const std::exception&) {
+    // Not closed: the command failed before its last frame. ffmpeg is stopped and waited for,
+    // and the unfinished movie is not left behind (nor renamed to path).
+    if (pipeFd >= 0) close(pipeFd);
+    if (child > 0) {
+        kill(child, SIGTERM);
+        while (waitpid(child, nullptr, 0) < 0 && errno == EINTR) {
+        }
     }
+    unlink(tmpPath.c_str());
     if (errorFd >= 0) close(errorFd);
 }
 
@@ -152,6 +203,7 @@ std::string MovieWriter::Failure(const std::string& what) {
     int status = 0;
     if (child > 0) waitpid(child, &status, 0);
     child = -1;
+    unlink(tmpPath.c_str());
     const std::string tail = ReadTail(errorFd);
     return fmt::format("ffmpeg could not write {}: {}{}{}", path, what, tail.empty() ? "" : "\n",
                        tail);
@@ -185,12 +237,27 @@ void MovieWriter::Close() {
     }
     child = -1;
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        unlink(tmpPath.c_str());
         const std::string tail = ReadTail(errorFd);
         throw std::runtime_error(
             fmt::format("ffmpeg could not write {} ({}){}{}", path,
                         WIFEXITED(status) ? fmt::format("exit status {}", WEXITSTATUS(status))
                                           : std::string("killed"),
                         tail.empty() ? "" : ":\n", tail));
+    }
+    // Written under a temporary name, checked whole, then renamed: a full disk leaves neither a
+    // cut movie nor the temporary file, and an earlier movie of that name stays as it was.
+    if (const std::string problem = Mp4Problem(tmpPath); !problem.empty()) {
+        unlink(tmpPath.c_str());
+        const std::string tail = ReadTail(errorFd);
+        throw std::runtime_error(fmt::format("ffmpeg could not write {}: {} (a full disk?){}{}",
+                                             path, problem, tail.empty() ? "" : ":\n", tail));
+    }
+    if (rename(tmpPath.c_str(), path.c_str()) != 0) {
+        const int err = errno;
+        unlink(tmpPath.c_str());
+        throw std::runtime_error(
+            fmt::format("cannot rename {} to {}: {}", tmpPath, path, std::strerror(err)));
     }
 }
 

@@ -17,11 +17,13 @@ inline int EvenSize(int n) { return n + (n & 1); }
 
 class MovieWriter {
   public:
-    /// Starts ffmpeg writing path (overwritten) at fps frames per second. Throws
+    /// Starts ffmpeg writing path (overwritten when the movie is whole; until then it writes
+    /// path + ".tmp") at fps frames per second. Throws
     /// std::invalid_argument for an odd or non-positive size or fps <= 0, and
     /// std::runtime_error if ffmpeg is missing (naming the package) or does not start.
     MovieWriter(const std::string& path, int width, int height, double fps);
-    /// Closes the pipe and waits for ffmpeg if Close() was not called (errors are dropped).
+    /// If Close() was not called: stops ffmpeg, waits for it and removes the unfinished movie
+    /// (path is left as it was).
     ~MovieWriter();
     MovieWriter(const MovieWriter&) = delete;
     MovieWriter& operator=(const MovieWriter&) = delete;
@@ -29,7 +31,9 @@ class MovieWriter {
     /// Append a frame of the movie's size. Throws std::invalid_argument for another size and
     /// std::runtime_error if ffmpeg has stopped (with its message).
     void Add(const Image& frame);
-    /// Finish the file. Throws std::runtime_error if ffmpeg failed (with its message).
+    /// Finish the file: ffmpeg's, checked whole (top-level MP4 boxes to its end, with the
+    /// index), renamed to path. Throws std::runtime_error if ffmpeg failed (with its message) or
+    /// the file is cut short (ffmpeg can exit 0 on a full disk); the temporary file is removed.
     void Close();
 
     int Frames() const { return frames; }
@@ -38,6 +42,7 @@ class MovieWriter {
     std::string Failure(const std::string& what);
 
     std::string path;
+    std::string tmpPath;  ///< what ffmpeg writes, renamed to path when whole
     int width = 0, height = 0;
     int frames = 0;
     int pipeFd = -1;   ///< ffmpeg's standard input

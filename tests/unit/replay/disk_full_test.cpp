@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -206,16 +207,26 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
         ASSERT_EQ(c.exitCode, 0) << c.output;
     }
     const std::uint64_t freshBytes = free0 - disk.Free();
-    // nigori render writes nothing but PNG frames.
-    const fs::path png = disk.path / "png";
-    const std::vector<std::string> render = {"render", pristine.string(), "-o", png.string(),
-                                             "--size", "640x360",         "-q"};
+    // nigori render writes nothing but PNG frames and a movie (ffmpeg's).
+    const fs::path png = disk.path / "png", movie = disk.path / "m.mp4";
+    const std::vector<std::string> render = {"render",     pristine.string(), "-o",
+                                             png.string(), "--movie",         movie.string(),
+                                             "--size",     "640x360",         "-q"};
     reset();
     {
         const replaytest::Command c = replaytest::RunNigori(render, log);
         ASSERT_EQ(c.exitCode, 0) << c.output;
     }
     const std::uint64_t renderBytes = free0 - disk.Free();
+    // A movie alone: ffmpeg exits 0 with a movie cut short by a full disk.
+    const std::vector<std::string> movieOnly = {
+        "render", pristine.string(), "--movie", movie.string(), "--size", "640x360", "-q"};
+    reset();
+    {
+        const replaytest::Command c = replaytest::RunNigori(movieOnly, log);
+        ASSERT_EQ(c.exitCode, 0) << c.output;
+    }
+    const std::uint64_t movieBytes = free0 - disk.Free();
     ASSERT_GT(resumeBytes, 0u);
     ASSERT_LT(3 * (resumeBytes + freshBytes), free0) << "the tmpfs is too small for the levels";
 
@@ -268,12 +279,16 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
                 ExpectReadableCheckpoint(b, log, what);
         }
         {
-            const std::string what = "render with " + std::to_string(left(renderBytes)) +
-                                     " bytes free (level " + std::to_string(level) + ")";
+            // Frames and a movie, or (odd levels from 3) the movie alone.
+            const bool alone = level >= 3 && level % 2 == 1;
+            const std::uint64_t free = left(alone ? movieBytes : renderBytes);
+            const std::string what = std::string(alone ? "render --movie" : "render") + " with " +
+                                     std::to_string(free) + " bytes free (level " +
+                                     std::to_string(level) + ")";
             SCOPED_TRACE(what);
             reset();
-            disk.LeaveFree(left(renderBytes));
-            const replaytest::Command c = replaytest::RunNigori(render, log);
+            disk.LeaveFree(free);
+            const replaytest::Command c = replaytest::RunNigori(alone ? movieOnly : render, log);
             tally(what, c);
             ExpectCleanEnd(c, disk.path, what);
             EXPECT_EQ(TmpFiles(disk.path), std::vector<std::string>{}) << what;
@@ -283,6 +298,13 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
                 const std::string bytes = ReadFile(e.path());
                 EXPECT_TRUE(EndsWith(bytes, std::string("IEND\xae\x42\x60\x82", 8)))
                     << what << ": " << e.path() << " is cut (" << bytes.size() << " bytes)";
+            }
+            // A movie is there only when it is whole (ffmpeg exited 0 with a cut one).
+            EXPECT_EQ(fs::exists(movie), c.exitCode == 0) << what;
+            if (fs::exists(movie)) {
+                const std::string probe =
+                    "ffprobe -v error '" + movie.string() + "' > /dev/null 2>&1";
+                EXPECT_EQ(std::system(probe.c_str()), 0) << what << ": ffprobe cannot read it";
             }
         }
     }
