@@ -240,6 +240,35 @@ TEST(RunFrames, FramesAtMultiplesOfFrameEvery) {
     EXPECT_FALSE(fs::exists(dir.path / "frames" / "frame_00005.png"));
 }
 
+TEST(RunFrames, AResumedRunKeepsTheFrameOfItsStartingTime) {
+    // The frame at the checkpoint a run resumes from was deleted as stale and never drawn
+    // again (the resumed run does not draw its starting state).
+    TempDir dir;
+    const std::vector<std::string> frames = {"output.frame_every=0.02", "output.frame_size=320x240",
+                                             "output.checkpoint_every=0.04"};
+    RunOptions opt;
+    opt.outDir = (dir.path / "run").string();
+    opt.quiet = true;
+    opt.threads = 1;
+    opt.until = 0.04;
+    ASSERT_EQ(RunCase(LoadCaseString(TinyDamBreak, "tiny_dam.toml", frames), opt), 0);
+    const fs::path start = dir.path / "run" / "frames" / "frame_00002.png";
+    ASSERT_TRUE(fs::exists(start));
+    const auto written = fs::last_write_time(start);
+    // A stale frame after the checkpoint (of a run killed later) is replaced.
+    const fs::path stale = dir.path / "run" / "frames" / "frame_00003.png";
+    std::ofstream(stale) << "stale";
+    opt.until = 0.08;
+    ASSERT_EQ(ResumeRun(opt.outDir, opt), 0);
+    ASSERT_TRUE(fs::exists(start));
+    EXPECT_EQ(fs::last_write_time(start), written);
+    for (int k = 3; k <= 4; ++k) {
+        const fs::path png = dir.path / "run" / "frames" / fmt::format("frame_{:05d}.png", k);
+        ASSERT_TRUE(fs::exists(png)) << png;
+        EXPECT_EQ(render::ReadPng(png.string()).width, 320) << png;
+    }
+}
+
 TEST(RunFrames, FrameKeysAreValidated) {
     EXPECT_THROW(LoadCaseString(TinyDamBreak, "t.toml", {"output.frame_size=1600"}),
                  std::exception);
