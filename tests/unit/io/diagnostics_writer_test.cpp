@@ -2,13 +2,18 @@
 #include "io/diagnostics_writer.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -143,6 +148,49 @@ TEST(DiagnosticsWriter, ProbeColumnsMustMatchTheHeader) {
 
 TEST(DiagnosticsWriter, UnwritablePathThrows) {
     EXPECT_THROW(DiagnosticsWriter("/nonexistent_dir_nigori/diagnostics.csv"), std::runtime_error);
+}
+
+TEST(DiagnosticsWriter, AFailedWriteLeavesNoPartialRow) {
+    // A write that stops part-way (a full disk; here the file-size limit, which fails the same
+    // way with EFBIG): the file is cut back to its last whole row, so a resume reads every row
+    // and the file never ends in half a row.
+    const fs::path path = TempFile("cut.csv");
+    std::FILE* file = DiagnosticsWriter::OpenTimeCsv(path.string(), false, 0, "time,value");
+    ASSERT_NE(file, nullptr);
+    for (int k = 0; k < 20; ++k)
+        DiagnosticsWriter::AppendRows(file, path.string(), std::to_string(k) + ",1.5\n");
+    std::ifstream in(path, std::ios::binary);
+    const std::string before((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+    ASSERT_EQ(before.back(), '\n');
+    std::string block;
+    for (int k = 20; k < 40; ++k) block += std::to_string(k) + ",2.5\n";
+
+    struct sigaction ignore {
+    }, previous{};
+    ignore.sa_handler = SIG_IGN;
+    sigaction(SIGXFSZ, &ignore, &previous);
+    rlimit old{};
+    getrlimit(RLIMIT_FSIZE, &old);
+    rlimit small = old;
+    small.rlim_cur = before.size() + 10;  // 10 bytes of the block fit
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+    std::string message;
+    try {
+        DiagnosticsWriter::AppendRows(file, path.string(), block);
+    } catch (const std::runtime_error& e) {
+        message = e.what();
+    }
+    setrlimit(RLIMIT_FSIZE, &old);
+    sigaction(SIGXFSZ, &previous, nullptr);
+    std::fclose(file);
+
+    EXPECT_NE(message.find("cannot write '" + path.string() + "'"), std::string::npos) << message;
+    std::ifstream again(path, std::ios::binary);
+    const std::string after((std::istreambuf_iterator<char>(again)),
+                            std::istreambuf_iterator<char>());
+    EXPECT_EQ(after, before);  // nothing of the failed block, nothing of the rows before lost
+    fs::remove(path);
 }
 
 }  // namespace

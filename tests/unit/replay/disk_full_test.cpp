@@ -3,7 +3,9 @@
 // `nigori run` and `nigori branch` into a new directory beside it. Every write error must end
 // as a message naming the file and exit status 1 (never a signal); nothing written before is
 // lost (the finished run's files are kept, its CSV rows and log as a prefix, its newest
-// checkpoint readable by `nigori inspect`); no .tmp file is left behind. Mounting needs root:
+// checkpoint readable by `nigori inspect`); no CSV ends in a partial row; no .tmp file is left
+// behind; frames and movies are whole or absent. `nigori render` (frames and a movie) is tried
+// at each level too. Mounting needs root:
 // the test is skipped with a message where it is not allowed.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -100,6 +102,17 @@ std::vector<std::string> TmpFiles(const fs::path& root) {
 
 bool EndsWith(const std::string& s, const std::string& tail) {
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+/// The CSV files under root that end in a partial row (a write cut short by the full disk).
+std::vector<std::string> CutCsvFiles(const fs::path& root) {
+    std::vector<std::string> out;
+    for (const auto& entry : fs::recursive_directory_iterator(root)) {
+        if (!EndsWith(entry.path().string(), ".csv")) continue;
+        const std::string text = ReadFile(entry.path());
+        if (!text.empty() && text.back() != '\n') out.push_back(entry.path().string());
+    }
+    return out;
 }
 
 /// The newest checkpoint of a run directory ("" for none).
@@ -253,6 +266,7 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
             tally(what, c);
             ExpectCleanEnd(c, disk.path, what);
             EXPECT_EQ(TmpFiles(disk.path), std::vector<std::string>{}) << what;
+            EXPECT_EQ(CutCsvFiles(disk.path), std::vector<std::string>{}) << what;
             ExpectNothingLost(finished, Files(a), what);
             ExpectReadableCheckpoint(a, log, what);
         }
@@ -273,6 +287,7 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
             tally(what, c);
             ExpectCleanEnd(c, disk.path, what);
             EXPECT_EQ(TmpFiles(disk.path), std::vector<std::string>{}) << what;
+            EXPECT_EQ(CutCsvFiles(disk.path), std::vector<std::string>{}) << what;
             EXPECT_EQ(Files(a), finished) << what << ": the finished run beside it changed";
             // What it finished of its own stays readable.
             if (c.exitCode == 0 || !NewestCheckpoint(b).empty())
