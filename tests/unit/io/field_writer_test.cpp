@@ -3,12 +3,15 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -188,6 +191,50 @@ TEST(FieldWriter, WritesEveryFieldBitForBit) {
         EXPECT_EQ(e.path().extension(), e.path().filename() == "fields.xmf" ? ".xmf" : ".h5")
             << e.path();
     }
+}
+
+TEST(FieldWriter, AFailedWriteKeepsEverythingBeforeAndTheNextOneWorks) {
+    // Issue 15 item 7: a write stopped part-way (a full disk; here the file-size limit, which
+    // fails the same way with EFBIG) is an error naming the file; no partial or temporary file
+    // is left, the earlier file and the index are as they were, and the writer still works.
+    TempDir tmp;
+    FieldWriter writer(tmp.path.string());
+    ParticleArrays a = MakeParticles(2000, 0);
+    ParticleArrays b = MakeParticles(2000, Real(0.25));
+    writer.Write(a, 0.0, 0);
+    const std::string first = ReadText(tmp.path / "fields_00000000.h5");
+    const std::string index = ReadText(tmp.path / "fields.xmf");
+    ASSERT_GT(first.size(), 40000u);
+
+    struct sigaction ignore {
+    }, previous{};
+    ignore.sa_handler = SIG_IGN;
+    sigaction(SIGXFSZ, &ignore, &previous);
+    rlimit old{};
+    getrlimit(RLIMIT_FSIZE, &old);
+    rlimit small = old;
+    small.rlim_cur = first.size() / 4;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+    std::string message;
+    try {
+        writer.Write(b, 0.05, 10);
+    } catch (const std::runtime_error& e) {
+        message = e.what();
+    }
+    setrlimit(RLIMIT_FSIZE, &old);
+    sigaction(SIGXFSZ, &previous, nullptr);
+
+    const std::string file = (tmp.path / "fields_00000010.h5").string();
+    EXPECT_NE(message.find("cannot write '" + file + "'"), std::string::npos) << message;
+    EXPECT_FALSE(fs::exists(file));
+    EXPECT_FALSE(fs::exists(file + ".tmp"));
+    EXPECT_EQ(ReadText(tmp.path / "fields_00000000.h5"), first);
+    EXPECT_EQ(ReadText(tmp.path / "fields.xmf"), index);
+    ASSERT_EQ(writer.Grids().size(), 1u);
+
+    writer.Write(b, 0.05, 10);
+    ExpectFileHolds(file, b, 0.05, 10);
+    EXPECT_EQ(writer.Grids().size(), 2u);
 }
 
 TEST(FieldWriter, XdmfListsBothFilesAndEveryField) {
