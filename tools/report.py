@@ -157,6 +157,22 @@ def fmt(v, digits=3, unit=""):
     return "{:.{}g}{}".format(v, digits, unit)
 
 
+def save(path, write):
+    """write(tmp) writes a file under a temporary name, renamed to path when it is whole. On an
+    I/O error (a full disk) the temporary file is removed, path is left as it was, and the
+    report stops with a message naming path."""
+    tmp = path + ".tmp"
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except OSError as e:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        sys.exit("error: cannot write {}: {}".format(path, e.strerror or e))
+
+
 def plot(out, title, xlabel, ylabel, draw):
     """One figure: draw(ax) adds the lines; legend by settling model."""
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=150)
@@ -165,9 +181,10 @@ def plot(out, title, xlabel, ylabel, draw):
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(title="settling model")
+    if ax.get_legend_handles_labels()[0]:  # a run without that output draws no line
+        ax.legend(title="settling model")
     fig.tight_layout()
-    fig.savefig(out)
+    save(out, lambda tmp: fig.savefig(tmp, format="png"))
     plt.close(fig)
 
 
@@ -224,6 +241,9 @@ def draw_panels(nigori, r, out):
         y1 = length * math.sin(angle) + 0.12
         cmd += ["--view", "{:.4g},{:.4g},{:.4g},{:.4g}".format(x0, x1, y0, y1), "--range", "0,0.05"]
     res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0 and "cannot write {}".format(out) in res.stderr:
+        # An I/O error writing the report (a full disk), not a run without panels to draw.
+        sys.exit(res.stderr.strip())
     if res.returncode != 0:
         print("warning: panels of {} not drawn: {}".format(r.path, res.stderr.strip()), file=sys.stderr)
         return None
@@ -340,8 +360,12 @@ def write_report(runs, out_dir, panels):
         else:
             lines.append("The runs have the same settings.")
     lines.append("")
-    with open(os.path.join(out_dir, "report.md"), "w") as f:
-        f.write("\n".join(lines))
+
+    def write(tmp):
+        with open(tmp, "w") as f:
+            f.write("\n".join(lines))
+
+    save(os.path.join(out_dir, "report.md"), write)
 
 
 def main():

@@ -4,8 +4,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -70,15 +72,28 @@ int RunReportCommand(const ReportArgs& args) {
         fmt::print(stderr, "error: cannot create '{}': {}\n", args.outDir, ec.message());
         return 1;
     }
+    // The helper files in DIR (the script, the resolved settings) are removed at the end, and
+    // at once when one cannot be written (a full disk).
+    std::vector<fs::path> helpers;
+    const auto removeHelpers = [&] {
+        std::error_code ignored;
+        for (const fs::path& f : helpers) fs::remove(f, ignored);
+    };
+    const auto writeHelper = [&](const fs::path& file, const std::string& text) {
+        helpers.push_back(file);
+        errno = 0;
+        std::ofstream out(file, std::ios::binary | std::ios::trunc);
+        out << text;
+        out.flush();
+        if (out) out.close();
+        if (out) return true;
+        fmt::print(stderr, "error: cannot write '{}': {}\n", file.string(),
+                   errno != 0 ? std::strerror(errno) : "I/O error");
+        removeHelpers();
+        return false;
+    };
     const fs::path script = fs::path(args.outDir) / ".nigori_report.py";
-    {
-        std::ofstream out(script, std::ios::trunc);
-        out << ReportScript;
-        if (!out) {
-            fmt::print(stderr, "error: cannot write '{}'\n", script.string());
-            return 1;
-        }
-    }
+    if (!writeHelper(script, ReportScript)) return 1;
     const fs::path self = fs::read_symlink("/proc/self/exe", ec);
     std::vector<std::string> argv = {python, script.string(), "-o", args.outDir};
     if (!ec) {
@@ -88,27 +103,25 @@ int RunReportCommand(const ReportArgs& args) {
     // Each run's settings as this nigori resolves them: a key that an older run's
     // case.resolved.toml lacks has its current default, so the runs compare by what they ran
     // with, not by which keys their files happen to spell out.
-    std::vector<fs::path> resolvedFiles;
     for (std::size_t k = 0; k < args.runs.size(); ++k) {
         const fs::path own = fs::path(args.runs[k]) / "case.resolved.toml";
-        std::string resolvedArg;
+        std::string text;
         if (fs::exists(own, ec)) {
             try {
-                const std::string text = ResolvedToml(LoadCaseFile(own.string()));
-                const fs::path file =
-                    fs::path(args.outDir) / fmt::format(".nigori_resolved_{}.toml", k);
-                std::ofstream out(file, std::ios::binary | std::ios::trunc);
-                out << text;
-                out.flush();
-                if (!out) throw std::runtime_error("cannot write " + file.string());
-                resolvedFiles.push_back(file);
-                resolvedArg = file.string();
+                text = ResolvedToml(LoadCaseFile(own.string()));
             } catch (const std::exception& e) {
                 fmt::print(stderr,
                            "warning: {}; its settings are compared as the file spells them "
                            "(keys it lacks show as None)\n",
                            e.what());
             }
+        }
+        std::string resolvedArg;
+        if (!text.empty()) {
+            const fs::path file =
+                fs::path(args.outDir) / fmt::format(".nigori_resolved_{}.toml", k);
+            if (!writeHelper(file, text)) return 1;
+            resolvedArg = file.string();
         }
         argv.push_back("--resolved");
         argv.push_back(resolvedArg);
@@ -121,6 +134,7 @@ int RunReportCommand(const ReportArgs& args) {
     const pid_t pid = fork();
     if (pid < 0) {
         fmt::print(stderr, "error: cannot start {}\n", python);
+        removeHelpers();
         return 1;
     }
     if (pid == 0) {
@@ -129,8 +143,7 @@ int RunReportCommand(const ReportArgs& args) {
     }
     int status = 0;
     waitpid(pid, &status, 0);
-    fs::remove(script, ec);
-    for (const fs::path& f : resolvedFiles) fs::remove(f, ec);
+    removeHelpers();
     if (WIFEXITED(status)) return WEXITSTATUS(status) == 0 ? 0 : 1;
     return 1;
 }

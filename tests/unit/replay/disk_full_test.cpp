@@ -5,7 +5,7 @@
 // lost (the finished run's files are kept, its CSV rows and log as a prefix, its newest
 // checkpoint readable by `nigori inspect`); no CSV ends in a partial row; no .tmp file is left
 // behind; frames and movies are whole or absent. `nigori render` (frames and a movie) is tried
-// at each level too. Mounting needs root:
+// at each level too, `nigori report` at four. Mounting needs root:
 // the test is skipped with a message where it is not allowed.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -240,6 +240,15 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
         ASSERT_EQ(c.exitCode, 0) << c.output;
     }
     const std::uint64_t movieBytes = free0 - disk.Free();
+    // nigori report (matplotlib's figures, the panels, report.md) of the finished run.
+    const fs::path reportDir = disk.path / "report";
+    const std::vector<std::string> report = {"report", pristine.string(), "-o", reportDir.string()};
+    reset();
+    {
+        const replaytest::Command c = replaytest::RunNigori(report, log);
+        ASSERT_EQ(c.exitCode, 0) << c.output;
+    }
+    const std::uint64_t reportBytes = free0 - disk.Free();
     ASSERT_GT(resumeBytes, 0u);
     ASSERT_LT(3 * (resumeBytes + freshBytes), free0) << "the tmpfs is too small for the levels";
 
@@ -322,10 +331,27 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
                 EXPECT_EQ(std::system(probe.c_str()), 0) << what << ": ffprobe cannot read it";
             }
         }
+        if (level % 3 == 0) {
+            const std::string what = "report with " + std::to_string(left(reportBytes)) +
+                                     " bytes free (level " + std::to_string(level) + ")";
+            SCOPED_TRACE(what);
+            reset();
+            disk.LeaveFree(left(reportBytes));
+            const replaytest::Command c = replaytest::RunNigori(report, log);
+            tally(what, c);
+            ExpectCleanEnd(c, disk.path, what);
+            EXPECT_FALSE(Contains(c.output, "Traceback")) << what << ":\n" << c.output;
+            EXPECT_EQ(TmpFiles(disk.path), std::vector<std::string>{}) << what;
+            // No helper file (the script, resolved settings) and no half-written report.
+            std::error_code ec;
+            for (const auto& e : fs::directory_iterator(reportDir, ec))
+                EXPECT_NE(e.path().filename().string()[0], '.') << what << ": " << e.path();
+            EXPECT_FALSE(fs::exists(reportDir / "report.md")) << what;
+        }
     }
     // Every level short of what a command needs is a write error somewhere (the lock, the CSVs,
     // a field file or its index, a frame, a checkpoint); none may pass silently.
-    EXPECT_EQ(failed, 30) << outcomes;
+    EXPECT_EQ(failed, 34) << outcomes;
     EXPECT_EQ(succeeded, 0) << outcomes;
     std::cout << outcomes;
 }
