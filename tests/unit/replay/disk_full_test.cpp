@@ -5,8 +5,8 @@
 // lost (the finished run's files are kept, its CSV rows and log as a prefix, its newest
 // checkpoint readable by `nigori inspect`); no CSV ends in a partial row; no .tmp file is left
 // behind; frames and movies are whole or absent. `nigori render` (frames and a movie) is tried
-// at each level too, `nigori report` at four. Mounting needs root:
-// the test is skipped with a message where it is not allowed.
+// at each level too, `nigori report` at four. Mounting needs root: the test is skipped with a
+// message where it is not allowed.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/mount.h>
@@ -17,7 +17,6 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <iostream>
 #include <map>
 
 #include "replay_test_support.h"
@@ -353,7 +352,6 @@ TEST(DiskFull, EveryWriteErrorEndsCleanlyAndLosesNothing) {
     // a field file or its index, a frame, a checkpoint); none may pass silently.
     EXPECT_EQ(failed, 34) << outcomes;
     EXPECT_EQ(succeeded, 0) << outcomes;
-    std::cout << outcomes;
 }
 
 }  // namespace
