@@ -34,7 +34,8 @@ struct XdmfGrid {
 /// Polyvertex cells); and the root attributes `time` (float64, s) and `step` (int64).
 /// Files are built in memory (HDF5's core driver, so HDF5 itself never writes to the disk) and
 /// written under a temporary name, then renamed: a listed file is always complete, and a failed
-/// write (a full disk) removes the temporary file and leaves every earlier file as it was.
+/// write (a full disk) removes the temporary file and leaves every earlier file as it was. While
+/// it writes, a snapshot takes up to twice the file's size in memory (HDF5's image and its copy).
 ///
 /// The XDMF file is a Temporal collection of Uniform Polyvertex grids (Geometry XY from
 /// /position; Scalar or Vector node attributes), with file references relative to the XDMF
