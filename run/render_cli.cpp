@@ -63,7 +63,8 @@ void AddFrameOptions(CLI::App* cmd, RenderArgs& a) {
         ->type_name("F");
     cmd->add_option("--size", a.size,
                     "Frame size in pixels, default 1600x600 (--panels: 1600 "
-                    "wide, as tall as the panels need)")
+                    "wide, as tall as the panels need); 16..16384 a side, at most 2^27 "
+                    "pixels (16384x8192)")
         ->type_name("WxH");
     cmd->add_option("--view", a.view, "Zoom to this world rectangle (m)")->type_name("X0,X1,Y0,Y1");
     cmd->add_option("--range", a.range,
