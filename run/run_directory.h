@@ -133,7 +133,8 @@ class ReplacedRun {
     std::string note;
 };
 
-/// Writes a whole text file (truncating). Throws std::runtime_error if it cannot.
+/// Writes a whole text file atomically (a temporary file renamed over it; removed if the write
+/// fails, so the old file stays). Throws std::runtime_error naming the file if it cannot.
 void WriteTextFile(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace nigori
