@@ -440,6 +440,11 @@ int Execute(Launch& l, const RunOptions& opt) {
                 line->EraseLocked();
             }
             logger->error("{}", ErrorText(e));
+            if (!dir.ListCheckpoints().empty())
+                logger->warn(
+                    "the run's newest checkpoint is kept; once the cause is fixed, continue with: "
+                    "nigori resume {}",
+                    ShellQuote(dir.Root().string()));
         }
         logger->flush();
     }
