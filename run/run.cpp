@@ -454,7 +454,8 @@ int RunCase(const Case& c, const RunOptions& opt) {
     try {
         l.start = StartFromCase(c);
     } catch (const std::exception& e) {  // e.g. std::bad_alloc for a huge case
-        fmt::print(stderr, "error: case '{}': {}; nothing was changed\n", c.name, e.what());
+        fmt::print(stderr, "error: {}: {} (case '{}'); nothing was changed\n", c.sourcePath,
+                   e.what(), c.name);
         return ExitError;
     }
     l.setupSeconds = Seconds(started);

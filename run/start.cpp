@@ -1,9 +1,11 @@
 #include "run/start.h"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
 
 #include "core/geometry.h"
 
@@ -24,32 +26,60 @@ constexpr double BytesPerParticle = 2048;
 
 std::string Gigabytes(double bytes) { return fmt::format("{:.3g} GB", bytes / 1e9); }
 
+/// Bytes of address space this process holds now (libraries, heap, thread stacks).
+double AddressSpaceInUse() {
+    std::ifstream statm("/proc/self/statm");
+    double pages = 0;
+    statm >> pages;
+    return statm ? pages * static_cast<double>(::sysconf(_SC_PAGE_SIZE)) : 0.0;
+}
+
+/// B, what this process may still allocate: the machine's memory, or less under an address-
+/// space or data limit (ulimit -v, ulimit -d); < 0 when unknown.
+double UsableMemory() {
+    double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                    static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    if (memory <= 0) memory = -1;
+    for (const int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+        rlimit limit{};
+        if (::getrlimit(resource, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) continue;
+        double bytes = static_cast<double>(limit.rlim_cur);
+        if (resource == RLIMIT_AS) bytes = std::max(0.0, bytes - AddressSpaceInUse());
+        if (memory < 0 || bytes < memory) memory = bytes;
+    }
+    return memory;
+}
+
 }  // namespace
 
 void CheckParticleBudget(const Case& c) {
     const ParticleEstimate e = EstimateParticles(c.sim);
     const double total = e.Total();
-    const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
-                          static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    const double memory = UsableMemory();
     const double needed = total * BytesPerParticle;
-    if (memory <= 0 || needed <= 0.9 * memory) return;
+    if (memory < 0 || needed <= 0.9 * memory) return;
     // The key that drives it: the largest block or wall.
-    std::string driver = "";
+    std::string driver = "particles.spacing";
+    std::string name;
     double largest = 0;
     for (std::size_t i = 0; i < e.fluid.size(); ++i) {
         if (e.fluid[i] <= largest) continue;
         largest = e.fluid[i];
-        driver = fmt::format("fluid[{}].box ('{}')", i, c.sim.fluidBlocks[i].name);
+        driver = fmt::format("fluid[{}].box", i);
+        name = c.sim.fluidBlocks[i].name;
     }
     for (std::size_t i = 0; i < e.walls.size(); ++i) {
         if (e.walls[i] <= largest) continue;
         largest = e.walls[i];
-        driver = fmt::format("wall[{}].points ('{}')", i, c.sim.walls[i].name);
+        driver = fmt::format("wall[{}].points", i);
+        name = c.sim.walls[i].name;
     }
+    // "KEY: message", so that a message that adds the case file names file and key.
     throw std::runtime_error(fmt::format(
-        "the case would make about {:.3g} particles ({:.3g} from {}), about {} of memory, "
-        "more than this machine's {}: raise particles.spacing (now {:g} m) or shrink {}",
-        total, largest, driver, Gigabytes(needed), Gigabytes(memory),
+        "{}: the case would make about {:.3g} particles ({:.3g} from {} '{}'), about {} of "
+        "memory, more than the {} this process may use (the machine's memory, or ulimit -v): "
+        "raise particles.spacing (now {:g} m) or shrink {}",
+        driver, total, largest, driver, name, Gigabytes(needed), Gigabytes(memory),
         static_cast<double>(c.sim.particles.spacing), driver));
 }
 

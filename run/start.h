@@ -53,10 +53,11 @@ struct RunStart {
     std::optional<CheckpointParent> inherited;
 };
 
-/// Refuses (std::runtime_error) a case whose particles would not fit in this machine's memory,
-/// estimated before anything is allocated, naming the block or wall that drives it (issue 15
-/// item 8: a giant box or spacing = 1e-7 ended in a bare std::bad_alloc). StartFromCase and
-/// RestoreSimulation call it.
+/// Refuses (std::runtime_error, "KEY: message") a case whose particles would not fit in the
+/// memory this process may use (the machine's, or less under ulimit -v or -d), estimated before
+/// anything is allocated, naming the block or wall that drives it (issue 15 item 8: a giant box
+/// or spacing = 1e-7 ended in a bare std::bad_alloc). StartFromCase and RestoreSimulation call
+/// it.
 void CheckParticleBudget(const Case& c);
 
 /// The case's initial state.

@@ -1,5 +1,6 @@
 // Arguments of the run commands that must be refused before anything is written.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 #include <cstdlib>
@@ -110,6 +111,35 @@ TEST(CliArgs, ACaseTooBigForTheMachineIsRefusedBeforeAllocating) {
         EXPECT_TRUE(Contains(c.output, "fluid[0].box")) << c.output;
         EXPECT_FALSE(fs::exists(out)) << set;
     }
+}
+
+// Issue 15, the case-file fuzzer's memory limit: the particle budget counted the machine's
+// memory only, so under `ulimit -v` a case that fits the machine but not the limit got as far
+// as allocating and ended in "std::bad_alloc". It is refused up front, naming the file and key.
+TEST(CliArgs, TheParticleBudgetHoldsUnderAnAddressSpaceLimit) {
+    TempDir dir;
+    const fs::path casePath = SmallDamCase(dir);
+    const fs::path out = dir / "big";
+    // 0.146 x 0.292 m at 1.5e-4 m: about 1.9 million particles, some 4 GB by the estimate.
+    const fs::path log = dir / "log";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const rlimit limit{2000000000, 2000000000};  // B, as ulimit -v 2000000 nearly
+        ::setrlimit(RLIMIT_AS, &limit);
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+        ::execl(replaytest::NigoriPath().c_str(), "nigori", "run", casePath.c_str(), "-o",
+                out.c_str(), "--set", "particles.spacing=1.5e-4", "--threads", "1", "-q",
+                static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    const replaytest::Command c = replaytest::WaitNigori(pid, log);
+    EXPECT_EQ(c.exitCode, 1) << c.output;
+    EXPECT_FALSE(Contains(c.output, "bad_alloc")) << c.output;
+    EXPECT_TRUE(Contains(c.output, "error: " + casePath.string() + ": fluid[0].box: ")) << c.output;
+    EXPECT_TRUE(Contains(c.output, "ulimit -v")) << c.output;
+    EXPECT_FALSE(fs::exists(out));
 }
 
 // Issue 15 item 13: a FIFO given as a checkpoint blocked inspect and branch forever.

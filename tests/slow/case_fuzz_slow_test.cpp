@@ -1,0 +1,43 @@
+// Issue 15: the case-file fuzzer over 10 000 mutants of the shipped cases (the default suite
+// runs the first 500, tests/unit/replay/case_fuzz_test.cpp), in 10 shards of 1000 so each
+// stays inside ctest's time limit. Some minutes per shard on 2 cores.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include "tests/support/case_fuzzer.h"
+
+namespace nigori {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::uint64_t FuzzSeed = 20261217;  // the seed of the default suite's 500
+constexpr std::uint64_t ShardSize = 1000;
+
+class CaseFuzzShard : public ::testing::TestWithParam<int> {};
+
+TEST_P(CaseFuzzShard, NoMutantCrashesOrHangs) {
+    const std::uint64_t first = static_cast<std::uint64_t>(GetParam()) * ShardSize;
+    const fs::path work =
+        fs::temp_directory_path() /
+        ("nigori_case_fuzz_" + std::to_string(GetParam()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(work);
+    fs::create_directories(work);
+    const fuzz::CaseMutator mutator(fuzz::ShippedCases(fs::path(NIGORI_SOURCE_DIR) / "cases"),
+                                    CaseKeys());
+    const fuzz::FuzzSummary s = fuzz::RunCaseFuzz(
+        mutator, FuzzSeed, first, ShardSize, 2, std::string(NIGORI_BINARY_DIR) + "/bin/nigori",
+        work, fs::path(NIGORI_BINARY_DIR) / "fuzz_failures");
+    fs::remove_all(work);
+    std::cout << "case-file mutants (seed " << FuzzSeed << ", " << first << ".."
+              << first + ShardSize - 1 << "): " << s.Table() << "\n";
+    EXPECT_EQ(s.tried, ShardSize);
+    for (const fuzz::FuzzFailure& f : s.failures) ADD_FAILURE() << fuzz::Describe(f, FuzzSeed);
+}
+
+INSTANTIATE_TEST_SUITE_P(TenThousand, CaseFuzzShard, ::testing::Range(0, 10));
+
+}  // namespace
+}  // namespace nigori
