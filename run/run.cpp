@@ -256,6 +256,7 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
     InterruptGuard interrupt;
     DriveLimits limits;
     limits.tEnd = tEnd;
+    limits.maxSteps = opt.maxSteps;
     limits.interrupted = [] { return InterruptGuard::Requested(); };
     if (opt.stopAtFront) {
         limits.stopHere = [&] {

@@ -2,6 +2,7 @@
 /// The commands behind `nigori run`, `nigori resume` and `nigori branch`: output directory,
 /// logging, progress and the final summary, over the run layer (start.h, outputs.h,
 /// driver.h). It only calls the Simulation API (no physics here).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct RunOptions {
     /// Stop after the step at which the front (the first current_front probe) reaches
     /// diagnostics.front_reference_x, with the usual last outputs and checkpoint.
     bool stopAtFront = false;
+    /// Stop after this many steps (< 0: no limit), with the usual last outputs and checkpoint;
+    /// for smoke tests (a resume does not keep it).
+    std::int64_t maxSteps = -1;
 };
 
 /// Run a case to the end (or opt.until) and write into opt.outDir:

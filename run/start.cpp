@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "core/geometry.h"
 
@@ -50,14 +52,90 @@ double UsableMemory() {
     return memory;
 }
 
+/// B per cell of the neighbour grid, which is dense over the domain (cell starts and fill
+/// counts, int32 each, and room for a second grid).
+constexpr double BytesPerCell = 16;
+
+/// The neighbour grid's cells (of the kernel support) over the domain, estimated before the
+/// particles are made, and the key that sets the domain.
+struct GridEstimate {
+    double cells = 0;
+    double width = 0, height = 0;  ///< m, of the domain
+    std::string key;
+};
+
+GridEstimate EstimateGrid(const SimulationSettings& s) {
+    GridEstimate g;
+    const double d0 = s.particles.spacing;
+    const double re = 2 * static_cast<double>(s.particles.smoothingRatio) * d0;
+    double lox = 0, loy = 0, hix = 0, hiy = 0;
+    if (!s.domain.automatic) {
+        lox = s.domain.lower.x(), loy = s.domain.lower.y();
+        hix = s.domain.upper.x(), hiy = s.domain.upper.y();
+        g.key = "domain.upper";
+    } else {
+        // As ResolveDomain: the bounding box of the geometry (walls with their dummy layers),
+        // grown by 10 % of its size + 4 h on every side and by its height again above.
+        lox = loy = std::numeric_limits<double>::max();
+        hix = hiy = std::numeric_limits<double>::lowest();
+        double largest = -1;
+        const auto take = [&](double x0, double y0, double x1, double y1, std::string key) {
+            lox = std::min(lox, x0), loy = std::min(loy, y0);
+            hix = std::max(hix, x1), hiy = std::max(hiy, y1);
+            if (const double size = std::max(x1 - x0, y1 - y0); size > largest) {
+                largest = size;
+                g.key = std::move(key);
+            }
+        };
+        for (std::size_t i = 0; i < s.fluidBlocks.size(); ++i) {
+            const FluidBlock& b = s.fluidBlocks[i];
+            take(b.lower.x(), b.lower.y(), b.upper.x(), b.upper.y(),
+                 fmt::format("fluid[{}].box", i));
+        }
+        const double layers = (DummyLayers(re, d0) + 1) * d0;
+        for (std::size_t i = 0; i < s.walls.size(); ++i) {
+            double x0 = std::numeric_limits<double>::max(), y0 = x0;
+            double x1 = std::numeric_limits<double>::lowest(), y1 = x1;
+            for (const Vec2& p : s.walls[i].points) {
+                x0 = std::min(x0, p.x() - layers), y0 = std::min(y0, p.y() - layers);
+                x1 = std::max(x1, p.x() + layers), y1 = std::max(y1, p.y() + layers);
+            }
+            take(x0, y0, x1, y1, fmt::format("wall[{}].points", i));
+        }
+        if (largest < 0) return g;
+        const double margin = 0.1 * std::max(hix - lox, hiy - loy) + 4 * re;
+        const double height = hiy - loy;
+        lox -= margin, loy -= margin;
+        hix += margin, hiy += margin + height;
+    }
+    g.width = std::max(0.0, hix - lox);
+    g.height = std::max(0.0, hiy - loy);
+    g.cells = std::max(1.0, std::ceil(g.width / re)) * std::max(1.0, std::ceil(g.height / re));
+    return g;
+}
+
 }  // namespace
 
 void CheckParticleBudget(const Case& c) {
     const ParticleEstimate e = EstimateParticles(c.sim);
     const double total = e.Total();
     const double memory = UsableMemory();
-    const double needed = total * BytesPerParticle;
+    const GridEstimate grid = EstimateGrid(c.sim);
+    const double gridBytes = grid.cells * BytesPerCell;
+    const double needed = total * BytesPerParticle + gridBytes;
     if (memory < 0 || needed <= 0.9 * memory) return;
+    if (total * BytesPerParticle <= 0.9 * memory) {
+        // A domain far larger than the water (a wall point far away, a giant domain.upper).
+        throw std::runtime_error(fmt::format(
+            "{}: the domain ({:.3g} m x {:.3g} m) would need a neighbour grid of {:.3g} cells "
+            "of the kernel support, about {} of memory, more than the {} this process may use "
+            "(the machine's memory, or ulimit -v): raise particles.spacing (now {:g} m) or "
+            "shrink {}{}",
+            grid.key, grid.width, grid.height, grid.cells, Gigabytes(needed), Gigabytes(memory),
+            static_cast<double>(c.sim.particles.spacing), grid.key,
+            c.sim.domain.automatic ? ", or give domain.lower and domain.upper around the water"
+                                   : " and domain.lower"));
+    }
     // The key that drives it: the largest block or wall.
     std::string driver = "particles.spacing";
     std::string name;
@@ -142,7 +220,11 @@ RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
 
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
                                               const std::string& where) {
-    CheckParticleBudget(c);
+    try {
+        CheckParticleBudget(c);
+    } catch (const std::runtime_error& e) {  // name the checkpoint, whose case it is
+        throw std::runtime_error(fmt::format("{}: {}", where, e.what()));
+    }
     auto sim = std::make_unique<Simulation>(c.sim);
     RestoreCheckpoint(ck, *sim, where);
     return sim;

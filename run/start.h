@@ -71,7 +71,8 @@ RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
                              const std::vector<std::string>& overrides = {});
 
 /// A simulation with settings c (which describe ck's particle set) restored to the state of
-/// ck; where names ck in messages. Throws CheckpointError if the state does not fit.
+/// ck; where names ck in messages. Throws CheckpointError if the state does not fit, and
+/// std::runtime_error ("WHERE: KEY: ...") for a case beyond CheckParticleBudget.
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
                                               const std::string& where);
 

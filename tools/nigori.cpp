@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -212,6 +213,7 @@ struct RunArgs {
     int threads = 0;
     bool quiet = false;
     bool stopAtFront = false;
+    std::int64_t maxSteps = -1;
 };
 
 int Run(const RunArgs& args) {
@@ -233,6 +235,7 @@ int Run(const RunArgs& args) {
     opt.threads = args.threads;
     opt.quiet = args.quiet;
     opt.stopAtFront = args.stopAtFront;
+    opt.maxSteps = args.maxSteps;
     if (opt.stopAtFront && nigori::FrontWriter::ProbeIndex(c.sim) < 0) {
         fmt::print(stderr,
                    "error: --stop-at-front needs a [[probe]] of kind = \"current_front\" in {}\n",
@@ -248,6 +251,7 @@ struct ResumeArgs {
     int threads = 0;
     bool quiet = false;
     bool stopAtFront = false;
+    std::int64_t maxSteps = -1;
 };
 
 struct BranchArgs {
@@ -257,6 +261,7 @@ struct BranchArgs {
     double until = -1;
     int threads = 0;
     bool quiet = false;
+    std::int64_t maxSteps = -1;
 };
 
 int Inspect(const std::string& path, bool json) {
@@ -284,6 +289,16 @@ struct InspectArgs {
     bool json = false;
 };
 
+/// --max-steps N of run, resume and branch.
+void AddMaxSteps(CLI::App& command, std::int64_t& maxSteps) {
+    command
+        .add_option("--max-steps", maxSteps,
+                    "Stop after N steps, with the last outputs and a checkpoint as at --until "
+                    "(a smoke test; a later resume goes on to --until or time.end)")
+        ->type_name("N")
+        ->check(CLI::NonNegativeNumber);
+}
+
 /// Adds `run` with its options and help to app.
 CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
     CLI::App* run = app.add_subcommand("run", "Simulate a case and write its results to OUT");
@@ -310,6 +325,7 @@ CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    AddMaxSteps(*run, args.maxSteps);
     run->add_flag("--stop-at-front", args.stopAtFront,
                   "Stop after the step at which the density-current front (the first "
                   "current_front probe) reaches diagnostics.front_reference_x, e.g. the "
@@ -338,6 +354,7 @@ CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     resume->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    AddMaxSteps(*resume, args.maxSteps);
     resume->add_flag("--stop-at-front", args.stopAtFront,
                      "Stop once the density-current front has reached "
                      "diagnostics.front_reference_x (as nigori run --stop-at-front)");
@@ -375,6 +392,7 @@ CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     branch->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    AddMaxSteps(*branch, args.maxSteps);
     branch->footer(BranchFooter);
     return branch;
 }
@@ -403,6 +421,7 @@ int Resume(const ResumeArgs& args) {
     opt.threads = args.threads;
     opt.quiet = args.quiet;
     opt.stopAtFront = args.stopAtFront;
+    opt.maxSteps = args.maxSteps;
     return nigori::ResumeRun(args.outDir, opt);
 }
 
@@ -412,6 +431,7 @@ int Branch(const BranchArgs& args) {
     opt.until = args.until;
     opt.threads = args.threads;
     opt.quiet = args.quiet;
+    opt.maxSteps = args.maxSteps;
     return nigori::BranchRun(args.checkpoint, args.overrides, opt);
 }
 

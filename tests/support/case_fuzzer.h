@@ -1,6 +1,7 @@
 #pragma once
 /// The case-file fuzzer of issue 15: text-level mutants of the shipped cases (cases/*.toml),
-/// each run by bin/nigori in a child process under an address-space limit and a wall limit.
+/// each run by bin/nigori (to --until 0.01 s, at most 200 steps) in a child process under an
+/// address-space limit and a wall limit.
 /// The property: no mutant crashes, hangs or allocates beyond the limit, and every refusal
 /// names the file (FILE:LINE:COL, or FILE: KEY for a key that has no line).
 ///
@@ -645,11 +646,14 @@ inline bool Located(const std::string& output, const std::string& path) {
     return false;
 }
 
-/// The command's wall and memory limits and what it runs.
+/// The wall and memory limits of a mutant's command, and the stop time of the runs.
 struct RunLimits {
     double wallSeconds = 20;
     std::uint64_t addressSpaceBytes = 2ull << 30;
-    std::string until = "0.01";  ///< s, --until of the mutants that load
+    std::string until = "0.01";  ///< s, --until of the case mutants that load
+    /// --max-steps of the runs: the work of a mutant that runs is bounded (an output interval
+    /// of 1e-7 s is valid, and asks for 100 000 steps to t = 0.01 s).
+    std::string maxSteps = "200";
 };
 
 /// A running child.
@@ -659,13 +663,10 @@ struct Child {
     fs::path log;
 };
 
-/// Starts `nigori run MUTANT -o OUT --until T -q --threads 1` in its own process group with
-/// the limits; stdout and stderr into log.
-inline Child StartMutant(const std::string& nigori, const fs::path& mutant, const fs::path& out,
-                         const fs::path& log, const RunLimits& limits) {
-    std::vector<std::string> args = {nigori,       "run",     mutant.string(), "-o",
-                                     out.string(), "--until", limits.until,    "-q",
-                                     "--threads",  "1"};
+/// Starts args (args[0] the program) in its own process group under the limits, with one
+/// OpenMP thread; stdout and stderr into log.
+inline Child StartProcess(std::vector<std::string> args, const fs::path& log,
+                          const RunLimits& limits) {
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -699,6 +700,14 @@ inline Child StartMutant(const std::string& nigori, const fs::path& mutant, cons
     return c;
 }
 
+/// The command of a case mutant: `nigori run MUTANT -o OUT --until T --max-steps N -q
+/// --threads 1`.
+inline std::vector<std::string> RunArgs(const std::string& nigori, const fs::path& mutant,
+                                        const fs::path& out, const RunLimits& limits) {
+    return {nigori,       "run",         mutant.string(), "-o", out.string(), "--until",
+            limits.until, "--max-steps", limits.maxSteps, "-q", "--threads",  "1"};
+}
+
 inline std::string ReadHead(const fs::path& path, std::size_t limit = 65536) {
     std::ifstream in(path, std::ios::binary);
     std::string text(limit, '\0');
@@ -707,8 +716,9 @@ inline std::string ReadHead(const fs::path& path, std::size_t limit = 65536) {
     return text;
 }
 
-/// The verdict of a child that ended with wait status `status`.
-inline Outcome Judge(int status, const std::string& output, const std::string& mutantPath) {
+/// The verdict of a child that ended with wait status `status`; `located` tells whether a
+/// refusal's message is located.
+inline Outcome Judge(int status, const std::string& output, bool located) {
     Outcome o;
     o.output = output;
     const bool memory = output.find("bad_alloc") != std::string::npos ||
@@ -728,9 +738,9 @@ inline Outcome Judge(int status, const std::string& output, const std::string& m
             o.verdict = Verdict::Stopped;
             break;
         case 1:
-            o.verdict = memory                        ? Verdict::OverMemory
-                        : Located(output, mutantPath) ? Verdict::Refused
-                                                      : Verdict::Unlocated;
+            o.verdict = memory    ? Verdict::OverMemory
+                        : located ? Verdict::Refused
+                                  : Verdict::Unlocated;
             break;
         default:
             o.verdict = memory ? Verdict::OverMemory : Verdict::Crashed;
@@ -753,8 +763,8 @@ struct FuzzSummary {
 
     std::size_t Count(Verdict v) const { return counts[static_cast<std::size_t>(v)]; }
 
-    /// "tried N: refused cleanly N, ran N (stopped N), crashed N, hung N, over the allocation
-    /// limit N, refused without a location N".
+    /// "tried N: refused cleanly N, ran N (of which stopped N), crashed N, hung N, over the
+    /// allocation limit N, refused without a location N (T s)".
     std::string Table() const {
         std::ostringstream s;
         s << "tried " << tried << ": refused cleanly " << Count(Verdict::Refused) << ", ran "
@@ -771,19 +781,33 @@ inline bool Breaks(Verdict v) {
     return v != Verdict::Ran && v != Verdict::Stopped && v != Verdict::Refused;
 }
 
-/// Runs mutants [first, first + count) of seed, `parallel` at a time, in workDir; failing
-/// mutants are copied to keepDir. With a journal, one line per mutant: index, verdict, exit
-/// status, seconds, the error line.
-inline FuzzSummary RunCaseFuzz(const CaseMutator& mutator, std::uint64_t seed, std::uint64_t first,
-                               std::uint64_t count, int parallel, const std::string& nigori,
-                               const fs::path& workDir, const fs::path& keepDir,
-                               const RunLimits& limits = {}, std::ostream* journal = nullptr) {
+/// One mutant and the command that tries it.
+struct FuzzJob {
+    std::string bytes;        ///< the mutant file
+    std::string extension;    ///< of its name, e.g. ".toml"
+    std::string description;  ///< how it was made
+    /// The command, given the mutant's path and an output directory that does not exist (it
+    /// may make it, e.g. a run directory for a resume).
+    std::function<std::vector<std::string>(const fs::path& mutant, const fs::path& out)> args;
+    /// Whether a refusal's output locates it, given the mutant's path and the output directory.
+    std::function<bool(const std::string& output, const fs::path& mutant, const fs::path& out)>
+        located;
+};
+
+/// Runs jobs [first, first + count) of makeJob, `parallel` at a time, in workDir; the mutants
+/// that break the property are copied to keepDir as <keepPrefix><index><extension>. With a
+/// journal, one line per job: index, verdict, exit status, seconds, the error line.
+inline FuzzSummary RunFuzz(const std::function<FuzzJob(std::uint64_t)>& makeJob,
+                           std::uint64_t first, std::uint64_t count, int parallel,
+                           const fs::path& workDir, const fs::path& keepDir,
+                           const std::string& keepPrefix, const RunLimits& limits = {},
+                           std::ostream* journal = nullptr) {
     const auto t0 = std::chrono::steady_clock::now();
     FuzzSummary summary;
     struct Slot {
         Child child;
         std::uint64_t index = 0;
-        std::string description;
+        FuzzJob job;
         fs::path mutant, out;
     };
     std::vector<Slot> running;
@@ -799,33 +823,32 @@ inline FuzzSummary RunCaseFuzz(const CaseMutator& mutator, std::uint64_t seed, s
                      << o.seconds << '\t' << ErrorLine(o.output) << '\n'
                      << std::flush;
         }
-        if (Breaks(o.verdict)) {
-            std::error_code ec;
-            fs::create_directories(keepDir, ec);
-            const fs::path kept = keepDir / ("case_seed" + std::to_string(seed) + "_mutant" +
-                                             std::to_string(s.index) + ".toml");
-            fs::copy_file(s.mutant, kept, fs::copy_options::overwrite_existing, ec);
-            summary.failures.push_back({s.index, s.description, o, kept});
-        }
         std::error_code ec;
+        if (Breaks(o.verdict)) {
+            fs::create_directories(keepDir, ec);
+            const fs::path kept =
+                keepDir / (keepPrefix + std::to_string(s.index) + s.job.extension);
+            fs::copy_file(s.mutant, kept, fs::copy_options::overwrite_existing, ec);
+            summary.failures.push_back({s.index, s.job.description, o, kept});
+        }
         fs::remove_all(s.out, ec);
         fs::remove(s.mutant, ec);
         fs::remove(s.child.log, ec);
     };
     while (next < first + count || !running.empty()) {
         while (next < first + count && static_cast<int>(running.size()) < parallel) {
-            const Mutant m = mutator.Make(seed, next);
             Slot s;
             s.index = next;
-            s.description = m.description;
+            s.job = makeJob(next);
             const std::string stem = "mutant_" + std::to_string(next);
-            s.mutant = workDir / (stem + ".toml");
+            s.mutant = workDir / (stem + s.job.extension);
             s.out = workDir / (stem + "_out");
             {
                 std::ofstream f(s.mutant, std::ios::binary | std::ios::trunc);
-                f << m.text;
+                f << s.job.bytes;
             }
-            s.child = StartMutant(nigori, s.mutant, s.out, workDir / (stem + ".log"), limits);
+            s.job.bytes.clear();
+            s.child = StartProcess(s.job.args(s.mutant, s.out), workDir / (stem + ".log"), limits);
             running.push_back(std::move(s));
             ++next;
         }
@@ -834,7 +857,8 @@ inline FuzzSummary RunCaseFuzz(const CaseMutator& mutator, std::uint64_t seed, s
             int status = 0;
             const pid_t done = ::waitpid(it->child.pid, &status, WNOHANG);
             if (done == it->child.pid) {
-                finish(*it, Judge(status, ReadHead(it->child.log), it->mutant.string()));
+                const std::string output = ReadHead(it->child.log);
+                finish(*it, Judge(status, output, it->job.located(output, it->mutant, it->out)));
                 it = running.erase(it);
                 continue;
             }
@@ -857,6 +881,30 @@ inline FuzzSummary RunCaseFuzz(const CaseMutator& mutator, std::uint64_t seed, s
     }
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return summary;
+}
+
+/// The case-file fuzzer: mutants [first, first + count) of seed, each run by
+/// `nigori run MUTANT -o OUT --until T` (RunArgs); a refusal must be Located.
+inline FuzzSummary RunCaseFuzz(const CaseMutator& mutator, std::uint64_t seed, std::uint64_t first,
+                               std::uint64_t count, int parallel, const std::string& nigori,
+                               const fs::path& workDir, const fs::path& keepDir,
+                               const RunLimits& limits = {}, std::ostream* journal = nullptr) {
+    const auto makeJob = [&](std::uint64_t index) {
+        Mutant m = mutator.Make(seed, index);
+        FuzzJob job;
+        job.bytes = std::move(m.text);
+        job.extension = ".toml";
+        job.description = std::move(m.description);
+        job.args = [&nigori, &limits](const fs::path& mutant, const fs::path& out) {
+            return RunArgs(nigori, mutant, out, limits);
+        };
+        job.located = [](const std::string& output, const fs::path& mutant, const fs::path&) {
+            return Located(output, mutant.string());
+        };
+        return job;
+    };
+    return RunFuzz(makeJob, first, count, parallel, workDir, keepDir,
+                   "case_seed" + std::to_string(seed) + "_mutant", limits, journal);
 }
 
 /// One failure for a test message: how to make the mutant again and what it did.

@@ -4,10 +4,12 @@
 // and the line or key (support/case_fuzzer.h).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <iostream>
 
 #include "replay_test_support.h"
 #include "tests/support/case_fuzzer.h"
+#include "tests/support/checkpoint_fuzzer.h"
 
 namespace nigori {
 namespace {
@@ -44,6 +46,74 @@ TEST(CaseFuzz, LocatedMessages) {
     EXPECT_FALSE(fuzz::Located("error: case 'x': something\n", p));
     EXPECT_FALSE(fuzz::Located("error: /tmp/m.toml: something went wrong\n", p));
     EXPECT_FALSE(fuzz::Located("no error line at all /tmp/m.toml:3:7\n", p));
+}
+
+/// A small run to t = 0.02 s in dir/base, with checkpoints at steps 10 and 20.
+fs::path SmallRun(const TempDir& dir) {
+    const fs::path casePath = dir / "tank.toml";
+    replaytest::WriteFile(casePath, replaytest::SmallHydrostaticToml());
+    const fs::path run = dir / "base";
+    const replaytest::Command c = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", run.string(), "--until", "0.02", "-q", "--threads", "1"},
+        dir / "base.log");
+    EXPECT_EQ(c.exitCode, 0) << c.output;
+    return run;
+}
+
+constexpr const char* NewestCheckpoint = "checkpoint_0000000020.ckpt";
+
+/// The last checkpoint of SmallRun.
+std::string SmallCheckpoint(const TempDir& dir) {
+    return replaytest::ReadFile(SmallRun(dir) / "checkpoints" / NewestCheckpoint);
+}
+
+TEST(CheckpointFuzz, FittedMutantsPassTheChecksum) {
+    TempDir dir;
+    const std::string base = SmallCheckpoint(dir);
+    ASSERT_GT(base.size(), 80u);
+    // Fitting an unchanged file changes nothing: the fit is the writer's own layout.
+    std::string same = base;
+    fuzz::CheckpointMutator::FitLengthAndChecksum(same);
+    EXPECT_EQ(same, base);
+    const fuzz::CheckpointMutator mutator(base, CaseKeys());
+    std::size_t fitted = 0;
+    for (std::uint64_t i = 0; i < 40; ++i) {
+        const fuzz::Mutant m = mutator.Make(FuzzSeed, i);
+        EXPECT_EQ(m.text, mutator.Make(FuzzSeed, i).text) << i;
+        if (!replaytest::Contains(m.description, "checksum fitted")) continue;
+        ++fitted;
+        const fs::path p = dir / "m.ckpt";
+        replaytest::WriteFile(p, m.text);
+        const CheckpointSummary s = InspectCheckpointFile(p.string());
+        EXPECT_FALSE(replaytest::Contains(s.problem, "checksum")) << i << ": " << s.problem;
+    }
+    EXPECT_GT(fitted, 20u);
+}
+
+// Found by the checkpoint fuzzer: a checkpoint whose case is beyond the particle budget (here
+// spacing = 1e-9 m, length and checksum fitted) was refused by branch without naming the file.
+TEST(CheckpointFuzz, ABranchBeyondTheBudgetNamesTheCheckpoint) {
+    TempDir dir;
+    std::string bytes = SmallCheckpoint(dir);
+    const std::string from = "spacing = 0.02", to = "spacing = 1e-9";
+    const auto at = bytes.find(from);
+    ASSERT_NE(at, std::string::npos);
+    bytes.replace(at, from.size(), to);
+    // The case text's u64 length opens the payload.
+    const std::size_t lengthAt = checkpointformat::HeaderBytes;
+    std::uint64_t length = 0;
+    std::memcpy(&length, bytes.data() + lengthAt, 8);
+    length += to.size() - from.size();
+    std::memcpy(bytes.data() + lengthAt, &length, 8);
+    fuzz::CheckpointMutator::FitLengthAndChecksum(bytes);
+    const fs::path ckpt = dir / "huge_case.ckpt";
+    replaytest::WriteFile(ckpt, bytes);
+    const replaytest::Command c = replaytest::RunNigori(
+        {"branch", ckpt.string(), "-o", (dir / "b").string(), "-q"}, dir / "log");
+    EXPECT_EQ(c.exitCode, 1) << c.output;
+    EXPECT_TRUE(replaytest::Contains(c.output, "error: " + ckpt.string() + ": ")) << c.output;
+    EXPECT_TRUE(replaytest::Contains(c.output, "particles")) << c.output;
+    EXPECT_FALSE(fs::exists(dir / "b"));
 }
 
 // The verdicts of the fuzzer, with a script in place of bin/nigori whose end is known.
@@ -91,6 +161,26 @@ TEST(CaseFuzz, FiveHundredMutantsNeitherCrashNorHang) {
     // The mutants reach every verdict that is allowed: they are not all refused at the parser.
     EXPECT_GT(s.Count(fuzz::Verdict::Ran), 25u) << s.Table();
     EXPECT_GT(s.Count(fuzz::Verdict::Refused), 100u) << s.Table();
+}
+
+// 60 checkpoint mutants, each given to inspect, branch and resume (tests/slow has 2000).
+TEST(CheckpointFuzz, SixtyMutantsNeitherCrashNorHang) {
+    TempDir dir;
+    const fs::path run = SmallRun(dir);
+    ASSERT_TRUE(fs::exists(run / "checkpoints" / NewestCheckpoint));
+    const fuzz::CheckpointMutator mutator(
+        replaytest::ReadFile(run / "checkpoints" / NewestCheckpoint), CaseKeys());
+    const fs::path work = dir / "work";
+    fs::create_directories(work);
+    const fuzz::FuzzSummary s = fuzz::RunCheckpointFuzz(
+        mutator, FuzzSeed, 0, 180, 2, replaytest::NigoriPath(), "0.03", run, NewestCheckpoint, work,
+        fs::path(NIGORI_BINARY_DIR) / "fuzz_failures");
+    std::cout << "checkpoint mutants (seed " << FuzzSeed
+              << ", 0..59, inspect, branch and resume): " << s.Table() << "\n";
+    EXPECT_EQ(s.tried, 180u);
+    for (const fuzz::FuzzFailure& f : s.failures) ADD_FAILURE() << fuzz::Describe(f, FuzzSeed);
+    EXPECT_GT(s.Count(fuzz::Verdict::Ran), 30u) << s.Table();
+    EXPECT_GT(s.Count(fuzz::Verdict::Refused), 50u) << s.Table();
 }
 
 }  // namespace

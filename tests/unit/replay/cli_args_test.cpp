@@ -113,33 +113,87 @@ TEST(CliArgs, ACaseTooBigForTheMachineIsRefusedBeforeAllocating) {
     }
 }
 
-// Issue 15, the case-file fuzzer's memory limit: the particle budget counted the machine's
-// memory only, so under `ulimit -v` a case that fits the machine but not the limit got as far
-// as allocating and ended in "std::bad_alloc". It is refused up front, naming the file and key.
-TEST(CliArgs, TheParticleBudgetHoldsUnderAnAddressSpaceLimit) {
-    TempDir dir;
-    const fs::path casePath = SmallDamCase(dir);
-    const fs::path out = dir / "big";
-    // 0.146 x 0.292 m at 1.5e-4 m: about 1.9 million particles, some 4 GB by the estimate.
-    const fs::path log = dir / "log";
+/// `nigori run CASE -o OUT --set SET... --until 0.01 --threads 1 -q` under an address-space
+/// limit of 2 GB.
+replaytest::Command RunUnder2GB(const fs::path& casePath, const fs::path& out,
+                                const std::vector<std::string>& sets, const fs::path& log) {
+    std::vector<std::string> args = {replaytest::NigoriPath(),
+                                     "run",
+                                     casePath.string(),
+                                     "-o",
+                                     out.string(),
+                                     "--until",
+                                     "0.01",
+                                     "--threads",
+                                     "1",
+                                     "-q"};
+    for (const std::string& set : sets) {
+        args.push_back("--set");
+        args.push_back(set);
+    }
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
     const pid_t pid = ::fork();
     if (pid == 0) {
-        const rlimit limit{2000000000, 2000000000};  // B, as ulimit -v 2000000 nearly
+        const rlimit limit{2000000000, 2000000000};  // B, about ulimit -v 2000000
         ::setrlimit(RLIMIT_AS, &limit);
         const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         ::dup2(fd, 1);
         ::dup2(fd, 2);
-        ::execl(replaytest::NigoriPath().c_str(), "nigori", "run", casePath.c_str(), "-o",
-                out.c_str(), "--set", "particles.spacing=1.5e-4", "--threads", "1", "-q",
-                static_cast<char*>(nullptr));
+        ::execv(argv[0], argv.data());
         ::_exit(127);
     }
-    const replaytest::Command c = replaytest::WaitNigori(pid, log);
-    EXPECT_EQ(c.exitCode, 1) << c.output;
-    EXPECT_FALSE(Contains(c.output, "bad_alloc")) << c.output;
-    EXPECT_TRUE(Contains(c.output, "error: " + casePath.string() + ": fluid[0].box: ")) << c.output;
-    EXPECT_TRUE(Contains(c.output, "ulimit -v")) << c.output;
-    EXPECT_FALSE(fs::exists(out));
+    return replaytest::WaitNigori(pid, log);
+}
+
+// Issue 15, found by the case-file fuzzer under its memory limit: the particle budget counted
+// the machine's memory only, so under `ulimit -v` a case that fits the machine but not the
+// limit got as far as allocating and ended in "std::bad_alloc"; and the neighbour grid, dense
+// over the domain, was not counted at all (a wall point 300 m up in the dam break made a
+// domain of 61 m x 660 m: 5e8 cells, 8 GB, for 250 000 particles). Both are refused up front,
+// naming file and key.
+TEST(CliArgs, TheMemoryBudgetHoldsUnderAnAddressSpaceLimit) {
+    TempDir dir;
+    const fs::path casePath = SmallDamCase(dir);
+    const fs::path out = dir / "big";
+    const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+        // 0.146 x 0.292 m at 1.5e-4 m: about 1.9 million particles, some 4 GB.
+        {{"particles.spacing=1.5e-4"}, "fluid[0].box"},
+        // 576 particles in a domain 2 km wide: 3e9 cells of 0.035 m, some 50 GB.
+        {{"domain.lower=[-1000.0, -1000.0]", "domain.upper=[1000.0, 1000.0]"}, "domain.upper"},
+        // A wall point 100 km up: the automatic domain follows it.
+        {{"wall.0.points=[[0.0, 1e5], [0.0, 0.0], [0.584, 0.0], [0.584, 0.584]]"},
+         "wall[0].points"}};
+    for (const auto& [sets, key] : cases) {
+        const replaytest::Command c = RunUnder2GB(casePath, out, sets, dir / "log");
+        EXPECT_EQ(c.exitCode, 1) << c.output;
+        EXPECT_FALSE(Contains(c.output, "bad_alloc")) << c.output;
+        EXPECT_TRUE(Contains(c.output, "error: " + casePath.string() + ": " + key + ": "))
+            << c.output;
+        EXPECT_TRUE(Contains(c.output, "ulimit -v")) << c.output;
+        EXPECT_FALSE(fs::exists(out));
+    }
+}
+
+// --max-steps N stops a run after N steps with the usual last outputs; the case-file fuzzer
+// bounds the work of its mutants with it (an output interval of 1e-7 s is valid and asks for
+// 100 000 steps to t = 0.01 s).
+TEST(CliArgs, MaxStepsBoundsARun) {
+    TempDir dir;
+    const fs::path casePath = SmallDamCase(dir);
+    const fs::path out = dir / "few";
+    const replaytest::Command c = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", out.string(), "--set", "output.diagnostics_every=1e-7",
+         "--max-steps", "3", "--threads", "1"},
+        dir / "log");
+    EXPECT_EQ(c.exitCode, 0) << c.output;
+    EXPECT_TRUE(Contains(c.output, "3 steps")) << c.output;
+    EXPECT_TRUE(fs::exists(out / "checkpoints" / "checkpoint_0000000003.ckpt"));
+    const replaytest::Command bad = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", (dir / "bad").string(), "--max-steps", "-1"}, dir / "log");
+    EXPECT_NE(bad.exitCode, 0);
+    EXPECT_TRUE(Contains(bad.output, "--max-steps")) << bad.output;
 }
 
 // Issue 15 item 13: a FIFO given as a checkpoint blocked inspect and branch forever.
