@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <unordered_map>
 
 namespace nigori {
@@ -52,34 +53,96 @@ bool IsClosed(const WallPolyline& w) {
     return w.points.size() > 3 && (w.points.front() - w.points.back()).norm() == 0;
 }
 
-void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& normal) {
-    Real best = -1;
+namespace {
+
+/// Segment s of w as a candidate for the nearest point to p: takes it if it is nearer than
+/// best (< 0: none yet), as NearestOnWall's scan in segment order.
+inline void ConsiderSegment(const WallPolyline& w, std::size_t s, bool closed, const Vec2& p,
+                            Real& best, Vec2& nearest, Vec2& normal) {
     const std::size_t ns = w.points.size() - 1;
-    for (std::size_t s = 0; s < ns; ++s) {
-        const Vec2 a = w.points[s], b = w.points[s + 1];
-        const Vec2 ab = b - a;
-        const Real t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), Real(0), Real(1));
-        const Vec2 q = a + t * ab;
-        const Real d2 = (p - q).squaredNorm();
-        if (best >= 0 && d2 >= best) continue;
-        best = d2;
-        nearest = q;
-        normal = FluidNormal(w, a, b);
-        // At an interior vertex (or the joint of a closed polyline) use the pseudo-normal of
-        // the two segments meeting there.
-        const bool closed = IsClosed(w);
-        if (t <= 0 && (s > 0 || closed)) {
-            const std::size_t prev = s > 0 ? s - 1 : ns - 1;
-            normal = (normal + FluidNormal(w, w.points[prev], w.points[prev + 1])).normalized();
-        } else if (t >= 1 && (s + 1 < ns || closed)) {
-            const std::size_t next = s + 1 < ns ? s + 1 : 0;
-            normal = (normal + FluidNormal(w, w.points[next], w.points[next + 1])).normalized();
-        }
+    const Vec2 a = w.points[s], b = w.points[s + 1];
+    const Vec2 ab = b - a;
+    const Real t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), Real(0), Real(1));
+    const Vec2 q = a + t * ab;
+    const Real d2 = (p - q).squaredNorm();
+    if (best >= 0 && d2 >= best) return;
+    best = d2;
+    nearest = q;
+    normal = FluidNormal(w, a, b);
+    // At an interior vertex (or the joint of a closed polyline) use the pseudo-normal of
+    // the two segments meeting there.
+    if (t <= 0 && (s > 0 || closed)) {
+        const std::size_t prev = s > 0 ? s - 1 : ns - 1;
+        normal = (normal + FluidNormal(w, w.points[prev], w.points[prev + 1])).normalized();
+    } else if (t >= 1 && (s + 1 < ns || closed)) {
+        const std::size_t next = s + 1 < ns ? s + 1 : 0;
+        normal = (normal + FluidNormal(w, w.points[next], w.points[next + 1])).normalized();
     }
 }
 
+/// The segments of one wall near each cell of a sparse grid, so that the nearest segment to
+/// a point within `reach` of the wall is found among a few instead of all (a wall of 5000
+/// points made BuildParticles quadratic: tens of seconds). The answer is NearestOnWall's,
+/// bit for bit: every segment within reach of the point is a candidate, and candidates are
+/// scanned in segment order.
+class SegmentIndex {
+  public:
+    SegmentIndex(const WallPolyline& w, Real reach) : wall(w), cell(reach) {
+        const std::size_t ns = w.points.size() - 1;
+        for (std::size_t s = 0; s < ns; ++s) {
+            const Vec2 a = w.points[s], b = w.points[s + 1];
+            // Samples every cell / 2 along the segment, each with the cells within 2 of its
+            // own: a point within reach of the segment is within 1.25 reach of a sample.
+            const auto samples = static_cast<std::int64_t>(std::ceil((b - a).norm() / (cell / 2)));
+            for (std::int64_t k = 0; k <= samples; ++k) {
+                const Vec2 q = a + (samples > 0 ? Real(k) / Real(samples) : Real(0)) * (b - a);
+                const auto [cx, cy] = Cell(q);
+                for (long dy = -2; dy <= 2; ++dy)
+                    for (long dx = -2; dx <= 2; ++dx) {
+                        auto& list = cells[Key(cx + dx, cy + dy)];
+                        if (list.empty() || list.back() != s) list.push_back(s);
+                    }
+            }
+        }
+    }
+
+    /// NearestOnWall(wall, p, ...) for a point p within reach of the wall.
+    void Nearest(const Vec2& p, Vec2& nearest, Vec2& normal) const {
+        const auto [cx, cy] = Cell(p);
+        const auto found = cells.find(Key(cx, cy));
+        Real best = -1;
+        if (found != cells.end()) {
+            const bool closed = IsClosed(wall);
+            for (const std::size_t s : found->second)
+                ConsiderSegment(wall, s, closed, p, best, nearest, normal);
+        }
+        if (best < 0) NearestOnWall(wall, p, nearest, normal);  // not near: scan them all
+    }
+
+  private:
+    std::pair<long, long> Cell(const Vec2& p) const {
+        return {static_cast<long>(std::floor(p.x() / cell)),
+                static_cast<long>(std::floor(p.y() / cell))};
+    }
+    static long long Key(long x, long y) {
+        return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL);
+    }
+    const WallPolyline& wall;
+    Real cell;
+    std::unordered_map<long long, std::vector<std::size_t>> cells;  ///< segments, ascending
+};
+
+}  // namespace
+
+void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& normal) {
+    Real best = -1;
+    const bool closed = IsClosed(w);
+    const std::size_t ns = w.points.size() - 1;
+    for (std::size_t s = 0; s < ns; ++s) ConsiderSegment(w, s, closed, p, best, nearest, normal);
+}
+
 Real SignedDistance(const WallPolyline& w, const Vec2& p) {
-    Vec2 q, nrm;
+    Vec2 q = Vec2::Zero(), nrm = Vec2::Zero();
     NearestOnWall(w, p, q, nrm);
     const Real d = (p - q).norm();
     return (p - q).dot(nrm) < -1e-12 * (1 + d) ? -d : d;
@@ -125,6 +188,8 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
     for (std::size_t wi = 0; wi < s.walls.size(); ++wi) {
         const WallPolyline& w = s.walls[wi];
         const std::size_t ns = w.points.size() - 1;
+        // A candidate lies within (nd + 1) d0 along and (nd + 1/2) d0 across of its segment.
+        const SegmentIndex index(w, Real(1.5) * (nd + 1) * d0);
         for (std::size_t seg = 0; seg < ns; ++seg) {
             const Vec2 a = w.points[seg], b = w.points[seg + 1];
             const Real len = (b - a).norm();
@@ -146,8 +211,12 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
             for (int layer = 0; layer <= nd; ++layer) {
                 for (Real sv : along) {
                     const Vec2 pt = a + sv * e + (layer + Real(0.5)) * d0 * solid;
-                    // Keep only points on the solid side within the layer band.
-                    const Real sd = SignedDistance(w, pt);
+                    // Keep only points on the solid side within the layer band (the signed
+                    // distance of SignedDistance).
+                    Vec2 q = Vec2::Zero(), nrm = Vec2::Zero();
+                    index.Nearest(pt, q, nrm);
+                    const Real dist = (pt - q).norm();
+                    const Real sd = (pt - q).dot(nrm) < -1e-12 * (1 + dist) ? -dist : dist;
                     if (sd >= 0) continue;
                     const int lay = static_cast<int>(std::floor(-sd / d0));
                     if (lay > nd) continue;
@@ -155,8 +224,6 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
                     boundary.Insert(pt);
                     particles.Add(pt, lay == 0 ? ParticleType::Wall : ParticleType::Dummy,
                                   s.fluid.rho0, static_cast<std::int32_t>(wi));
-                    Vec2 q, nrm;
-                    NearestOnWall(w, pt, q, nrm);
                     particles.normal.back() = nrm;
                 }
             }

@@ -1,6 +1,6 @@
 #pragma once
 /// The case-file fuzzer of issue 15: text-level mutants of the shipped cases (cases/*.toml),
-/// each run by bin/nigori (to --until 0.01 s, at most 200 steps) in a child process under an
+/// each run by bin/nigori (to --until 0.01 s, at most 20 steps) in a child process under an
 /// address-space limit and a wall limit.
 /// The property: no mutant crashes, hangs or allocates beyond the limit, and every refusal
 /// names the file (FILE:LINE:COL, or FILE: KEY for a key that has no line).
@@ -649,11 +649,14 @@ inline bool Located(const std::string& output, const std::string& path) {
 /// The wall and memory limits of a mutant's command, and the stop time of the runs.
 struct RunLimits {
     double wallSeconds = 20;
-    std::uint64_t addressSpaceBytes = 2ull << 30;
-    std::string until = "0.01";  ///< s, --until of the case mutants that load
+    /// B. With the memory budget (run/start.cpp) this bounds the particles of a mutant that
+    /// runs to some 400 000, and --max-steps its steps, so that a run fits the wall limit.
+    std::uint64_t addressSpaceBytes = 1ull << 30;
+    std::string until = "0.01";  ///< s, --until of the case mutants that load (~10 steps)
     /// --max-steps of the runs: the work of a mutant that runs is bounded (an output interval
-    /// of 1e-7 s is valid, and asks for 100 000 steps to t = 0.01 s).
-    std::string maxSteps = "200";
+    /// of 1e-7 s is valid, and asks for 100 000 steps to t = 0.01 s; so does water.viscosity =
+    /// 2 through the viscous time step limit).
+    std::string maxSteps = "20";
 };
 
 /// A running child.

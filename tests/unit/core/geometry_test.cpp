@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cmath>
+
 #include "core/simulation.h"
 
 namespace nigori {
@@ -72,6 +75,30 @@ TEST(Geometry, EstimateCountsWhatBuildParticlesMakesWithoutOverflow) {
     // 2^31 spacings tall: counted, not wrapped round to an empty block.
     s.fluidBlocks[0].upper = Vec2(0.5, 2147483648.0 * 0.01);
     EXPECT_GT(EstimateParticles(s).fluid[0], 1e11);
+}
+
+// Found by the case-file fuzzer: every wall and dummy candidate was tested against every
+// segment of its wall, so a wall of thousands of points took tens of seconds to build (a
+// hang at the fuzzer's 20 s). A floor of 20 000 segments (a gentle ripple, 20 m long) is
+// built in about a second now; before, it took minutes. The particles are unchanged bit
+// for bit (the state pins of tests/unit/replay hold).
+TEST(Geometry, AWallOfManyPointsIsBuiltInLinearTime) {
+    SimulationSettings s;
+    s.particles.spacing = 0.01;
+    s.fluidBlocks.push_back({"water", Vec2(0, 0.05), Vec2(0.2, 0.15), 1000.0});
+    std::vector<Vec2> pts = {Vec2(0, 0.3)};
+    for (int k = 0; k <= 20000; ++k) pts.emplace_back(k * 0.001, 0.002 * std::sin(k * 0.01));
+    pts.emplace_back(20.0, 0.3);
+    s.walls.push_back({"ripple", pts, true});
+    const auto t0 = std::chrono::steady_clock::now();
+    ParticleArrays p;
+    BuildParticles(s, p);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(seconds, 10.0);
+    std::size_t walls = 0;
+    for (const auto t : p.type) walls += t == static_cast<std::uint8_t>(ParticleType::Wall);
+    EXPECT_GT(walls, 2000u);  // 20 m of floor at 0.01 m, and the two side walls
 }
 
 }  // namespace

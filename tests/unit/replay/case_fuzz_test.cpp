@@ -1,5 +1,5 @@
 // Issue 15: the case-file fuzzer, 500 mutants of the shipped cases (tests/slow has 10 000).
-// Each runs bin/nigori in a child process under a 2 GiB address-space limit and a 20 s wall
+// Each runs bin/nigori in a child process under a 1 GiB address-space limit and a 20 s wall
 // limit; none may crash, hang or allocate beyond the limit, and every refusal names the file
 // and the line or key (support/case_fuzzer.h).
 #include <gtest/gtest.h>
@@ -143,7 +143,7 @@ TEST(CaseFuzz, JudgesCrashesHangsAndRefusals) {
     EXPECT_EQ(run("kill -SEGV $$"), fuzz::Verdict::Crashed);
     EXPECT_EQ(run("exit 134"), fuzz::Verdict::Crashed);
     EXPECT_EQ(run("sleep 30"), fuzz::Verdict::Hung);
-    // The address-space limit holds in the child: a 3000 MB buffer does not fit under 2 GiB.
+    // The address-space limit holds in the child: a 3000 MB buffer does not fit under 1 GiB.
     EXPECT_EQ(run("dd if=/dev/zero of=/dev/null bs=3000M count=1 2>/dev/null && exit 0; "
                   "echo 'error: Cannot allocate memory'; exit 1"),
               fuzz::Verdict::OverMemory);
