@@ -39,13 +39,16 @@ void DepositWriter::Write(const Simulation& sim) {
     const Real perArea = s.sediment.rhoS / s.particles.spacing;
     std::string block;
     if (binWidth > 0) {
-        // Bins in x order; the particles are sorted by x, so each bin is one run of them.
+        // Bins in x order; the particles are sorted by x, so each bin is one run of them. The
+        // bin index stays a Real: x / binWidth of a width of 1e-300 m overflows any integer,
+        // and an index that never equals its own particle's again looped forever, growing the
+        // block until std::bad_alloc (found by the case-file fuzzer).
         std::size_t a = 0;
         while (a < bed.size()) {
-            const auto k = static_cast<long long>(std::floor(p.x[bed[a]].x() / binWidth));
+            const Real k = std::floor(p.x[bed[a]].x() / binWidth);
             Real mass = 0, y = 0;
             std::size_t b = a;
-            for (; b < bed.size() && std::floor(p.x[bed[b]].x() / binWidth) == k; ++b) {
+            for (; b < bed.size() && (b == a || std::floor(p.x[bed[b]].x() / binWidth) == k); ++b) {
                 mass += s.sediment.rhoS * p.deposit[bed[b]];
                 y += p.x[bed[b]].y();
             }

@@ -620,4 +620,18 @@ TEST(SlopeTank, BadGeometrySaysWhatToChange) {
 }
 
 }  // namespace
+// Found by the case-file fuzzer: diagnostics.deposit_bin_width = 1e-300 passed (>= 0), and
+// deposit.csv's writer then looped until std::bad_alloc. A bin is 0 or at least a spacing.
+TEST(CaseLoader, ADepositBinNarrowerThanAParticleIsRefused) {
+    const std::string text = kMinimal + "[particles]\nspacing = 0.01\n[diagnostics]\n";
+    for (const std::string width : {"1e-300", "5e-324", "0.005"}) {
+        const std::string e = ErrorOf(text + "deposit_bin_width = " + width + "\n");
+        EXPECT_TRUE(Contains(e, "test.toml:")) << e;
+        EXPECT_TRUE(Contains(e, ": diagnostics.deposit_bin_width: ")) << e;
+        EXPECT_TRUE(Contains(e, "particles.spacing")) << e;
+    }
+    EXPECT_EQ(ErrorOf(text + "deposit_bin_width = 0.0\n"), "");
+    EXPECT_EQ(ErrorOf(text + "deposit_bin_width = 0.01\n"), "");
+}
+
 }  // namespace nigori
