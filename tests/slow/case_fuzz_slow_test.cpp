@@ -1,6 +1,8 @@
 // Issue 15: the case-file fuzzer over 10 000 mutants of the shipped cases (the default suite
 // runs the first 500, tests/unit/replay/case_fuzz_test.cpp), in 10 shards of 1000 so each
-// stays inside ctest's time limit. Some minutes per shard on 2 cores.
+// stays inside ctest's time limit, and the checkpoint fuzzer over 2000 mutants (the default
+// suite runs 60), each given to inspect, branch and resume, in 4 shards. Some minutes per
+// shard on 2 cores.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,6 +11,8 @@
 #include <iostream>
 
 #include "tests/support/case_fuzzer.h"
+#include "tests/support/checkpoint_fuzzer.h"
+#include "tests/unit/replay/replay_test_support.h"
 
 namespace nigori {
 namespace {
@@ -40,6 +44,37 @@ TEST_P(CaseFuzzShard, NoMutantCrashesOrHangs) {
 }
 
 INSTANTIATE_TEST_SUITE_P(TenThousand, CaseFuzzShard, ::testing::Range(0, 10));
+
+class CheckpointFuzzShard : public ::testing::TestWithParam<int> {};
+
+constexpr std::uint64_t CheckpointShardMutants = 500;
+
+TEST_P(CheckpointFuzzShard, NoMutantCrashesOrHangs) {
+    replaytest::TempDir dir;
+    const fs::path casePath = dir / "tank.toml";
+    replaytest::WriteFile(casePath, replaytest::SmallHydrostaticToml());
+    const fs::path run = dir / "base";
+    const replaytest::Command c = replaytest::RunNigori(
+        {"run", casePath.string(), "-o", run.string(), "--until", "0.02", "-q", "--threads", "1"},
+        dir / "base.log");
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    const std::string newest = "checkpoint_0000000020.ckpt";
+    const fuzz::CheckpointMutator mutator(replaytest::ReadFile(run / "checkpoints" / newest),
+                                          CaseKeys());
+    const fs::path work = dir / "work";
+    fs::create_directories(work);
+    const std::uint64_t jobs = 3 * CheckpointShardMutants;
+    const std::uint64_t first = static_cast<std::uint64_t>(GetParam()) * jobs;
+    const fuzz::FuzzSummary s =
+        fuzz::RunCheckpointFuzz(mutator, FuzzSeed, first, jobs, 2, replaytest::NigoriPath(), "0.03",
+                                run, newest, work, fs::path(NIGORI_BINARY_DIR) / "fuzz_failures");
+    std::cout << "checkpoint mutants (seed " << FuzzSeed << ", " << first / 3 << ".."
+              << (first + jobs) / 3 - 1 << ", inspect, branch and resume): " << s.Table() << "\n";
+    EXPECT_EQ(s.tried, jobs);
+    for (const fuzz::FuzzFailure& f : s.failures) ADD_FAILURE() << fuzz::Describe(f, FuzzSeed);
+}
+
+INSTANTIATE_TEST_SUITE_P(TwoThousand, CheckpointFuzzShard, ::testing::Range(0, 4));
 
 }  // namespace
 }  // namespace nigori
