@@ -270,6 +270,7 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
     InterruptGuard interrupt;
     DriveLimits limits;
     limits.tEnd = tEnd;
+    limits.maxSteps = opt.maxSteps;
     limits.interrupted = [] { return InterruptGuard::Requested(); };
     if (opt.stopAtFront) {
         limits.stopHere = [&] {
@@ -539,7 +540,8 @@ int RunCase(const Case& c, const RunOptions& opt) {
     try {
         l.start = StartFromCase(c, opt.maxMemory);
     } catch (const std::exception& e) {  // e.g. std::bad_alloc for a huge case
-        fmt::print(stderr, "error: case '{}': {}; nothing was changed\n", c.name, ErrorText(e));
+        fmt::print(stderr, "error: {}: {} (case '{}'); nothing was changed\n", c.sourcePath,
+                   ErrorText(e), c.name);
         return ExitError;
     }
     l.setupSeconds = Seconds(started);

@@ -2,6 +2,7 @@
 /// The commands behind `nigori run`, `nigori resume` and `nigori branch`: output directory,
 /// logging, progress and the final summary, over the run layer (start.h, outputs.h,
 /// driver.h). It only calls the Simulation API (no physics here).
+#include <cstdint>
 #include <exception>
 #include <string>
 #include <vector>
@@ -30,6 +31,9 @@ struct RunOptions {
     /// B: refuse a case whose estimated memory exceeds it (`--max-memory`); 0: only the
     /// machine's memory and the process limits (CheckParticleBudget).
     double maxMemory = 0;
+    /// Stop after this many steps (< 0: no limit), with the usual last outputs and checkpoint;
+    /// for smoke tests (a resume does not keep it).
+    std::int64_t maxSteps = -1;
 };
 
 /// Run a case to the end (or opt.until) and write into opt.outDir:

@@ -8,9 +8,11 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <utility>
 
 #include "core/geometry.h"
+#include "core/neighbour_grid.h"
 
 namespace nigori {
 
@@ -28,6 +30,68 @@ std::string RefusedMessage(const std::vector<KeyChange>& keys) {
 constexpr double BytesPerParticle = 2048;
 
 std::string Gigabytes(double bytes) { return fmt::format("{:.3g} GB", bytes / 1e9); }
+
+/// B per cell of the neighbour grid, which is dense over the domain (cell starts and fill
+/// counts, int32 each, and room for a second grid).
+constexpr double BytesPerCell = 16;
+
+/// The neighbour grid's cells (of the kernel support) over the domain, estimated before the
+/// particles are made, and the key that sets the domain.
+struct GridEstimate {
+    double cells = 0;
+    double width = 0, height = 0;  ///< m, of the domain
+    std::string key;
+};
+
+GridEstimate EstimateGrid(const SimulationSettings& s) {
+    GridEstimate g;
+    const double d0 = s.particles.spacing;
+    const double re = 2 * static_cast<double>(s.particles.smoothingRatio) * d0;
+    double lox = 0, loy = 0, hix = 0, hiy = 0;
+    if (!s.domain.automatic) {
+        lox = s.domain.lower.x(), loy = s.domain.lower.y();
+        hix = s.domain.upper.x(), hiy = s.domain.upper.y();
+        g.key = "domain.upper";
+    } else {
+        // As ResolveDomain: the bounding box of the geometry (walls with their dummy layers),
+        // grown by 10 % of its size + 4 h on every side and by its height again above.
+        lox = loy = std::numeric_limits<double>::max();
+        hix = hiy = std::numeric_limits<double>::lowest();
+        double largest = -1;
+        const auto take = [&](double x0, double y0, double x1, double y1, std::string key) {
+            lox = std::min(lox, x0), loy = std::min(loy, y0);
+            hix = std::max(hix, x1), hiy = std::max(hiy, y1);
+            if (const double size = std::max(x1 - x0, y1 - y0); size > largest) {
+                largest = size;
+                g.key = std::move(key);
+            }
+        };
+        for (std::size_t i = 0; i < s.fluidBlocks.size(); ++i) {
+            const FluidBlock& b = s.fluidBlocks[i];
+            take(b.lower.x(), b.lower.y(), b.upper.x(), b.upper.y(),
+                 fmt::format("fluid[{}].box", i));
+        }
+        const double layers = (DummyLayers(re, d0) + 1) * d0;
+        for (std::size_t i = 0; i < s.walls.size(); ++i) {
+            double x0 = std::numeric_limits<double>::max(), y0 = x0;
+            double x1 = std::numeric_limits<double>::lowest(), y1 = x1;
+            for (const Vec2& p : s.walls[i].points) {
+                x0 = std::min(x0, p.x() - layers), y0 = std::min(y0, p.y() - layers);
+                x1 = std::max(x1, p.x() + layers), y1 = std::max(y1, p.y() + layers);
+            }
+            take(x0, y0, x1, y1, fmt::format("wall[{}].points", i));
+        }
+        if (largest < 0) return g;
+        const double margin = 0.1 * std::max(hix - lox, hiy - loy) + 4 * re;
+        const double height = hiy - loy;
+        lox -= margin, loy -= margin;
+        hix += margin, hiy += margin + height;
+    }
+    g.width = std::max(0.0, hix - lox);
+    g.height = std::max(0.0, hiy - loy);
+    g.cells = std::max(1.0, std::ceil(g.width / re)) * std::max(1.0, std::ceil(g.height / re));
+    return g;
+}
 
 }  // namespace
 
@@ -99,27 +163,50 @@ double ParseMemorySize(const std::string& text) {
 void CheckParticleBudget(const Case& c, double maxMemory) {
     const ParticleEstimate e = EstimateParticles(c.sim);
     const double total = e.Total();
-    const MemoryBudget memory = AvailableMemory(maxMemory);
-    const double needed = total * BytesPerParticle;
-    if (memory.bytes <= 0 && memory.limit == "this machine's memory") return;  // unknown
-    if (needed <= 0.9 * memory.bytes) return;
+    const MemoryBudget budget = AvailableMemory(maxMemory);
+    if (budget.bytes <= 0 && budget.limit == "this machine's memory") return;  // unknown
+    const double memory = budget.bytes;
+    const GridEstimate grid = EstimateGrid(c.sim);
+    // The grid is clipped to the particles when the domain holds far more cells than
+    // particles (NeighbourGrid::MaxCells).
+    const double gridBytes =
+        std::min(grid.cells, NeighbourGrid::MaxCells(static_cast<std::size_t>(total))) *
+        BytesPerCell;
+    const double needed = total * BytesPerParticle + gridBytes;
+    if (needed <= 0.9 * memory) return;
+    if (total * BytesPerParticle <= 0.9 * memory) {
+        // A domain far larger than the water (a wall point far away, a giant domain.upper).
+        throw std::runtime_error(fmt::format(
+            "{}: the domain ({:.3g} m x {:.3g} m) would need a neighbour grid of {:.3g} cells "
+            "of the kernel support, about {} of memory, more than the {} free under {}: raise "
+            "particles.spacing (now {:g} m) or shrink {}{}",
+            grid.key, grid.width, grid.height, grid.cells, Gigabytes(needed), Gigabytes(memory),
+            budget.limit, static_cast<double>(c.sim.particles.spacing), grid.key,
+            c.sim.domain.automatic ? ", or give domain.lower and domain.upper around the water"
+                                   : " and domain.lower"));
+    }
     // The key that drives it: the largest block or wall.
-    std::string driver = "";
+    std::string driver = "particles.spacing";
+    std::string name;
     double largest = 0;
     for (std::size_t i = 0; i < e.fluid.size(); ++i) {
         if (e.fluid[i] <= largest) continue;
         largest = e.fluid[i];
-        driver = fmt::format("fluid[{}].box ('{}')", i, c.sim.fluidBlocks[i].name);
+        driver = fmt::format("fluid[{}].box", i);
+        name = c.sim.fluidBlocks[i].name;
     }
     for (std::size_t i = 0; i < e.walls.size(); ++i) {
         if (e.walls[i] <= largest) continue;
         largest = e.walls[i];
-        driver = fmt::format("wall[{}].points ('{}')", i, c.sim.walls[i].name);
+        driver = fmt::format("wall[{}].points", i);
+        name = c.sim.walls[i].name;
     }
+    // "KEY: message", so that a message that adds the case file names file and key.
     throw std::runtime_error(fmt::format(
-        "the case would make about {:.3g} particles ({:.3g} from {}), about {} of memory, "
-        "more than the {} free under {}: raise particles.spacing (now {:g} m) or shrink {}",
-        total, largest, driver, Gigabytes(needed), Gigabytes(memory.bytes), memory.limit,
+        "{}: the case would make about {:.3g} particles ({:.3g} from {} '{}'), about {} of "
+        "memory, more than the {} free under {}: raise particles.spacing (now {:g} m) or "
+        "shrink {}",
+        driver, total, largest, driver, name, Gigabytes(needed), Gigabytes(memory), budget.limit,
         static_cast<double>(c.sim.particles.spacing), driver));
 }
 
@@ -182,7 +269,11 @@ RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
 
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
                                               const std::string& where, double maxMemory) {
-    CheckParticleBudget(c, maxMemory);
+    try {
+        CheckParticleBudget(c, maxMemory);
+    } catch (const std::runtime_error& e) {  // name the checkpoint, whose case it is
+        throw std::runtime_error(fmt::format("{}: {}", where, e.what()));
+    }
     auto sim = std::make_unique<Simulation>(c.sim);
     RestoreCheckpoint(ck, *sim, where);
     return sim;

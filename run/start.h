@@ -53,13 +53,13 @@ struct RunStart {
     std::optional<CheckpointParent> inherited;
 };
 
-/// Refuses (std::runtime_error) a case whose particles would not fit in this machine's memory,
-/// estimated before anything is allocated, naming the block or wall that drives it (issue 15
-/// item 8: a giant box or spacing = 1e-7 ended in a bare std::bad_alloc). StartFromCase and
-/// RestoreSimulation call it.
-/// The budget is the least of: this machine's memory, the address-space and data limits
-/// (ulimit -v, -d) less what the process maps already, the cgroup's memory.max less its use,
-/// and maxMemory (B, `--max-memory`; 0: no such limit).
+/// Refuses (std::runtime_error, "KEY: message") a case whose particles and neighbour grid
+/// would not fit in the memory this process may use, estimated before anything is allocated,
+/// naming the block, wall or domain key that drives it (issue 15 item 8: a giant box or
+/// spacing = 1e-7 ended in a bare std::bad_alloc). The budget is the least of: this machine's
+/// memory, the address-space and data limits (ulimit -v, -d) less what the process maps
+/// already, the cgroup's memory.max less its use, and maxMemory (B, `--max-memory`; 0: no such
+/// limit). StartFromCase and RestoreSimulation call it.
 void CheckParticleBudget(const Case& c, double maxMemory = 0);
 
 /// The memory a run may use (B) and what sets it ("this machine's memory", "the address-space
@@ -85,7 +85,8 @@ RunStart StartFromCheckpoint(const Checkpoint& ck, const std::string& where,
                              const std::vector<std::string>& overrides = {}, double maxMemory = 0);
 
 /// A simulation with settings c (which describe ck's particle set) restored to the state of
-/// ck; where names ck in messages. Throws CheckpointError if the state does not fit.
+/// ck; where names ck in messages. Throws CheckpointError if the state does not fit, and
+/// std::runtime_error ("WHERE: KEY: ...") for a case beyond CheckParticleBudget.
 std::unique_ptr<Simulation> RestoreSimulation(const Case& c, const Checkpoint& ck,
                                               const std::string& where, double maxMemory = 0);
 
