@@ -314,210 +314,208 @@ void AddMaxMemory(CLI::App* app, double& bytes) {
                            : "not a memory size: " + text + " (e.g. 4G, 512M, 2000000)";
             },
             "SIZE"));
-    /// --max-steps N of run, resume and branch.
-    void AddMaxSteps(CLI::App & command, std::int64_t & maxSteps) {
-        command
-            .add_option("--max-steps", maxSteps,
-                        "Stop after N steps, with the last outputs and a checkpoint as at --until "
-                        "(a smoke test; a later resume goes on to --until or time.end)")
-            ->type_name("N")
-            ->check(CLI::NonNegativeNumber);
-    }
+}
 
-    /// Adds `run` with its options and help to app.
-    CLI::App* AddRunCommand(CLI::App & app, RunArgs & args) {
-        CLI::App* run = app.add_subcommand("run", "Simulate a case and write its results to OUT");
-        run->add_option("CASE", args.casePath, "Case file (TOML)")
-            ->required()
-            ->check(CLI::ExistingFile);
-        run->add_option("-o,--out", args.outDir,
-                        "Output directory (created); default: output.dir of the case, relative to "
-                        "the current directory")
-            ->type_name("OUT");
-        run->add_option("--set", args.overrides,
-                        "Override a case key before validation, e.g. --set time.end=2 "
-                        "(repeatable)")
-            ->type_name("KEY=VALUE")
-            ->allow_extra_args(false)
-            ->take_all();
-        run->add_option("--until", args.until,
-                        "Stop at this simulated time instead of time.end of the case")
-            ->type_name("T")
-            ->check(StopTime);
-        run->add_option(
-               "--threads", args.threads,
-               "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-               "cores (default)")
-            ->type_name("N")
-            ->check(nigori::ThreadCountCheck());
-        AddMaxMemory(run, args.maxMemory);
-        run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
-        AddMaxSteps(*run, args.maxSteps);
-        run->add_flag("--stop-at-front", args.stopAtFront,
-                      "Stop after the step at which the density-current front (the first "
-                      "current_front probe) reaches diagnostics.front_reference_x, e.g. the "
-                      "shoreline, writing a checkpoint there to branch from");
-        run->add_flag(
-            "--overwrite", args.overwrite,
-            "Replace an earlier run in OUT (refused without it). Its files are kept in "
-            "OUT/.replaced until the new run has written its first checkpoint, and are put "
-            "back if it ends before");
-        run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
-        return run;
-    }
+/// --max-steps N of run, resume and branch.
+void AddMaxSteps(CLI::App& command, std::int64_t& maxSteps) {
+    command
+        .add_option("--max-steps", maxSteps,
+                    "Stop after N steps, with the last outputs and a checkpoint as at --until "
+                    "(a smoke test; a later resume goes on to --until or time.end)")
+        ->type_name("N")
+        ->check(CLI::NonNegativeNumber);
+}
 
-    /// Adds `resume` with its options and help to app.
-    CLI::App* AddResumeCommand(CLI::App & app, ResumeArgs & args) {
-        CLI::App* resume =
-            app.add_subcommand("resume", "Continue a stopped run from its newest valid checkpoint");
-        resume->add_option("OUT", args.outDir, "Output directory of the run (nigori run -o)")
-            ->required()
-            ->check(CLI::ExistingDirectory);
-        resume
-            ->add_option("--until", args.until,
-                         "Stop at this simulated time; default: the --until the run was started "
-                         "(or last resumed) with, else time.end of the run's case")
-            ->type_name("T")
-            ->check(StopTime);
-        resume
-            ->add_option(
-                "--threads", args.threads,
-                "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-                "cores (default)")
-            ->type_name("N")
-            ->check(nigori::ThreadCountCheck());
-        AddMaxMemory(resume, args.maxMemory);
-        resume->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
-        AddMaxSteps(*resume, args.maxSteps);
-        resume->add_flag("--stop-at-front", args.stopAtFront,
-                         "Stop once the density-current front has reached "
-                         "diagnostics.front_reference_x (as nigori run --stop-at-front)");
-        resume->footer(ResumeFooter);
-        return resume;
-    }
+/// Adds `run` with its options and help to app.
+CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
+    CLI::App* run = app.add_subcommand("run", "Simulate a case and write its results to OUT");
+    run->add_option("CASE", args.casePath, "Case file (TOML)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    run->add_option("-o,--out", args.outDir,
+                    "Output directory (created); default: output.dir of the case, relative to "
+                    "the current directory")
+        ->type_name("OUT");
+    run->add_option("--set", args.overrides,
+                    "Override a case key before validation, e.g. --set time.end=2 "
+                    "(repeatable)")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false)
+        ->take_all();
+    run->add_option("--until", args.until,
+                    "Stop at this simulated time instead of time.end of the case")
+        ->type_name("T")
+        ->check(StopTime);
+    run->add_option("--threads", args.threads,
+                    "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                    "cores (default)")
+        ->type_name("N")
+        ->check(nigori::ThreadCountCheck());
+    AddMaxMemory(run, args.maxMemory);
+    run->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    AddMaxSteps(*run, args.maxSteps);
+    run->add_flag("--stop-at-front", args.stopAtFront,
+                  "Stop after the step at which the density-current front (the first "
+                  "current_front probe) reaches diagnostics.front_reference_x, e.g. the "
+                  "shoreline, writing a checkpoint there to branch from");
+    run->add_flag("--overwrite", args.overwrite,
+                  "Replace an earlier run in OUT (refused without it). Its files are kept in "
+                  "OUT/.replaced until the new run has written its first checkpoint, and are put "
+                  "back if it ends before");
+    run->footer(std::string(RunFooterStart) + "\n" + FieldListHelp() + "\n" + RunFooterEnd);
+    return run;
+}
 
-    /// Adds `branch` with its options and help to app.
-    CLI::App* AddBranchCommand(CLI::App & app, BranchArgs & args) {
-        CLI::App* branch = app.add_subcommand(
-            "branch", "Start a new run from a checkpoint, with changed physics or output settings");
-        branch
-            ->add_option("CKPT", args.checkpoint,
-                         "Checkpoint file, e.g. OUT/checkpoints/checkpoint_<step>.ckpt")
-            ->required();
-        branch->add_option("-o,--out", args.outDir, "Output directory of the new run (created)")
-            ->type_name("OUT2")
-            ->required();
-        branch
-            ->add_option("--set", args.overrides,
-                         "Change a setting of the checkpoint's case, e.g. --set time.cfl=0.05 "
-                         "(repeatable); state-describing keys are refused")
-            ->type_name("KEY=VALUE")
-            ->allow_extra_args(false)
-            ->take_all();
-        branch
-            ->add_option("--until", args.until,
-                         "Stop at this simulated time instead of time.end of the case")
-            ->type_name("T")
-            ->check(StopTime);
-        branch
-            ->add_option(
-                "--threads", args.threads,
-                "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-                "cores (default)")
-            ->type_name("N")
-            ->check(nigori::ThreadCountCheck());
-        AddMaxMemory(branch, args.maxMemory);
-        branch->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
-        AddMaxSteps(*branch, args.maxSteps);
-        branch->footer(BranchFooter);
-        return branch;
-    }
+/// Adds `resume` with its options and help to app.
+CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
+    CLI::App* resume =
+        app.add_subcommand("resume", "Continue a stopped run from its newest valid checkpoint");
+    resume->add_option("OUT", args.outDir, "Output directory of the run (nigori run -o)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    resume
+        ->add_option("--until", args.until,
+                     "Stop at this simulated time; default: the --until the run was started "
+                     "(or last resumed) with, else time.end of the run's case")
+        ->type_name("T")
+        ->check(StopTime);
+    resume
+        ->add_option("--threads", args.threads,
+                     "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                     "cores (default)")
+        ->type_name("N")
+        ->check(nigori::ThreadCountCheck());
+    AddMaxMemory(resume, args.maxMemory);
+    resume->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    AddMaxSteps(*resume, args.maxSteps);
+    resume->add_flag("--stop-at-front", args.stopAtFront,
+                     "Stop once the density-current front has reached "
+                     "diagnostics.front_reference_x (as nigori run --stop-at-front)");
+    resume->footer(ResumeFooter);
+    return resume;
+}
 
-    /// Adds `inspect` with its options and help to app.
-    CLI::App* AddInspectCommand(CLI::App & app, InspectArgs & args) {
-        CLI::App* inspect = app.add_subcommand("inspect", "Show what a checkpoint holds");
-        inspect->add_option("CKPT", args.path, "Checkpoint file")->required();
-        inspect->add_flag("--json", args.json, "Print one JSON object");
-        inspect->footer(InspectFooter);
-        return inspect;
-    }
+/// Adds `branch` with its options and help to app.
+CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
+    CLI::App* branch = app.add_subcommand(
+        "branch", "Start a new run from a checkpoint, with changed physics or output settings");
+    branch
+        ->add_option("CKPT", args.checkpoint,
+                     "Checkpoint file, e.g. OUT/checkpoints/checkpoint_<step>.ckpt")
+        ->required();
+    branch->add_option("-o,--out", args.outDir, "Output directory of the new run (created)")
+        ->type_name("OUT2")
+        ->required();
+    branch
+        ->add_option("--set", args.overrides,
+                     "Change a setting of the checkpoint's case, e.g. --set time.cfl=0.05 "
+                     "(repeatable); state-describing keys are refused")
+        ->type_name("KEY=VALUE")
+        ->allow_extra_args(false)
+        ->take_all();
+    branch
+        ->add_option("--until", args.until,
+                     "Stop at this simulated time instead of time.end of the case")
+        ->type_name("T")
+        ->check(StopTime);
+    branch
+        ->add_option("--threads", args.threads,
+                     "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
+                     "cores (default)")
+        ->type_name("N")
+        ->check(nigori::ThreadCountCheck());
+    AddMaxMemory(branch, args.maxMemory);
+    branch->add_flag("-q,--quiet", args.quiet, "Print only warnings and errors (no progress)");
+    AddMaxSteps(*branch, args.maxSteps);
+    branch->footer(BranchFooter);
+    return branch;
+}
 
-    /// Adds `lineage` with its options and help to app.
-    CLI::App* AddLineageCommand(CLI::App & app, std::vector<std::string> & dirs) {
-        CLI::App* lineage =
-            app.add_subcommand("lineage", "Show the family tree of runs and their branch points");
-        lineage->add_option("OUT", dirs, "Run directories")->required();
-        lineage->footer(LineageFooter);
-        return lineage;
-    }
+/// Adds `inspect` with its options and help to app.
+CLI::App* AddInspectCommand(CLI::App& app, InspectArgs& args) {
+    CLI::App* inspect = app.add_subcommand("inspect", "Show what a checkpoint holds");
+    inspect->add_option("CKPT", args.path, "Checkpoint file")->required();
+    inspect->add_flag("--json", args.json, "Print one JSON object");
+    inspect->footer(InspectFooter);
+    return inspect;
+}
 
-    int Resume(const ResumeArgs& args) {
-        nigori::RunOptions opt;
-        opt.until = args.until;
-        opt.threads = args.threads;
-        opt.quiet = args.quiet;
-        opt.stopAtFront = args.stopAtFront;
-        opt.maxMemory = args.maxMemory;
-        opt.maxSteps = args.maxSteps;
-        return nigori::ResumeRun(args.outDir, opt);
-    }
+/// Adds `lineage` with its options and help to app.
+CLI::App* AddLineageCommand(CLI::App& app, std::vector<std::string>& dirs) {
+    CLI::App* lineage =
+        app.add_subcommand("lineage", "Show the family tree of runs and their branch points");
+    lineage->add_option("OUT", dirs, "Run directories")->required();
+    lineage->footer(LineageFooter);
+    return lineage;
+}
 
-    int Branch(const BranchArgs& args) {
-        nigori::RunOptions opt;
-        opt.outDir = args.outDir;
-        opt.until = args.until;
-        opt.threads = args.threads;
-        opt.quiet = args.quiet;
-        opt.maxMemory = args.maxMemory;
-        opt.maxSteps = args.maxSteps;
-        return nigori::BranchRun(args.checkpoint, args.overrides, opt);
-    }
+int Resume(const ResumeArgs& args) {
+    nigori::RunOptions opt;
+    opt.until = args.until;
+    opt.threads = args.threads;
+    opt.quiet = args.quiet;
+    opt.stopAtFront = args.stopAtFront;
+    opt.maxMemory = args.maxMemory;
+    opt.maxSteps = args.maxSteps;
+    return nigori::ResumeRun(args.outDir, opt);
+}
 
-    /// Every subcommand: its parsed arguments, and the CLI::App that tells whether it was given.
-    struct Commands {
-        RunArgs runArgs;
-        ResumeArgs resumeArgs;
-        BranchArgs branchArgs;
-        InspectArgs inspectArgs;
-        std::vector<std::string> lineageDirs;
-        nigori::cli::RenderArgs renderArgs;
-        nigori::cli::ReportArgs reportArgs;
-        nigori::shell::ConsoleOptions shellOptions;
-        CLI::App* run = nullptr;
-        CLI::App* resume = nullptr;
-        CLI::App* branch = nullptr;
-        CLI::App* inspect = nullptr;
-        CLI::App* lineage = nullptr;
-        CLI::App* render = nullptr;
-        CLI::App* report = nullptr;
-        CLI::App* shell = nullptr;
-    };
+int Branch(const BranchArgs& args) {
+    nigori::RunOptions opt;
+    opt.outDir = args.outDir;
+    opt.until = args.until;
+    opt.threads = args.threads;
+    opt.quiet = args.quiet;
+    opt.maxMemory = args.maxMemory;
+    opt.maxSteps = args.maxSteps;
+    return nigori::BranchRun(args.checkpoint, args.overrides, opt);
+}
 
-    /// Adds every subcommand to app, in the order of the help, binding their options to c.
-    void AddCommands(CLI::App & app, Commands & c) {
-        c.run = AddRunCommand(app, c.runArgs);
-        c.resume = AddResumeCommand(app, c.resumeArgs);
-        c.branch = AddBranchCommand(app, c.branchArgs);
-        c.inspect = AddInspectCommand(app, c.inspectArgs);
-        c.lineage = AddLineageCommand(app, c.lineageDirs);
-        c.render = nigori::cli::AddRenderCommand(app, c.renderArgs);
-        c.report = nigori::cli::AddReportCommand(app, c.reportArgs);
-        c.shellOptions.history = "default";
-        c.shell = nigori::cli::AddShellCommand(app, c.shellOptions);
-    }
+/// Every subcommand: its parsed arguments, and the CLI::App that tells whether it was given.
+struct Commands {
+    RunArgs runArgs;
+    ResumeArgs resumeArgs;
+    BranchArgs branchArgs;
+    InspectArgs inspectArgs;
+    std::vector<std::string> lineageDirs;
+    nigori::cli::RenderArgs renderArgs;
+    nigori::cli::ReportArgs reportArgs;
+    nigori::shell::ConsoleOptions shellOptions;
+    CLI::App* run = nullptr;
+    CLI::App* resume = nullptr;
+    CLI::App* branch = nullptr;
+    CLI::App* inspect = nullptr;
+    CLI::App* lineage = nullptr;
+    CLI::App* render = nullptr;
+    CLI::App* report = nullptr;
+    CLI::App* shell = nullptr;
+};
 
-    /// Runs the parsed subcommand; returns its exit status.
-    int Dispatch(const Commands& c) {
-        if (c.run->parsed()) return Run(c.runArgs);
-        if (c.resume->parsed()) return Resume(c.resumeArgs);
-        if (c.branch->parsed()) return Branch(c.branchArgs);
-        if (c.inspect->parsed()) return Inspect(c.inspectArgs.path, c.inspectArgs.json);
-        if (c.lineage->parsed()) return Lineage(c.lineageDirs);
-        if (c.render->parsed()) return nigori::cli::RunRenderCommand(c.renderArgs);
-        if (c.report->parsed()) return nigori::cli::RunReportCommand(c.reportArgs);
-        if (c.shell->parsed()) return nigori::cli::RunShellCommand(c.shellOptions);
-        return 1;
-    }
+/// Adds every subcommand to app, in the order of the help, binding their options to c.
+void AddCommands(CLI::App& app, Commands& c) {
+    c.run = AddRunCommand(app, c.runArgs);
+    c.resume = AddResumeCommand(app, c.resumeArgs);
+    c.branch = AddBranchCommand(app, c.branchArgs);
+    c.inspect = AddInspectCommand(app, c.inspectArgs);
+    c.lineage = AddLineageCommand(app, c.lineageDirs);
+    c.render = nigori::cli::AddRenderCommand(app, c.renderArgs);
+    c.report = nigori::cli::AddReportCommand(app, c.reportArgs);
+    c.shellOptions.history = "default";
+    c.shell = nigori::cli::AddShellCommand(app, c.shellOptions);
+}
+
+/// Runs the parsed subcommand; returns its exit status.
+int Dispatch(const Commands& c) {
+    if (c.run->parsed()) return Run(c.runArgs);
+    if (c.resume->parsed()) return Resume(c.resumeArgs);
+    if (c.branch->parsed()) return Branch(c.branchArgs);
+    if (c.inspect->parsed()) return Inspect(c.inspectArgs.path, c.inspectArgs.json);
+    if (c.lineage->parsed()) return Lineage(c.lineageDirs);
+    if (c.render->parsed()) return nigori::cli::RunRenderCommand(c.renderArgs);
+    if (c.report->parsed()) return nigori::cli::RunReportCommand(c.reportArgs);
+    if (c.shell->parsed()) return nigori::cli::RunShellCommand(c.shellOptions);
+    return 1;
+}
 
 }  // namespace
 
