@@ -1,6 +1,7 @@
 # File formats: HDF5/XDMF fields, the CSVs, PNG frames, lineage.toml, checkpoint reports.
 add_library(nigori_io STATIC field_writer.cpp field_reader.cpp diagnostics_writer.cpp deposit_writer.cpp
-                             front_writer.cpp energy_writer.cpp lineage.cpp inspect.cpp frame_writer.cpp)
+                             front_writer.cpp energy_writer.cpp lineage.cpp inspect.cpp frame_writer.cpp
+                             text_file.cpp)
 target_include_directories(nigori_io PUBLIC ${PROJECT_SOURCE_DIR})
 # FindHDF5 (CMake >= 3.19) defines hdf5::hdf5; older module versions only set variables.
 if(TARGET hdf5::hdf5)

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/text_file.h"
+
 namespace nigori {
 
 namespace {
@@ -131,28 +133,7 @@ std::size_t DiagnosticsWriter::KeepRowsUpTo(const std::string& filePath, double 
         kept += line + "\n";
         ++rows;
     }
-    const std::string tmp = filePath + ".tmp";
-    errno = 0;
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << kept;
-        out.flush();
-        if (out) out.close();
-        if (!out) {
-            const int err = errno;
-            std::error_code ec;
-            std::filesystem::remove(tmp, ec);  // the file keeps all its rows
-            throw std::runtime_error(fmt::format("cannot write '{}': {}", filePath,
-                                                 err != 0 ? std::strerror(err) : "I/O error"));
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, filePath, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        std::filesystem::remove(tmp, ec);
-        throw std::runtime_error(fmt::format("cannot rename '{}' to '{}': {}", tmp, filePath, why));
-    }
+    WriteFileAtomically(filePath, kept);  // on failure the file keeps all its rows
     return rows;
 }
 

@@ -17,6 +17,7 @@
 #include <type_traits>
 
 #include "hdf5_util.h"
+#include "io/text_file.h"
 
 namespace nigori {
 
@@ -388,30 +389,7 @@ std::string FieldWriter::XdmfDocument(const std::vector<XdmfGrid>& grids) {
 }
 
 void FieldWriter::WriteXdmf() const {
-    const fs::path finalPath = XdmfPath();
-    const fs::path tmpPath = fs::path(dir) / (std::string(XdmfName) + ".tmp");
-    errno = 0;
-    {
-        std::ofstream out(tmpPath, std::ios::binary | std::ios::trunc);
-        out << XdmfDocument(grids);
-        out.flush();
-        if (out) out.close();
-        if (!out) {
-            const int err = errno;
-            std::error_code ec;
-            fs::remove(tmpPath, ec);  // the old index stays as it was
-            throw std::runtime_error(fmt::format("cannot write '{}': {}", finalPath.string(),
-                                                 err != 0 ? std::strerror(err) : "I/O error"));
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmpPath, finalPath, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        fs::remove(tmpPath, ec);
-        throw std::runtime_error(fmt::format("cannot rename '{}' to '{}': {}", tmpPath.string(),
-                                             finalPath.string(), why));
-    }
+    WriteFileAtomically(XdmfPath(), XdmfDocument(grids));  // the old index stays on failure
 }
 
 }  // namespace nigori

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/text_file.h"
+
 namespace nigori {
 
 namespace fs = std::filesystem;
@@ -85,31 +87,11 @@ void WriteLineage(const std::string& runDir, const Lineage& l) {
         t.insert("resume", std::move(resumes));
     }
     const fs::path path = LineagePath(runDir);
-    const fs::path tmp = path.string() + ".tmp";
-    errno = 0;
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << "# nigori lineage: where this run came from (`nigori lineage OUT...` draws the "
-               "tree)\n"
-            << t << "\n";
-        out.flush();
-        if (out) out.close();
-        if (!out) {
-            const int err = errno;
-            std::error_code ec;
-            fs::remove(tmp, ec);  // the old lineage.toml stays as it was
-            throw std::runtime_error(fmt::format("cannot write '{}': {}", path.string(),
-                                                 err != 0 ? std::strerror(err) : "I/O error"));
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        fs::remove(tmp, ec);
-        throw std::runtime_error(
-            fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), why));
-    }
+    std::ostringstream text;
+    text << "# nigori lineage: where this run came from (`nigori lineage OUT...` draws the "
+            "tree)\n"
+         << t << "\n";
+    WriteFileAtomically(path, text.str());  // the old lineage.toml stays on failure
 }
 
 std::optional<Lineage> ReadLineage(const std::string& runDir) {

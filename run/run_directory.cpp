@@ -15,6 +15,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "io/text_file.h"
+
 namespace nigori {
 
 namespace fs = std::filesystem;
@@ -223,30 +225,7 @@ bool ReplacedRun::Restore() {
 }
 
 void WriteTextFile(const fs::path& path, const std::string& text) {
-    // Under a temporary name, then renamed: a full disk leaves the file as it was.
-    const fs::path tmp = path.string() + ".tmp";
-    errno = 0;
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.flush();
-        if (out) out.close();
-        if (!out) {
-            const int err = errno;
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw std::runtime_error(fmt::format("cannot write {}: {}", path.string(),
-                                                 err != 0 ? std::strerror(err) : "I/O error"));
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        fs::remove(tmp, ec);
-        throw std::runtime_error(
-            fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), why));
-    }
+    WriteFileAtomically(path, text);  // a full disk leaves the file as it was
 }
 
 namespace {

@@ -174,7 +174,7 @@ void CheckParticleBudget(const Case& c, double maxMemory) {
         BytesPerCell;
     const double needed = total * BytesPerParticle + gridBytes;
     if (needed <= 0.9 * memory) return;
-    if (total * BytesPerParticle <= 0.9 * memory) {
+    if (gridBytes > total * BytesPerParticle) {
         // A domain far larger than the water (a wall point far away, a giant domain.upper).
         throw std::runtime_error(fmt::format(
             "{}: the domain ({:.3g} m x {:.3g} m) would need a neighbour grid of {:.3g} cells "

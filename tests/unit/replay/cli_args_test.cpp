@@ -162,8 +162,6 @@ TEST(CliArgs, TheMemoryBudgetHoldsUnderAnAddressSpaceLimit) {
     const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
         // 0.146 x 0.292 m at 1.5e-4 m: about 1.9 million particles, some 4 GB.
         {{"particles.spacing=1.5e-4"}, "fluid[0].box"},
-        // 576 particles in a domain 2 km wide: 3e9 cells of 0.035 m, some 50 GB.
-        {{"domain.lower=[-1000.0, -1000.0]", "domain.upper=[1000.0, 1000.0]"}, "domain.upper"},
         // A wall point 100 km up: the automatic domain follows it.
         {{"wall.0.points=[[0.0, 1e5], [0.0, 0.0], [0.584, 0.0], [0.584, 0.584]]"},
          "wall[0].points"}};
@@ -176,6 +174,13 @@ TEST(CliArgs, TheMemoryBudgetHoldsUnderAnAddressSpaceLimit) {
         EXPECT_TRUE(Contains(c.output, "ulimit -v")) << c.output;
         EXPECT_FALSE(fs::exists(out));
     }
+    // 576 particles in a domain 2 km wide (3e9 cells of 0.035 m, some 50 GB, for a grid dense
+    // over the domain): the grid is clipped to the particles (NeighbourGrid::MaxCells), so
+    // the run fits.
+    const replaytest::Command wide = RunUnder2GB(
+        casePath, out, {"domain.lower=[-1000.0, -1000.0]", "domain.upper=[1000.0, 1000.0]"},
+        dir / "log");
+    EXPECT_EQ(wide.exitCode, 0) << wide.output;
 }
 
 // --max-steps N stops a run after N steps with the usual last outputs; the case-file fuzzer
@@ -326,7 +331,8 @@ TEST(CliArgs, OutOfMemoryAtAnyLimitEndsAsAMessage) {
         ASSERT_TRUE(c.exitCode == 0 || c.exitCode == 1) << c.exitCode << "\n" << c.output;
         if (c.exitCode == 0) {
             ++finished;
-        } else if (Contains(c.output, "would make about")) {
+        } else if (Contains(c.output, "would make about") ||
+                   Contains(c.output, "would need a neighbour grid")) {
             ++refused;
         } else {
             EXPECT_TRUE(Contains(c.output, "out of memory") || Contains(c.output, "cannot"))

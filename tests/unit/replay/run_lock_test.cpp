@@ -70,10 +70,10 @@ TEST(RunLock, ASecondRunOnABusyDirectoryIsRefusedAndAKilledHoldersLockTakenOver)
     ASSERT_EQ(kill(first, SIGKILL), 0);
     int status = 0;
     waitpid(first, &status, 0);
-    const replaytest::Command third = replaytest::RunNigori(
-        {"run", casePath.string(), "-o", out.string(), "--until", "0.01", "--threads", "1",
-         "--overwrite"},
-        dir / "third.log");
+    const replaytest::Command third =
+        replaytest::RunNigori({"run", casePath.string(), "-o", out.string(), "--until", "0.01",
+                               "--threads", "1", "--overwrite"},
+                              dir / "third.log");
     EXPECT_EQ(third.exitCode, 0) << third.output;
     EXPECT_TRUE(Contains(third.output, "was left by a process that ended")) << third.output;
     EXPECT_TRUE(Contains(ReadFile(out / "run.log"), "taken over"));
