@@ -1,6 +1,8 @@
 #include "pressure_solver.h"
 
 #include <Eigen/IterativeLinearSolvers>
+#include <cmath>
+#include <limits>
 
 #include "amg_preconditioner.h"
 
@@ -23,6 +25,17 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
     Result res;
     if (A.rows() == 0) return res;
     const Real bnorm = b.norm();
+    // A non-finite system (a blown-up state: NaN densities) is not solved: the multigrid
+    // setup, whose strength tests all pass for NaN, grew dense coarse levels without bound
+    // (12 GB; found by the case-file fuzzer, issue 15). The solution is NaN, so the step
+    // reports non-finite values (after stage ppe_solve) and the run stops there.
+    if (!std::isfinite(bnorm) ||
+        !Eigen::Map<const Vector>(A.valuePtr(), A.nonZeros()).allFinite()) {
+        x.setConstant(std::numeric_limits<Real>::quiet_NaN());
+        res.converged = false;
+        res.residual = std::numeric_limits<Real>::quiet_NaN();
+        return res;
+    }
     if (bnorm == 0) {
         x.setZero();
         return res;

@@ -348,5 +348,24 @@ TEST(CliArgs, OutOfMemoryAtAnyLimitEndsAsAMessage) {
     EXPECT_GT(finished, 0);
     EXPECT_GT(refused + outOfMemory, 0);
 }
+// Found by the case-file fuzzer (mutants 8175 and 6122 of its seed): a grain of 1e308 m, or a
+// viscosity of 5e-324 m^2/s, made the state NaN, and the multigrid setup of the NaN pressure
+// system grew without bound (12 GB). The step now stops as non-finite, in bounded memory.
+TEST(CliArgs, ANonFinitePressureSystemStopsTheRunInBoundedMemory) {
+    TempDir dir;
+    const std::string casePath = std::string(NIGORI_SOURCE_DIR) + "/cases/mcleod1999.toml";
+    for (const std::string set : {"sediment.d50=1e308", "water.viscosity=5e-324"}) {
+        SCOPED_TRACE(set);
+        const fs::path out = dir / ("out_" + std::to_string(set.size()));
+        const replaytest::Command c =
+            RunNigoriLimited({"run", casePath, "-o", out.string(), "--set", set, "--until", "0.01",
+                              "--max-steps", "20", "--threads", "1", "-q"},
+                             dir / "log", rlim_t(1) << 30);
+        EXPECT_EQ(c.exitCode, 2) << c.output;
+        EXPECT_TRUE(Contains(c.output, "became non-finite")) << c.output;
+        EXPECT_FALSE(Contains(c.output, "out of memory")) << c.output;
+    }
+}
+
 }  // namespace
 }  // namespace nigori
