@@ -115,38 +115,38 @@ TEST(CliArgs, ACaseTooBigForTheMachineIsRefusedBeforeAllocating) {
     }
 }
 
+/// Runs bin/nigori under an address-space limit (B), as `ulimit -v` does.
+replaytest::Command RunNigoriLimited(const std::vector<std::string>& args, const fs::path& log,
+                                     rlim_t bytes) {
+    std::vector<std::string> all = {replaytest::NigoriPath()};
+    all.insert(all.end(), args.begin(), args.end());
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const rlimit lim{bytes, bytes};
+        setrlimit(RLIMIT_AS, &lim);
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        std::vector<char*> argv;
+        for (std::string& a : all) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    return replaytest::WaitNigori(pid, log);
+}
+
 /// `nigori run CASE -o OUT --set SET... --until 0.01 --threads 1 -q` under an address-space
 /// limit of 2 GB.
 replaytest::Command RunUnder2GB(const fs::path& casePath, const fs::path& out,
                                 const std::vector<std::string>& sets, const fs::path& log) {
-    std::vector<std::string> args = {replaytest::NigoriPath(),
-                                     "run",
-                                     casePath.string(),
-                                     "-o",
-                                     out.string(),
-                                     "--until",
-                                     "0.01",
-                                     "--threads",
-                                     "1",
-                                     "-q"};
+    std::vector<std::string> args = {"run",  casePath.string(), "-o", out.string(), "--until",
+                                     "0.01", "--threads",       "1",  "-q"};
     for (const std::string& set : sets) {
         args.push_back("--set");
         args.push_back(set);
     }
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        const rlimit limit{2000000000, 2000000000};  // B, about ulimit -v 2000000
-        ::setrlimit(RLIMIT_AS, &limit);
-        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
-    return replaytest::WaitNigori(pid, log);
+    return RunNigoriLimited(args, log, 2000000000);  // B, about ulimit -v 2000000
 }
 
 // Issue 15, found by the case-file fuzzer under its memory limit: the particle budget counted
@@ -291,27 +291,6 @@ TEST(CliArgs, MaxMemoryRefusesACaseOverIt) {
                                "--until", "0.01", "-q"},
                               dir / "log");
     EXPECT_EQ(fits.exitCode, 0) << fits.output;
-}
-
-/// Runs bin/nigori under an address-space limit (B), as `ulimit -v` does.
-replaytest::Command RunNigoriLimited(const std::vector<std::string>& args, const fs::path& log,
-                                     rlim_t bytes) {
-    std::vector<std::string> all = {replaytest::NigoriPath()};
-    all.insert(all.end(), args.begin(), args.end());
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const rlimit lim{bytes, bytes};
-        setrlimit(RLIMIT_AS, &lim);
-        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        dup2(fd, 1);
-        dup2(fd, 2);
-        std::vector<char*> argv;
-        for (std::string& a : all) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    return replaytest::WaitNigori(pid, log);
 }
 
 // Issue 15 item 6: running out of memory during a step aborted inside OpenMP (exit 134, an

@@ -64,13 +64,13 @@ class SmallTmpfs {
         const int fd = ::open((path / "filler").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         ASSERT_GE(fd, 0) << std::strerror(errno);
         const std::string block(1 << 16, 'x');
-        std::uint64_t todo = free - left;
-        while (todo > 0) {
+        std::uint64_t remaining = free - left;  // B still to write
+        while (remaining > 0) {
             const std::size_t n =
-                static_cast<std::size_t>(std::min<std::uint64_t>(todo, block.size()));
+                static_cast<std::size_t>(std::min<std::uint64_t>(remaining, block.size()));
             const ssize_t got = ::write(fd, block.data(), n);
             if (got <= 0) break;  // full already
-            todo -= static_cast<std::uint64_t>(got);
+            remaining -= static_cast<std::uint64_t>(got);
         }
         ::close(fd);
     }
