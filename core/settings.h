@@ -109,6 +109,16 @@ enum class ShiftingInterface {
     Full         ///< shifts cross it like anywhere else (mixes density)
 };
 
+/// What shifting does to particles flagged free-surface.
+enum class ShiftingSurface {
+    /// Not shifted (their fluid neighbours still shift along the surface). A tangential shift
+    /// of the surface row moves it down the kernel sum's gradient along the surface, which at a
+    /// thin tip points ahead: the dam-break surge then runs 8 % further ahead of the
+    /// experiments (density_currents.md §4).
+    Fixed,
+    Tangential  ///< shifted along the surface (Lind et al. 2012), the normal part removed
+};
+
 /// What shifting does to the concentration C.
 enum class ShiftingConcentration {
     Taylor,  ///< C_i += dr_i . grad C_i, rescaled so that sum C is unchanged
@@ -130,11 +140,12 @@ struct SchemeSettings {
     WallVelocity wallVelocity = WallVelocity::Ghost;  ///< case key scheme.wall_velocity
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum
     /// C = sum V W, with velocities Taylor-corrected to the new position.
-    bool shifting = false;
+    bool shifting = true;
     Real shiftingCoefficient = 2;  ///< 1; case key scheme.shifting_coefficient
     /// Case key scheme.shifting_interface: keep (Full) or remove (Tangential) the part of a
     /// shift along grad rho where the density interface is sharp (density_currents.md §4).
     ShiftingInterface shiftingInterface = ShiftingInterface::Full;
+    ShiftingSurface shiftingSurface = ShiftingSurface::Fixed;  ///< case key scheme.shifting_surface
     /// 1; case key scheme.shifting_interface_threshold: |grad rho| h / rho0 from which an
     /// interface counts as sharp.
     Real shiftingInterfaceThreshold = 1e-4;

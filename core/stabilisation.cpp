@@ -99,8 +99,8 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 /// Fickian particle shifting (Lind et al. 2012): dr_i = -D grad C_i with the tensile factor
 /// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
 /// the wall), D = A h |u_i| dt (Skillen et al. 2013), |dr| <= shifting_max d0. Particles
-/// flagged free-surface, and their fluid neighbours, keep only the part tangential to the
-/// surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
+/// flagged free-surface are not shifted (scheme.shifting_surface = fixed) or, like their fluid
+/// neighbours, keep only the part tangential to the surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
 /// neighbours so that a tangential irregularity does not tilt it). The velocity follows to
 /// first order, u_i += (dr . grad) u_i with the GC gradient. Where the density interface is
 /// sharp (|grad rho| h > shifting_interface_threshold rho0) the part along grad rho is removed
@@ -124,6 +124,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const bool interfaceTangential = scheme.shiftingInterface == ShiftingInterface::Tangential;
     const Real sharp = scheme.shiftingInterfaceThreshold * ctx.settings.fluid.rho0;
     const bool taylorC = scheme.shiftingConcentration == ShiftingConcentration::Taylor;
+    const bool fixedSurface = scheme.shiftingSurface == ShiftingSurface::Fixed;
     const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
     const std::vector<std::uint8_t>& near = zone;
@@ -158,6 +159,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             const Real r = (x[j] - x[i]).norm();
             if (r < re) nsum += kernel.W(r) * gradC[j];
         }
+        if (fixedSurface && p.surface[i]) continue;
         const Real diffusion = a * u[i].norm();
         Vec2 d = Vec2::Zero();
         if (!nearSurface) {

@@ -54,6 +54,13 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "removed, so shifting does not mix density) or full",
         {{"tangential", ShiftingInterface::Tangential}, {"full", ShiftingInterface::Full}},
         NIGORI_FIELD(c.sim.scheme.shiftingInterface)));
+    keys.push_back(Choice<ShiftingSurface>(
+        "scheme.shifting_surface",
+        "what shifting does to particles flagged free-surface: fixed (not shifted; their "
+        "neighbours shift along the surface) or tangential (shifted along the surface, Lind et "
+        "al. 2012; runs a surge tip ahead)",
+        {{"fixed", ShiftingSurface::Fixed}, {"tangential", ShiftingSurface::Tangential}},
+        NIGORI_FIELD(c.sim.scheme.shiftingSurface)));
     keys.push_back(Number("scheme.shifting_interface_threshold", "", AtLeast(0),
                           "|grad rho| h / rho0 from which a density interface counts as sharp "
                           "for scheme.shifting_interface",

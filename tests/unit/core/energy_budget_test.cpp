@@ -95,16 +95,20 @@ TEST(EnergyBudget, StartsAtTheInitialStateWithZeroTerms) {
     EXPECT_EQ(e.BudgetError(), 0);
 }
 
-/// The dam break (L/10 in a closed tank, the default numerics: DS, no shifting), 200 steps to
-/// t = 0.173 s. The PE released goes into KE and the listed terms up to budget_error, which is
-/// the pressure correction's work plus the time error of the move (energy_budget.h).
-/// Measured (x86-64, GCC, release): PE released 27.19 J/m, KE 21.81, DS 1.90, viscous 0.0024,
-/// pressure work 3.58 (0.3 of it the splitting's |g dt|^2 / 2 term, the rest the projection's
-/// own loss), budget_error 3.48 = 12.8 % of the PE released; budget_error - pressure_work
-/// = -0.099 J/m = 0.37 %. Bounds: 16 % and 1.5 %.
-TEST(EnergyBudget, DamBreakBudgetCloses) {
-    const BudgetRun r = RunSteps(testing::DamBreakClosed(10), 200);
-    Print("dam break", r.last);
+/// The dam break (L/10 in a closed tank), 200 steps to t = 0.173 s. The PE released goes into
+/// KE and the listed terms up to budget_error, which is the pressure correction's work plus the
+/// time error of the move (energy_budget.h).
+/// Measured (x86-64, GCC, release), the default numerics (DS and shifting): PE released 28.65
+/// J/m, KE 27.43, DS 1.44, shifting 0.145, viscous 0.0052, pressure work -0.29 (the approximate
+/// projection of the shifted particles gives back 1 % of the PE released), budget_error -0.37
+/// = 1.3 %; budget_error - pressure work = -0.075 J/m = 0.26 %. Without shifting (to
+/// t = 0.158 s): PE released 25.29, KE 23.38, DS 1.60, pressure work 0.36, budget_error 0.30 =
+/// 1.2 %, budget_error - pressure work = -0.2 %. Bounds: 16 % and 1.5 %.
+void ExpectDamBreakBudgetCloses(bool shifting) {
+    SimulationSettings s = testing::DamBreakClosed(10);
+    s.scheme.shifting = shifting;
+    const BudgetRun r = RunSteps(s, 200);
+    Print(shifting ? "dam break" : "dam break, no shifting", r.last);
     const EnergyReport& e = r.last;
     const double released = e.budget.potential0 - e.now.potential;
     EXPECT_GT(e.time, 0.15);
@@ -112,11 +116,20 @@ TEST(EnergyBudget, DamBreakBudgetCloses) {
     EXPECT_GT(e.now.kinetic, 0.5 * released);
     EXPECT_GT(e.budget.viscous, 0);
     EXPECT_GT(e.budget.ds, 0);
-    EXPECT_GT(e.budget.pressure, 0);
+    if (shifting) {
+        EXPECT_GT(e.budget.shifting, 0);
+    } else {
+        // The projection alone only takes energy out (u^{n+1} is u* less a gradient).
+        EXPECT_GT(e.budget.pressure, 0);
+    }
     EXPECT_LT(std::abs(e.BudgetError()), 0.16 * released);
     // What the listed terms and the pressure work leave is the time error of the move.
     EXPECT_LT(std::abs(e.BudgetError() - e.budget.pressure), 0.015 * released);
 }
+
+TEST(EnergyBudget, DamBreakBudgetCloses) { ExpectDamBreakBudgetCloses(true); }
+
+TEST(EnergyBudget, DamBreakBudgetClosesWithoutShifting) { ExpectDamBreakBudgetCloses(false); }
 
 /// Without gravity PE is constant, so every change of KE must be one of the terms: the budget
 /// error is then the pressure work up to round-off (no stage escapes the brackets). A

@@ -30,13 +30,13 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "e7f8041ab4f81ce6";
+    static constexpr const char* turbidRun = "3aeb7804987f10ee";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "eb3857d570a19ae1";
-    /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: shifting, DS near the surface only.
-    static constexpr const char* lockRun = "7ef92f0d28a88611";
+    static constexpr const char* turbidBranch = "f1d3c699728130c4";
+    /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
+    static constexpr const char* lockRun = "938a73ec167694a5";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
-    static constexpr const char* damRun = "a25e561ca4efec00";
+    static constexpr const char* damRun = "e62cc40ec027e10b";
 };
 
 /// State hash of the newest checkpoint of a run directory.
