@@ -277,10 +277,14 @@ def main():
             print("BLOW-UP at t=%.3f" % S.t, flush=True)
             break
         if S.t >= next_print:
+            # KE and buoyant PE in J/m for rho0 = 1000 kg/m^3 (to compare with nigori's
+            # energy.csv: kinetic_energy, buoyant_potential_energy)
+            ke = 0.5 * 1000 * ((S.u**2).sum() + (S.v**2).sum()) * S.dx * S.dy
+            peb = 1000 * S.gp * (S.s * S.yc[None, :]).sum() * S.dx * S.dy
             print("t=%6.2f dt=%.2e xf=%.4f xl=%.4f maxdiv=%.1e mass_err=%.1e "
-                  "smin=%.2e smax=%.4f wall=%.0fs" %
+                  "smin=%.2e smax=%.4f KE=%.5f PEb=%.5f wall=%.0fs" %
                   (S.t, dt, rec[-1][1], rec[-1][3], S.maxdiv,
-                   S.s.sum() / mass0 - 1, S.s.min(), S.s.max(),
+                   S.s.sum() / mass0 - 1, S.s.min(), S.s.max(), ke, peb,
                    time.time() - wall0), flush=True)
             next_print += 1.0
         if rec[-1][1] > a.xstop:
