@@ -81,6 +81,34 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, 
     return grad;
 }
 
+/// Gradients of both components of a vector field u at i in one pass (GradientAt of u_x and of
+/// u_y with the same neighbours, bit for bit): {grad u_x, grad u_y}.
+template <class Use>
+std::pair<Vec2, Vec2> VectorGradientAt(const WendlandKernel& k, Real v0, const Vec2* x,
+                                       const Vec2* u, std::size_t i, const std::int32_t* begin,
+                                       const std::int32_t* end, Use use, bool gc, Real detLimit) {
+    Vec2 gx = Vec2::Zero(), gy = Vec2::Zero();
+    Mat2 m = Mat2::Zero();
+    int count = 0;
+    const Real re = k.Support();
+    for (const std::int32_t* p = begin; p != end; ++p) {
+        if (!use(*p)) continue;
+        const Vec2 rji = x[*p] - x[i];
+        const Real r = rji.norm();
+        if (r >= re) continue;
+        const Real w = k.dWOverR(r);  // grad_i W = -w r_ji
+        gx -= v0 * Real(1) * (u[*p].x() - u[i].x()) * w * rji;
+        gy -= v0 * Real(1) * (u[*p].y() - u[i].y()) * w * rji;
+        m -= v0 * w * rji * rji.transpose();
+        ++count;
+    }
+    if (gc && count >= 6 && m.determinant() > detLimit) {
+        const Mat2 l = m.inverse();
+        return {l * gx, l * gy};
+    }
+    return {gx, gy};
+}
+
 /// Plain (unscaled) gradient.
 template <class Use>
 Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,

@@ -133,15 +133,11 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     dr.assign(n, Vec2::Zero());
     du.assign(n, Vec2::Zero());
     if (taylorC) dc.assign(n, 0);
-    ux.resize(n);
-    uy.resize(n);
     const auto present = [&](std::int32_t j) {
         return type[j] != static_cast<std::uint8_t>(ParticleType::Retired);
     };
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        ux[i] = u[i].x();
-        uy[i] = u[i].y();
         if (!IsFluidType(type[i])) continue;
         const ShiftingGradients g = ShiftingGradientAt(
             kernel, v0, d0, x.data(), i, list + grid.Begin(i), list + grid.End(i), present);
@@ -182,10 +178,9 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             }
         }
         const auto use = [&](std::int32_t j) { return IsSolvedType(type[j]); };
-        const Vec2 gx = GradientAt(kernel, v0, x.data(), ux.data(), i, list + grid.Begin(i),
-                                   list + grid.End(i), use, true, detLimit);
-        const Vec2 gy = GradientAt(kernel, v0, x.data(), uy.data(), i, list + grid.Begin(i),
-                                   list + grid.End(i), use, true, detLimit);
+        const auto [gx, gy] = VectorGradientAt(kernel, v0, x.data(), u.data(), i,
+                                               list + grid.Begin(i), list + grid.End(i), use, true,
+                                               detLimit);
         dr[i] = d;
         du[i] = Vec2(gx.dot(d), gy.dot(d));
         if (taylorC) {

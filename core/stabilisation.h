@@ -47,7 +47,6 @@ class Stabilisation {
 
     std::vector<Vec2> du;                      ///< m/s, velocity change (DS, shifting)
     std::vector<Vec2> gradShift, gradC, dr;    ///< shifting: tensile and plain grad C, 1/m; m
-    std::vector<Real> ux, uy;                  ///< m/s, velocity components (their gradients)
     std::vector<Real> dc;                      ///< 1, shifting's correction of C
     std::vector<std::uint8_t> zone, zoneNext;  ///< near-surface marks
 };
