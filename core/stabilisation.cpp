@@ -100,13 +100,13 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 /// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
 /// the wall), D = A h |u_i| dt (Skillen et al. 2013), |dr| <= shifting_max d0. Particles
 /// flagged free-surface are not shifted (scheme.shifting_surface = fixed) or, like their fluid
-/// neighbours, keep only the part tangential to the surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
-/// neighbours so that a tangential irregularity does not tilt it). The velocity follows to
-/// first order, u_i += (dr . grad) u_i with the GC gradient. Where the density interface is
-/// sharp (|grad rho| h > shifting_interface_threshold rho0) the part along grad rho is removed
-/// too (scheme.shifting_interface). C is Taylor-corrected the same way (within the range of
-/// its neighbours, the corrections rescaled to sum to zero, so the sediment total is exact)
-/// and rho follows it (scheme.shifting_concentration).
+/// neighbours, keep only the part tangential to the surface, with the normal -sum_j W_ij grad C_j /
+/// |...| (smoothed over the fluid neighbours so that a tangential irregularity does not tilt it).
+/// The velocity follows to first order, u_i += (dr . grad) u_i with the GC gradient. Where the
+/// density interface is sharp (|grad rho| h > shifting_interface_threshold rho0) the part along
+/// grad rho is removed too (scheme.shifting_interface). C is Taylor-corrected the same way (within
+/// the range of its neighbours, the corrections rescaled to sum to zero, so the sediment total is
+/// exact) and rho follows it (scheme.shifting_concentration).
 void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
@@ -178,9 +178,9 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             }
         }
         const auto use = [&](std::int32_t j) { return IsSolvedType(type[j]); };
-        const auto [gx, gy] = VectorGradientAt(kernel, v0, x.data(), u.data(), i,
-                                               list + grid.Begin(i), list + grid.End(i), use, true,
-                                               detLimit);
+        const auto [gx, gy] =
+            VectorGradientAt(kernel, v0, x.data(), u.data(), i, list + grid.Begin(i),
+                             list + grid.End(i), use, true, detLimit);
         dr[i] = d;
         du[i] = Vec2(gx.dot(d), gy.dot(d));
         if (taylorC) {
