@@ -4,6 +4,7 @@
 /// neighbours take part; pairs at or beyond the kernel support are skipped.
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "kernel.h"
 
@@ -55,15 +56,14 @@ T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Vec2*
     return sum;
 }
 
-/// Gradient of f at i: sum_j V0 s_ij (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1}
-/// when gc is set (isph.md §9.3), M_i = -sum_j V0 (W'/r) r_ji (x) r_ji. Falls back to the
-/// plain sum when M_i is ill-conditioned (det M_i <= detLimit) or has fewer than 6
-/// neighbours (§9.5). s_ij = pairScale(j) (e.g. 2 / (rho_i + rho_j)); 1 for a plain gradient.
-template <class Use, class Scale>
-Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
-                const std::int32_t* begin, const std::int32_t* end, Use use, bool gc, Real detLimit,
-                Scale pairScale) {
-    Vec2 grad = Vec2::Zero();
+/// The neighbour loop of the GC gradients: visit(j, w, r_ji) for every used neighbour j within
+/// the support (grad_i W = -w r_ji), with M_i = -sum_j V0 w r_ji (x) r_ji summed alongside.
+/// Returns whether to premultiply by L_i = M_i^{-1} (into l): gc is set and M_i is well
+/// conditioned (det M_i > detLimit) with at least 6 neighbours (isph.md §9.3, §9.5).
+template <class Use, class Visit>
+bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Vec2* x, std::size_t i,
+                    const std::int32_t* begin, const std::int32_t* end, Use use, bool gc,
+                    Real detLimit, Visit visit, Mat2& l) {
     Mat2 m = Mat2::Zero();
     int count = 0;
     const Real re = k.Support();
@@ -72,12 +72,29 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, 
         const Vec2 rji = x[*p] - x[i];
         const Real r = rji.norm();
         if (r >= re) continue;
-        const Real w = k.dWOverR(r);  // grad_i W = -w r_ji
-        grad -= v0 * pairScale(*p) * (f[*p] - f[i]) * w * rji;
+        const Real w = k.dWOverR(r);
+        visit(*p, w, rji);
         m -= v0 * w * rji * rji.transpose();
         ++count;
     }
-    if (gc && count >= 6 && m.determinant() > detLimit) return m.inverse() * grad;
+    if (!(gc && count >= 6 && m.determinant() > detLimit)) return false;
+    l = m.inverse();
+    return true;
+}
+
+/// Gradient of f at i: sum_j V0 s_ij (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1}
+/// when gc is set and M_i is well conditioned (GcNeighbourSum; the plain sum otherwise).
+/// s_ij = pairScale(j) (e.g. 2 / (rho_i + rho_j)); 1 for a plain gradient.
+template <class Use, class Scale>
+Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
+                const std::int32_t* begin, const std::int32_t* end, Use use, bool gc, Real detLimit,
+                Scale pairScale) {
+    Vec2 grad = Vec2::Zero();
+    Mat2 l;
+    const auto add = [&](std::int32_t j, Real w, const Vec2& rji) {
+        grad -= v0 * pairScale(j) * (f[j] - f[i]) * w * rji;
+    };
+    if (GcNeighbourSum(k, v0, x, i, begin, end, use, gc, detLimit, add, l)) return l * grad;
     return grad;
 }
 
@@ -88,24 +105,12 @@ std::pair<Vec2, Vec2> VectorGradientAt(const WendlandKernel& k, Real v0, const V
                                        const Vec2* u, std::size_t i, const std::int32_t* begin,
                                        const std::int32_t* end, Use use, bool gc, Real detLimit) {
     Vec2 gx = Vec2::Zero(), gy = Vec2::Zero();
-    Mat2 m = Mat2::Zero();
-    int count = 0;
-    const Real re = k.Support();
-    for (const std::int32_t* p = begin; p != end; ++p) {
-        if (!use(*p)) continue;
-        const Vec2 rji = x[*p] - x[i];
-        const Real r = rji.norm();
-        if (r >= re) continue;
-        const Real w = k.dWOverR(r);  // grad_i W = -w r_ji
-        gx -= v0 * Real(1) * (u[*p].x() - u[i].x()) * w * rji;
-        gy -= v0 * Real(1) * (u[*p].y() - u[i].y()) * w * rji;
-        m -= v0 * w * rji * rji.transpose();
-        ++count;
-    }
-    if (gc && count >= 6 && m.determinant() > detLimit) {
-        const Mat2 l = m.inverse();
-        return {l * gx, l * gy};
-    }
+    Mat2 l;
+    const auto add = [&](std::int32_t j, Real w, const Vec2& rji) {
+        gx -= v0 * Real(1) * (u[j].x() - u[i].x()) * w * rji;
+        gy -= v0 * Real(1) * (u[j].y() - u[i].y()) * w * rji;
+    };
+    if (GcNeighbourSum(k, v0, x, i, begin, end, use, gc, detLimit, add, l)) return {l * gx, l * gy};
     return {gx, gy};
 }
 
