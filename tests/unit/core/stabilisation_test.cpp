@@ -198,3 +198,54 @@ TEST(Stabilisation, ShiftingKeepsParticlesOnTheirSideOfASharpInterface) {
 
 }  // namespace
 }  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// scheme.shifting_surface (density_currents.md §4): the surface row of a thin layer on a floor
+// (a surge tip) is left where it is with "fixed"; with "tangential" the particle at the tip
+// is shifted along the surface towards the tip's end, i.e. ahead, which is what ran the
+// dam-break surge ahead of the experiments.
+TEST(Stabilisation, ShiftingLeavesTheSurfaceRowWhereItIs) {
+    for (const ShiftingSurface mode : {ShiftingSurface::Fixed, ShiftingSurface::Tangential}) {
+        SimulationSettings s;
+        s.particles.spacing = kD0;
+        s.fluidBlocks.push_back({"tip", Vec2(0, 0), Vec2(0.1, 0.03), 1000.0});
+        s.walls.push_back({"floor", {Vec2(-0.05, 0), Vec2(0.2, 0)}, true});
+        s.scheme.ds = false;
+        s.scheme.shifting = true;
+        s.scheme.shiftingSurface = mode;
+        testing::StageSetup setup(s);
+        ParticleArrays& p = setup.p;
+        // The top row and the two columns at either end are the free surface.
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid) continue;
+            p.u[i] = Vec2(0.5, 0);
+            p.surface[i] = p.x[i].y() > 0.02 || p.x[i].x() < 0.02 || p.x[i].x() > 0.08;
+        }
+        const std::size_t tip = setup.FluidNearest(Vec2(0.095, 0.025));
+        const ParticleArrays before = p;
+        Stabilisation st;
+        st.Shift(setup.Context(), p, 1e-2);
+        Real surfaceMove = 0, interiorMove = 0;
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid) continue;
+            const Real move = (p.x[i] - before.x[i]).norm();
+            Real& largest = before.surface[i] ? surfaceMove : interiorMove;
+            largest = std::max(largest, move);
+            if (mode == ShiftingSurface::Fixed && before.surface[i]) {
+                EXPECT_EQ(p.x[i], before.x[i]) << i;
+                EXPECT_EQ(p.u[i], before.u[i]) << i;
+            }
+        }
+        if (mode == ShiftingSurface::Fixed) {
+            EXPECT_EQ(surfaceMove, 0);
+            EXPECT_GT(interiorMove, 0);  // the row below still shifts
+        } else {
+            EXPECT_GT(p.x[tip].x(), before.x[tip].x());  // the tip particle goes ahead
+        }
+    }
+}
+
+}  // namespace
+}  // namespace nigori
