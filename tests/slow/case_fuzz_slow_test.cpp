@@ -51,14 +51,9 @@ constexpr std::uint64_t CheckpointShardMutants = 500;
 
 TEST_P(CheckpointFuzzShard, NoMutantCrashesOrHangs) {
     replaytest::TempDir dir;
-    const fs::path casePath = dir / "tank.toml";
-    replaytest::WriteFile(casePath, replaytest::SmallHydrostaticToml());
-    const fs::path run = dir / "base";
-    const replaytest::Command c = replaytest::RunNigori(
-        {"run", casePath.string(), "-o", run.string(), "--until", "0.02", "-q", "--threads", "1"},
-        dir / "base.log");
-    ASSERT_EQ(c.exitCode, 0) << c.output;
-    const std::string newest = "checkpoint_0000000020.ckpt";
+    const fs::path run = replaytest::SmallHydrostaticRun(dir);
+    const std::string newest = replaytest::SmallRunNewestCheckpoint;
+    ASSERT_TRUE(fs::exists(run / "checkpoints" / newest));
     const fuzz::CheckpointMutator mutator(replaytest::ReadFile(run / "checkpoints" / newest),
                                           CaseKeys());
     const fs::path work = dir / "work";

@@ -2,10 +2,8 @@
 #include "io/diagnostics_writer.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,13 +15,15 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/file_size_limit.h"
+
 namespace nigori {
 namespace {
 
 namespace fs = std::filesystem;
 
 fs::path TempFile(const std::string& name) {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     return fs::temp_directory_path() /
            (std::string("nigori_io_") + info->name() + "_" + std::to_string(getpid()) + "_" + name);
 }
@@ -166,23 +166,16 @@ TEST(DiagnosticsWriter, AFailedWriteLeavesNoPartialRow) {
     std::string block;
     for (int k = 20; k < 40; ++k) block += std::to_string(k) + ",2.5\n";
 
-    struct sigaction ignore {
-    }, previous{};
-    ignore.sa_handler = SIG_IGN;
-    sigaction(SIGXFSZ, &ignore, &previous);
-    rlimit old{};
-    getrlimit(RLIMIT_FSIZE, &old);
-    rlimit small = old;
-    small.rlim_cur = before.size() + 10;  // 10 bytes of the block fit
-    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
     std::string message;
-    try {
-        DiagnosticsWriter::AppendRows(file, path.string(), block);
-    } catch (const std::runtime_error& e) {
-        message = e.what();
+    {
+        const testing::FileSizeLimit limit(before.size() + 10);  // 10 bytes of the block fit
+        ASSERT_TRUE(limit.Set());
+        try {
+            DiagnosticsWriter::AppendRows(file, path.string(), block);
+        } catch (const std::runtime_error& e) {
+            message = e.what();
+        }
     }
-    setrlimit(RLIMIT_FSIZE, &old);
-    sigaction(SIGXFSZ, &previous, nullptr);
     std::fclose(file);
 
     EXPECT_NE(message.find("cannot write '" + path.string() + "'"), std::string::npos) << message;

@@ -3,10 +3,8 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +13,8 @@
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include "tests/support/file_size_limit.h"
 
 namespace nigori {
 namespace {
@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 class TempDir {
   public:
     TempDir() {
-        const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
         path = fs::temp_directory_path() / (std::string("nigori_io_") + info->test_suite_name() +
                                             "_" + info->name() + "_" + std::to_string(getpid()));
         fs::remove_all(path);
@@ -206,23 +206,16 @@ TEST(FieldWriter, AFailedWriteKeepsEverythingBeforeAndTheNextOneWorks) {
     const std::string index = ReadText(tmp.path / "fields.xmf");
     ASSERT_GT(first.size(), 40000u);
 
-    struct sigaction ignore {
-    }, previous{};
-    ignore.sa_handler = SIG_IGN;
-    sigaction(SIGXFSZ, &ignore, &previous);
-    rlimit old{};
-    getrlimit(RLIMIT_FSIZE, &old);
-    rlimit small = old;
-    small.rlim_cur = first.size() / 4;
-    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
     std::string message;
-    try {
-        writer.Write(b, 0.05, 10);
-    } catch (const std::runtime_error& e) {
-        message = e.what();
+    {
+        const testing::FileSizeLimit limit(first.size() / 4);
+        ASSERT_TRUE(limit.Set());
+        try {
+            writer.Write(b, 0.05, 10);
+        } catch (const std::runtime_error& e) {
+            message = e.what();
+        }
     }
-    setrlimit(RLIMIT_FSIZE, &old);
-    sigaction(SIGXFSZ, &previous, nullptr);
 
     const std::string file = (tmp.path / "fields_00000010.h5").string();
     EXPECT_NE(message.find("cannot write '" + file + "'"), std::string::npos) << message;

@@ -48,23 +48,12 @@ TEST(CaseFuzz, LocatedMessages) {
     EXPECT_FALSE(fuzz::Located("no error line at all /tmp/m.toml:3:7\n", p));
 }
 
-/// A small run to t = 0.02 s in dir/base, with checkpoints at steps 10 and 20.
-fs::path SmallRun(const TempDir& dir) {
-    const fs::path casePath = dir / "tank.toml";
-    replaytest::WriteFile(casePath, replaytest::SmallHydrostaticToml());
-    const fs::path run = dir / "base";
-    const replaytest::Command c = replaytest::RunNigori(
-        {"run", casePath.string(), "-o", run.string(), "--until", "0.02", "-q", "--threads", "1"},
-        dir / "base.log");
-    EXPECT_EQ(c.exitCode, 0) << c.output;
-    return run;
-}
+using replaytest::SmallHydrostaticRun;
+constexpr const char* NewestCheckpoint = replaytest::SmallRunNewestCheckpoint;
 
-constexpr const char* NewestCheckpoint = "checkpoint_0000000020.ckpt";
-
-/// The last checkpoint of SmallRun.
+/// The last checkpoint of SmallHydrostaticRun.
 std::string SmallCheckpoint(const TempDir& dir) {
-    return replaytest::ReadFile(SmallRun(dir) / "checkpoints" / NewestCheckpoint);
+    return replaytest::ReadFile(SmallHydrostaticRun(dir) / "checkpoints" / NewestCheckpoint);
 }
 
 TEST(CheckpointFuzz, FittedMutantsPassTheChecksum) {
@@ -166,7 +155,7 @@ TEST(CaseFuzz, FiveHundredMutantsNeitherCrashNorHang) {
 // 60 checkpoint mutants, each given to inspect, branch and resume (tests/slow has 2000).
 TEST(CheckpointFuzz, SixtyMutantsNeitherCrashNorHang) {
     TempDir dir;
-    const fs::path run = SmallRun(dir);
+    const fs::path run = SmallHydrostaticRun(dir);
     ASSERT_TRUE(fs::exists(run / "checkpoints" / NewestCheckpoint));
     const fuzz::CheckpointMutator mutator(
         replaytest::ReadFile(run / "checkpoints" / NewestCheckpoint), CaseKeys());

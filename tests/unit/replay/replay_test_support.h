@@ -138,4 +138,20 @@ inline std::string SmallHydrostaticToml() {
            "[[wall]]\npoints = [[0.0, 0.2], [0.0, 0.0], [0.2, 0.0], [0.2, 0.2]]\n";
 }
 
+/// The newest checkpoint of SmallHydrostaticRun (step 20).
+constexpr const char* SmallRunNewestCheckpoint = "checkpoint_0000000020.ckpt";
+
+/// SmallHydrostaticToml run to t = 0.02 s in dir/base (one thread), with checkpoints at steps
+/// 10 and 20; the run directory.
+inline fs::path SmallHydrostaticRun(const TempDir& dir) {
+    const fs::path casePath = dir / "tank.toml";
+    WriteFile(casePath, SmallHydrostaticToml());
+    const fs::path run = dir / "base";
+    const Command c = RunNigori(
+        {"run", casePath.string(), "-o", run.string(), "--until", "0.02", "-q", "--threads", "1"},
+        dir / "base.log");
+    EXPECT_EQ(c.exitCode, 0) << c.output;
+    return run;
+}
+
 }  // namespace nigori::replaytest
