@@ -47,4 +47,11 @@ double EnergyReport::BudgetError() const {
            double(b.sediment);
 }
 
+double EnergyReport::BuoyantBudgetError() const {
+    const EnergyCounters& b = budget;
+    return (double(b.buoyant0) - now.buoyant) - (now.kinetic - double(b.kinetic0)) -
+           double(b.viscous) - double(b.dsBuoyant) - double(b.shiftingBuoyant) -
+           double(b.otherBuoyant) - double(b.sedimentBuoyant);
+}
+
 }  // namespace nigori

@@ -14,6 +14,12 @@
 /// - ds, shifting, other (the wall guard: moved particles, removed normal velocity, and the
 ///   KE + PE of particles it retires), sediment (settling changing rho and C): -(dKE + dPE)
 ///   across the stage.
+/// The same four stages also book their buoyant work (the *Buoyant counters): -(dKE + dPE_b)
+/// across the stage with the buoyant PE_b = -sum (rho - rho0) d0^2 g . x in place of PE. In a
+/// density current of a few per cent the rho0 part of PE, -rho0 d0^2 g . sum x, is hundreds of
+/// times the released buoyant PE and moves with the particles' mean height (a micrometre of it
+/// is a fifth of a lock exchange's release), so a stabiliser's cost to the current is its
+/// buoyant work; buoyant_budget_error closes the Boussinesq budget with them.
 /// gravity is G itself, the work gravity does on the velocities (positive when the flow
 /// falls). G and the pressure work both hold the fractional step's 1/2 m |g dt|^2 per step
 /// (u* carries g dt that the correction takes back where the pressure balances gravity), so in
@@ -48,9 +54,13 @@ struct EnergyCounters {
     Real kinetic0 = 0;    ///< J/m, KE when the budget started
     Real buoyant0 = 0;    ///< J/m, buoyant PE (MechanicalEnergy::buoyant) when it started
     /// s, simulated time at which the budget started: the start of the lineage, or the state
-    /// restored from a checkpoint older than these counters (format version < 3). < 0: not
+    /// restored from a checkpoint older than these counters (format version < 4). < 0: not
     /// started yet (Simulation::Restore starts it at the restored state).
     Real since = 0;
+    Real dsBuoyant = 0;        ///< J/m, buoyant work of DS (-(dKE + dPE_b) across it)
+    Real shiftingBuoyant = 0;  ///< J/m, buoyant work of particle shifting
+    Real otherBuoyant = 0;     ///< J/m, buoyant work of the wall guard and retirements
+    Real sedimentBuoyant = 0;  ///< J/m, buoyant work of the sediment stage
 };
 
 /// J/m, the mechanical energy of the fluid.
@@ -87,6 +97,11 @@ struct EnergyReport {
     EnergyCounters budget;
     /// J/m, (PE0 - PE) - (KE - KE0) - viscous - ds - shifting - other - sediment.
     double BudgetError() const;
+    /// J/m, the Boussinesq budget: (PE_b0 - PE_b) - (KE - KE0) - viscous - dsBuoyant -
+    /// shiftingBuoyant - otherBuoyant - sedimentBuoyant. It holds the projection's work less
+    /// gravity's work on the rho0 part of the mass (both zero for an incompressible flow in
+    /// fixed walls) and the time error of the move.
+    double BuoyantBudgetError() const;
 };
 
 }  // namespace nigori

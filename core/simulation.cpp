@@ -197,19 +197,26 @@ StepStatus Simulation::Step(Real dtCap) {
     MechanicalEnergy before = MechanicalEnergyNow();
     watch(before.Total(), Stage::Correct);
     energy.pressure += static_cast<Real>(predicted.kineticStar - before.kinetic);
-    // Adds what the stage just run took out of KE + PE to `term`.
-    const auto removed = [&](Real& term) {
+    // Adds what the stage just run took out of KE + PE to `term` and out of KE + PE_b to
+    // `buoyantTerm`.
+    const auto removed = [&](Real& term, Real& buoyantTerm) {
         const MechanicalEnergy after = MechanicalEnergyNow();
         term += static_cast<Real>(before.Total() - after.Total());
+        buoyantTerm +=
+            static_cast<Real>((before.kinetic + before.buoyant) - (after.kinetic + after.buoyant));
         before = after;
     };
     {
         StageTimer t(timers, Stage::Stabilise);
         stabilisation.Apply(ctx, domain, projection.PredictedPositions(), particles, dt,
                             [&](StabilisationPart part) {
-                                removed(part == StabilisationPart::Ds         ? energy.ds
-                                        : part == StabilisationPart::Shifting ? energy.shifting
-                                                                              : energy.other);
+                                if (part == StabilisationPart::Ds) {
+                                    removed(energy.ds, energy.dsBuoyant);
+                                } else if (part == StabilisationPart::Shifting) {
+                                    removed(energy.shifting, energy.shiftingBuoyant);
+                                } else {
+                                    removed(energy.other, energy.otherBuoyant);
+                                }
                             });
     }
     watch(before.Total(), Stage::Stabilise);
@@ -217,7 +224,7 @@ StepStatus Simulation::Step(Real dtCap) {
         StageTimer t(timers, Stage::Sediment);
         sediment.Advance(ctx, particles, dt);
         ctr.sedimentRetired = RetiredVolume();
-        removed(energy.sediment);
+        removed(energy.sediment, energy.sedimentBuoyant);
         watch(before.Total(), Stage::Sediment);
     }
     const StepStatus status = Verdict();

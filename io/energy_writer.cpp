@@ -20,15 +20,17 @@ EnergyWriter::~EnergyWriter() {
 const char* EnergyWriter::Header() {
     return "time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,"
            "other_work,pressure_work,sediment_work,budget_error,gravity_work,budget_start,"
-           "buoyant_potential_energy,buoyant_released";
+           "buoyant_potential_energy,buoyant_released,ds_work_buoyant,shifting_work_buoyant,"
+           "other_work_buoyant,sediment_work_buoyant,buoyant_budget_error";
 }
 
 std::string EnergyWriter::Row(const EnergyReport& r) {
     const EnergyCounters& b = r.budget;
-    return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", r.time, r.now.potential,
-                       r.now.kinetic, b.viscous, b.ds, b.shifting, b.other, b.pressure, b.sediment,
-                       r.BudgetError(), b.gravity, b.since, r.now.buoyant,
-                       double(b.buoyant0) - r.now.buoyant);
+    return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", r.time,
+                       r.now.potential, r.now.kinetic, b.viscous, b.ds, b.shifting, b.other,
+                       b.pressure, b.sediment, r.BudgetError(), b.gravity, b.since, r.now.buoyant,
+                       double(b.buoyant0) - r.now.buoyant, b.dsBuoyant, b.shiftingBuoyant,
+                       b.otherBuoyant, b.sedimentBuoyant, r.BuoyantBudgetError());
 }
 
 void EnergyWriter::Write(const EnergyReport& r) {

@@ -11,15 +11,19 @@ namespace nigori {
 /// Writes rows under the header
 /// `time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,other_work,
 /// pressure_work,sediment_work,budget_error,gravity_work,budget_start,buoyant_potential_energy,
-/// buoyant_released`: time and budget_start in s, every other column in J/m (per metre of
-/// span). The work columns are cumulative since
-/// budget_start (the start of the lineage, or the restored state of a checkpoint older than
-/// the energy counters) and positive where the term takes mechanical energy out of the flow;
-/// gravity_work is the work of gravity on the velocities (positive: put into KE). budget_error
-/// = (PE0 - PE) - (KE - KE0) - viscous - ds - shifting - other - sediment. The buoyant PE is
-/// that of the density differences, -sum (rho - rho0) d0^2 g . x (MechanicalEnergy::buoyant),
-/// buoyant_released its release since budget_start. Values are written
-/// in the shortest form that reads back to the same bits; flushed after every row.
+/// buoyant_released,ds_work_buoyant,shifting_work_buoyant,other_work_buoyant,
+/// sediment_work_buoyant,buoyant_budget_error`: time and budget_start in s, every other column in
+/// J/m (per metre of span). The work columns are cumulative since budget_start (the start of the
+/// lineage, or the restored state of a checkpoint older than the energy counters) and positive
+/// where the term takes mechanical energy out of the flow; gravity_work is the work of gravity on
+/// the velocities (positive: put into KE). budget_error = (PE0 - PE) - (KE - KE0) - viscous - ds -
+/// shifting - other - sediment. The buoyant PE is that of the density differences, -sum (rho -
+/// rho0) d0^2 g . x (MechanicalEnergy::buoyant), buoyant_released its release since budget_start.
+/// The *_buoyant work columns are the same stages' work on KE + buoyant PE, and
+/// buoyant_budget_error = buoyant_released - (KE - KE0) - viscous - the four buoyant works (the
+/// Boussinesq budget of a density current, in which the rho0 part of PE does not drown the
+/// release). Values are written in the shortest form that reads back to the same bits; flushed
+/// after every row.
 class EnergyWriter {
   public:
     /// Creates (truncates) the file, or with append keeps the header and the rows with

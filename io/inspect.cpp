@@ -199,13 +199,16 @@ std::string Text(const std::string& path, const CheckpointSummary& s) {
         k.lastConverged ? "converged" : "not converged", k.sedimentInitial, k.sedimentRetired,
         k.frontPassTime >= 0 ? fmt::format("at t = {} s", k.frontPassTime) : "not yet");
     const EnergyCounters& e = k.energy;
-    out += e.since < 0 ? std::string("energy         none stored (format version < 3)\n")
-                       : fmt::format(
-                             "energy         since t = {} s (J/m): PE0 {}, KE0 {}; removed by "
-                             "viscosity {}, DS {}, shifting {}, other {}, pressure {}, sediment "
-                             "{}; gravity's work {}\n",
-                             e.since, e.potential0, e.kinetic0, e.viscous, e.ds, e.shifting,
-                             e.other, e.pressure, e.sediment, e.gravity);
+    out += e.since < 0
+               ? std::string("energy         none stored (format version < 4)\n")
+               : fmt::format(
+                     "energy         since t = {} s (J/m): PE0 {}, KE0 {}, buoyant PE0 {}; removed "
+                     "by viscosity {}, DS {}, shifting {}, other {}, pressure {}, sediment {}; "
+                     "gravity's work {}; buoyant work of DS {}, shifting {}, other {}, sediment "
+                     "{}\n",
+                     e.since, e.potential0, e.kinetic0, e.buoyant0, e.viscous, e.ds, e.shifting,
+                     e.other, e.pressure, e.sediment, e.gravity, e.dsBuoyant, e.shiftingBuoyant,
+                     e.otherBuoyant, e.sedimentBuoyant);
     if (c.parent) {
         const CheckpointParent& p = *c.parent;
         out +=

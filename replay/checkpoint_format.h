@@ -22,7 +22,8 @@
 ///
 ///   The payload is, in order: the resolved case text (string); the SimulationCounters
 ///   (counters_archive.h; version 2 adds frontPassTime after sedimentRetired, version 3 the energy
-///   budget after that, eleven reals); the state hash and
+///   budget after that, eleven reals, version 4 the four buoyant work terms after those); the
+///   state hash and
 ///   particle count again; the parent (a flag, then checkpoint path, state hash, file hash, time,
 ///   step and the changed keys as (key, from, to) strings); the number of fields, then per State
 ///   field of the registry: name, unit, element type (u8, FieldElement), count (u64) and count *
@@ -45,7 +46,7 @@
 namespace nigori::checkpointformat {
 
 inline constexpr char Magic[8] = {'N', 'I', 'G', 'O', 'R', 'I', 'C', 'K'};
-inline constexpr std::uint32_t Version = 3;
+inline constexpr std::uint32_t Version = 4;
 inline constexpr std::uint32_t OldestReadable = 1;
 
 inline constexpr std::size_t OffsetVersion = 8;

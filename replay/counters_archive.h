@@ -3,7 +3,10 @@
 /// the members up to sedimentRetired; version 2 adds frontPassTime (a version-1 state has
 /// none: -1, the front is looked for again); version 3 adds the energy budget (EnergyCounters,
 /// energy_budget.h: the seven terms, PE0, KE0, buoyant PE0, since; a version-1 or -2 state has
-/// none: since = -1, and Simulation::Restore starts the budget at the restored state).
+/// none: since = -1, and Simulation::Restore starts the budget at the restored state); version
+/// 4 adds the buoyant work of DS, shifting, the wall guard and the sediment stage after since
+/// (a version-3 state has the other terms but not these, so its budget is started again at the
+/// restored state as well: every column of energy.csv then counts from one time).
 ///
 /// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
 /// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
@@ -48,7 +51,7 @@ static_assert(detail::MemberCount<SimulationCounters>() == 10,
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
 
-static_assert(detail::MemberCount<EnergyCounters>() == 11,
+static_assert(detail::MemberCount<EnergyCounters>() == 15,
               "EnergyCounters gained or lost a member: store it in save()/load() of "
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
@@ -56,13 +59,21 @@ static_assert(detail::MemberCount<EnergyCounters>() == 11,
 template <class Archive>
 void save(Archive& ar, const EnergyCounters& e) {
     ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
-       e.kinetic0, e.buoyant0, e.since);
+       e.kinetic0, e.buoyant0, e.since, e.dsBuoyant, e.shiftingBuoyant, e.otherBuoyant,
+       e.sedimentBuoyant);
 }
 
+/// Reads the energy counters of a payload of format version 3 or later.
 template <class Archive>
-void load(Archive& ar, EnergyCounters& e) {
+void LoadEnergyCounters(Archive& ar, EnergyCounters& e, std::uint32_t version) {
     ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
        e.kinetic0, e.buoyant0, e.since);
+    if (version >= 4) {
+        ar(e.dsBuoyant, e.shiftingBuoyant, e.otherBuoyant, e.sedimentBuoyant);
+    } else {
+        e = EnergyCounters{};
+        e.since = -1;  // no buoyant work stored: Simulation::Restore starts the budget again
+    }
 }
 
 template <class Archive>
@@ -72,7 +83,7 @@ void save(Archive& ar, const SimulationCounters& c) {
        c.frontPassTime, c.energy);
 }
 
-/// Reads the counters of a payload of format version `version` (1 to 3).
+/// Reads the counters of a payload of format version `version` (1 to 4).
 template <class Archive>
 void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     std::int32_t iterations = 0;
@@ -83,7 +94,7 @@ void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     if (version >= 2) ar(c.frontPassTime);
     c.energy = EnergyCounters{};
     c.energy.since = -1;  // no budget stored: Simulation::Restore starts one
-    if (version >= 3) ar(c.energy);
+    if (version >= 3) LoadEnergyCounters(ar, c.energy, version);
     if (converged > 1) throw std::runtime_error("counters: lastConverged is not 0 or 1");
     c.lastIterations = iterations;
     c.lastConverged = converged == 1;

@@ -105,7 +105,7 @@ class EnergyOutput final : public PeriodicOutput {
             run.log->info(
                 "energy.csv: the energy budget of this lineage starts at t = {} s "
                 "(column budget_start: a checkpoint older than the energy counters, "
-                "format version < 3, was continued)",
+                "format version < 4, was continued)",
                 e.since);
     }
     std::string Summary() const override { return "energy.csv"; }

@@ -70,7 +70,10 @@ OUT contains:
                        retired particles), pressure_work, sediment_work; budget_error (PE
                        released - KE gained - viscous, ds, shifting, other, sediment),
                        gravity_work, budget_start (s), buoyant_potential_energy
-                       (-sum (rho - rho0) V g.x) and buoyant_released (since budget_start)
+                       (-sum (rho - rho0) V g.x), buoyant_released (since budget_start),
+                       ds_work_buoyant, shifting_work_buoyant, other_work_buoyant,
+                       sediment_work_buoyant (the same stages' work on KE + buoyant PE) and
+                       buoyant_budget_error (the Boussinesq budget of a density current)
   front.csv            with a current_front probe, at the diagnostics times: time, t_f (time
                        since the front reached diagnostics.front_reference_x; empty before),
                        x_front (m)

@@ -152,6 +152,13 @@ TEST(EnergyBudget, WithoutGravityTheBudgetErrorIsThePressureWork) {
     EXPECT_NE(e.budget.ds, 0);
     EXPECT_NE(e.budget.shifting, 0);
     EXPECT_NEAR(e.BudgetError(), e.budget.pressure, 1e-9 * e.budget.kinetic0);
+    // No gravity, no PE of either kind: the buoyant work of each stage is its work.
+    EXPECT_EQ(e.now.buoyant, 0);
+    EXPECT_EQ(e.budget.dsBuoyant, e.budget.ds);
+    EXPECT_EQ(e.budget.shiftingBuoyant, e.budget.shifting);
+    EXPECT_EQ(e.budget.otherBuoyant, e.budget.other);
+    EXPECT_EQ(e.budget.sedimentBuoyant, e.budget.sediment);
+    EXPECT_NEAR(e.BuoyantBudgetError(), e.BudgetError(), 1e-12 * e.budget.kinetic0);
 }
 
 /// Still water without viscosity: the predictor adds exactly g dt, so no viscous work.

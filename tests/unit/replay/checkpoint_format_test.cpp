@@ -389,13 +389,41 @@ TEST(ReplayCheckpointFormatFixture, Version2FixtureStartsTheEnergyBudget) {
     EXPECT_EQ(e.viscous, 0);
     EXPECT_EQ(e.pressure, 0);
     EXPECT_EQ(sim.Energy().BudgetError(), 0);
-    // Written again, it is a version-3 checkpoint with the budget.
+    // Written again, it is a checkpoint of the current version with the budget.
     const Checkpoint again =
         DecodeCheckpoint(EncodeCheckpoint(CaptureCheckpoint(sim, c.caseText)), path);
     EXPECT_EQ(again.formatVersion, CheckpointFormatVersion);
     EXPECT_EQ(again.counters.energy.since, Real(0.003));
     sim.Step();
     EXPECT_GT(sim.Counters().energy.gravity, 0);
+}
+
+/// A checkpoint of format version 3, with the energy budget but not its buoyant work terms:
+/// it loads with the state intact, and restored it starts the budget again at its own state,
+/// so every column of energy.csv counts from one time.
+TEST(ReplayCheckpointFormatFixture, Version3FixtureStartsTheEnergyBudgetAgain) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    const std::string path =
+        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v3.ckpt";
+    const Checkpoint c = ReadCheckpointFile(path);
+    EXPECT_EQ(c.formatVersion, 3u);
+    EXPECT_EQ(c.counters.step, 3);
+    EXPECT_EQ(c.counters.time, Real(0.003));
+    EXPECT_TRUE(Contains(c.caseText, "name = \"format_v3_fixture\""));
+    EXPECT_LT(c.counters.energy.since, 0);  // the version-3 terms are dropped with the rest
+    Simulation sim(LoadCaseString(c.caseText, path).sim);
+    const std::string hash = HashText(c.stateHash);
+    RestoreCheckpoint(c, sim, path);
+    EXPECT_EQ(HashText(sim.StateHash()), hash);
+    const EnergyCounters& e = sim.Counters().energy;
+    EXPECT_EQ(e.since, Real(0.003));
+    EXPECT_EQ(e.viscous, 0);
+    EXPECT_EQ(e.dsBuoyant, 0);
+    EXPECT_EQ(sim.Energy().BuoyantBudgetError(), 0);
+    const Checkpoint again =
+        DecodeCheckpoint(EncodeCheckpoint(CaptureCheckpoint(sim, c.caseText)), path);
+    EXPECT_EQ(again.formatVersion, CheckpointFormatVersion);
+    EXPECT_EQ(again.counters.energy.since, Real(0.003));
 }
 
 /// Random single and multiple byte flips and truncations (and both): every one is rejected

@@ -270,13 +270,13 @@ TEST_F(ReplayCli, ResumeFromAMiddleCheckpointContinuesEnergyCsvExactly) {
     EXPECT_GE(std::count(energy.begin(), energy.end(), '\n'), 5);
 }
 
-/// A branch from a checkpoint of format version 2 (no energy counters) starts the budget at its
-/// state: budget_start is its time in every row, and run.log says so.
-TEST_F(ReplayCli, BranchFromAVersion2CheckpointStartsTheEnergyBudgetThere) {
+/// A branch from a checkpoint of format version 2 (no energy counters) or 3 (no buoyant work
+/// terms) starts the budget at its state: budget_start is its time in every row, and run.log
+/// says so.
+void ExpectBranchStartsTheEnergyBudget(const fs::path& dir, const char* fixtureName) {
     const std::string fixture =
-        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v2.ckpt";
-    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
-    const fs::path branch = dir / "from_v2";
+        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/" + fixtureName;
+    const fs::path branch = dir / fixtureName;
     ASSERT_EQ(BranchRun(fixture, {}, Options(branch, 0.006)), ExitOk);
     const std::string energy = ReadFile(branch / "energy.csv");
     std::istringstream in(energy);
@@ -288,14 +288,25 @@ TEST_F(ReplayCli, BranchFromAVersion2CheckpointStartsTheEnergyBudgetThere) {
         std::vector<std::string> cells;
         std::istringstream row(line);
         for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-        ASSERT_EQ(cells.size(), 14u) << line;
-        EXPECT_EQ(cells[11], "0.003") << line;                    // budget_start
-        EXPECT_EQ(cells[9], rows == 1 ? "0" : cells[9]) << line;  // no error at the start
+        ASSERT_EQ(cells.size(), 19u) << line;
+        EXPECT_EQ(cells[11], "0.003") << line;                      // budget_start
+        EXPECT_EQ(cells[9], rows == 1 ? "0" : cells[9]) << line;    // no error at the start
+        EXPECT_EQ(cells[18], rows == 1 ? "0" : cells[18]) << line;  // nor a buoyant one
     }
     EXPECT_GE(rows, 2);
     EXPECT_TRUE(Contains(ReadFile(branch / "run.log"),
                          "energy budget of this lineage starts at "
                          "t = 0.003 s"));
+}
+
+TEST_F(ReplayCli, BranchFromAVersion2CheckpointStartsTheEnergyBudgetThere) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    ExpectBranchStartsTheEnergyBudget(dir.path, "checkpoint_v2.ckpt");
+}
+
+TEST_F(ReplayCli, BranchFromAVersion3CheckpointStartsTheEnergyBudgetThere) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    ExpectBranchStartsTheEnergyBudget(dir.path, "checkpoint_v3.ckpt");
 }
 
 TEST_F(ReplayCli, BranchWithChangedPhysicsRecordsTheChangeAndTheTree) {
