@@ -59,15 +59,30 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
 
 /// A PPE row for each non-surface fluid particle (extrapolated walls) or fluid and wall
 /// particle (ppe_rows), in index order; the others that carry a pressure get p = 0 (Dirichlet,
-/// isph.md §4.3, or not yet extrapolated).
+/// isph.md §4.3, or not yet extrapolated). Fluid enclosed by walls has no free surface and the
+/// PPE no Dirichlet row, so the pressure is defined up to a constant only (a singular
+/// matrix): the highest fluid particle (the first in index order among equals) is then held
+/// at p = 0, which fixes the constant as a one-particle free surface would. Still water stays
+/// at rest so (Hydrostatic.ClosedBoxWithoutFreeSurfaceStaysAtRest); in a flow the small excess
+/// of the discrete source, which a closed PPE cannot balance, passes through that particle
+/// (docs/research/b8-lock-exchange: the lock exchange under a lid stops at t = 1.3 s at 1 cm).
+/// Periodic and closed flows need a compatible source first (issue 17).
 void Projection::NumberRows(bool extrapolate, ParticleArrays& p) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
     unknownIndex.assign(n, -1);
     rowParticle.clear();
+    std::size_t pinned = n;
+    bool anySurface = false;
+    for (std::size_t i = 0; i < n && !anySurface; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        anySurface = p.surface[i] != 0;
+        if (pinned == n || p.x[i].y() > p.x[pinned].y()) pinned = i;
+    }
+    if (anySurface) pinned = n;
     for (std::size_t i = 0; i < n; ++i) {
         const bool candidate = extrapolate ? IsFluidType(type[i]) : IsSolvedType(type[i]);
-        if (candidate && !p.surface[i]) {
+        if (candidate && !p.surface[i] && i != pinned) {
             unknownIndex[i] = static_cast<int>(rowParticle.size());
             rowParticle.push_back(static_cast<std::int32_t>(i));
         } else if (IsSolvedType(type[i]) || IsDummyType(type[i])) {

@@ -36,6 +36,9 @@ std::string DescribeStepStatus(StepStatus s) {
     if (s & TimeStepTooSmall)
         add("the time step fell below time.min_dt (the flow is too violent for this "
             "resolution; lower time.min_dt or refine particles.spacing)");
+    if (s & FluidLost)
+        add("every fluid particle has left the domain (the step before blew up; lower "
+            "time.cfl or time.max_dt)");
     return out.empty() ? "ok" : out;
 }
 
@@ -152,6 +155,7 @@ StepStatus Simulation::Step(Real dtCap) {
     if (dt < settings.time.minDt && !(dtCap > 0 && dtCap < settings.time.minDt))
         return TimeStepTooSmall;
     const bool turbulent = settings.turbulence.model != TurbulenceModelKind::None;
+    const bool hadFluid = NumFluid() > 0;
     {
         StageTimer t(timers, Stage::Neighbours);
         BuildStepNeighbours(dt);
@@ -227,7 +231,7 @@ StepStatus Simulation::Step(Real dtCap) {
         removed(energy.sediment, energy.sedimentBuoyant);
         watch(before.Total(), Stage::Sediment);
     }
-    const StepStatus status = Verdict();
+    const StepStatus status = Verdict(hadFluid);
     ctr.time += dt;
     ++ctr.step;
     ctr.lastDt = dt;
@@ -235,13 +239,14 @@ StepStatus Simulation::Step(Real dtCap) {
     return status;
 }
 
-StepStatus Simulation::Verdict() const {
+StepStatus Simulation::Verdict(bool hadFluid) const {
     StepStatus status = StepOk;
     // The Krylov solver's own verdict (cap reached or breakdown), confirmed by the true
     // residual (which may exceed the tolerance by rounding when the solver succeeded).
     if (!ctr.lastConverged && ctr.lastResidual > settings.pressure.tolerance)
         status |= PressureNotConverged;
     if (!FluidFinite(particles)) status |= NonFinite;
+    if (hadFluid && NumFluid() == 0) status |= FluidLost;
     return status;
 }
 

@@ -127,7 +127,8 @@ class Simulation {
     /// Starts the energy budget at the current state (PE0, KE0, since = now, terms zero).
     void StartEnergyBudget();
     /// Step status from the PPE verdict and the state's finiteness.
-    StepStatus Verdict() const;
+    /// The step's status bits; hadFluid: the step began with fluid particles.
+    StepStatus Verdict(bool hadFluid) const;
     StageContext Context() const { return StageContext{settings, kernel, grid, ref.d0, ref.detM0}; }
     ProbeContext ProbeCtx() const { return ProbeContext{settings, kernel, ref, domain}; }
 

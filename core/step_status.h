@@ -14,7 +14,13 @@ enum StepStatusBits : std::uint32_t {
     NonFinite = 1u << 1,
     /// dt fell below time.min_dt: the flow is too violent for this resolution.
     TimeStepTooSmall = 1u << 2,
+    /// Every fluid particle has left the domain (the step before blew up): lower time.cfl or
+    /// time.max_dt.
+    FluidLost = 1u << 3,
 };
+
+/// The bits after which a run cannot go on (the state is lost); the others are warnings.
+inline constexpr std::uint32_t FatalStepStatus = NonFinite | TimeStepTooSmall | FluidLost;
 
 using StepStatus = std::uint32_t;
 

@@ -42,7 +42,7 @@ DriveResult Drive(RunContext& run, StepSchedule& schedule,
             ++r.steps;
             r.fluidParticleSteps += sim.NumFluid();
         }
-        if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
+        if ((status & FatalStepStatus) != 0) {
             r.failed = true;
             r.failure = status;
             if (observe) observe(sim, status);

@@ -107,7 +107,7 @@ class RunObserver {
         if (!opt.quiet && !plain) bar = std::make_unique<ProgressBar>(line, tStart, tEnd);
     }
     void operator()(const Simulation& sim, StepStatus status) {
-        if ((status & (NonFinite | TimeStepTooSmall)) != 0) {
+        if ((status & FatalStepStatus) != 0) {
             if (bar) bar->Finish(sim);
             bar.reset();
             const Stage stage = sim.NonFiniteStage();

@@ -81,6 +81,31 @@ TEST(Hydrostatic, BottomPressureIsRhoGHWithoutEcs) {
     ExpectAtRest(r, 1000 * 9.81 * H, H, d0);
 }
 
+/// Fluid filling a box closed by a lid has no free surface: the PPE holds its highest particle
+/// at p = 0 (Projection::NumberRows) and the water stays at rest with the hydrostatic pressure
+/// below it. Without that the matrix is singular and the first step blows the fluid out of the
+/// box.
+TEST(Hydrostatic, ClosedBoxWithoutFreeSurfaceStaysAtRest) {
+    const Real H = 0.2, W = 0.2, d0 = 0.01;
+    SimulationSettings s = testing::Hydrostatic(d0, H, W);
+    s.walls[0].points = {Vec2(0, H), Vec2(0, 0), Vec2(W, 0), Vec2(W, H), Vec2(0, H)};
+    Simulation sim(s);
+    const int fluid = sim.NumFluid();
+    const Settled r = RunToRest(sim, H);
+    // p = 0 at the pinned particle, the top row's centre d0/2 below the lid.
+    const Real rhoGH = 1000 * 9.81 * (H - d0 / 2);
+    std::printf(
+        "closed box: p_bottom %.1f Pa (rho g (H - d0/2) = %.1f), rms %.2f Pa, max|u| "
+        "%.2e m/s\n",
+        r.meanBottom, rhoGH, r.rmsFluctuation, r.maxSpeed);
+    EXPECT_EQ(sim.NumFluid(), fluid);
+    int surface = 0;
+    for (std::size_t i = 0; i < sim.Particles().Size(); ++i)
+        if (sim.Particles().Type(i) == ParticleType::Fluid && sim.Particles().surface[i]) ++surface;
+    EXPECT_EQ(surface, 0);
+    ExpectAtRest(r, rhoGH, H, d0);
+}
+
 /// Fluid particles flagged as free surface after one step.
 int SurfaceCount(const SimulationSettings& s) {
     Simulation sim(s);
