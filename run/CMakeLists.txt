@@ -2,7 +2,7 @@
 # the driver loop, and the run, resume, branch, lineage and render commands over them.
 add_library(nigori_run STATIC run_directory.cpp start.cpp outputs.cpp driver.cpp interrupt.cpp
                               run_log.cpp progress.cpp run.cpp lineage_tree.cpp render_source.cpp
-                              render_command.cpp)
+                              render_command.cpp thread_governor.cpp)
 target_include_directories(nigori_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nigori_run PUBLIC nigori_io nigori_core nigori_case nigori_replay nigori_render
                                         fmt::fmt spdlog::spdlog OpenMP::OpenMP_CXX

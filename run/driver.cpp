@@ -1,10 +1,13 @@
 #include "run/driver.h"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <chrono>
 #include <cmath>
 #include <new>
+
+#include "run/thread_governor.h"
 
 namespace nigori {
 
@@ -16,6 +19,7 @@ DriveResult Drive(RunContext& run, StepSchedule& schedule,
     DriveResult r;
     r.t0 = sim.Time();
     const auto interrupted = [&] { return limits.interrupted && limits.interrupted(); };
+    ThreadGovernor threads(omp_get_max_threads(), omp_get_num_procs());
     while (!interrupted()) {
         const double t = sim.Time();
         if (limits.maxSteps >= 0 && r.steps >= limits.maxSteps) break;
@@ -23,6 +27,7 @@ DriveResult Drive(RunContext& run, StepSchedule& schedule,
         if (limits.stopHere && limits.stopHere()) break;
         const double target = schedule.Next(limits.tEnd);
         const std::int64_t before = sim.StepCount();
+        threads.BeforeStep();
         const auto started = Clock::now();
         StepStatus status = StepOk;
         try {

@@ -12,7 +12,7 @@ set_target_properties(nigori PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINAR
 
 # Benchmark of the time step (tools/bench runs it).
 add_executable(nigori_bench bench.cpp bench_render.cpp)
-target_link_libraries(nigori_bench PRIVATE nigori_case nigori_core nigori_render CLI11::CLI11 fmt::fmt
+target_link_libraries(nigori_bench PRIVATE nigori_case nigori_core nigori_render nigori_run CLI11::CLI11 fmt::fmt
                                            nigori_options nigori_warnings)
 target_compile_definitions(nigori_bench PRIVATE NIGORI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(nigori_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -7,6 +7,9 @@
 // mean PPE iterations.
 #include <fmt/format.h>
 #include <omp.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -15,7 +18,59 @@
 #include "bench_render.h"
 #include "case/case_loader.h"
 #include "core/simulation.h"
+#include "run/thread_governor.h"
 #include "tune_malloc.h"
+
+namespace {
+
+/// --contended: ms per step at 1 thread and at `threads` (0: one per core) with one busy
+/// competitor process, the thread count governed between steps as in a run.
+int Contended(const std::string& casePath, const std::vector<std::string>& sets,
+              const std::vector<int>& columns, int warmup, int steps, int threads) {
+    using namespace nigori;
+    const int many = threads > 0 ? threads : omp_get_num_procs();
+    const pid_t rival = fork();
+    if (rival == 0) {
+        volatile unsigned long spin = 0;
+        for (;;) spin = spin + 1;
+    }
+    fmt::print("one CPU-bound competitor (pid {}) on {} cores\n", rival, omp_get_num_procs());
+    fmt::print("{:>7} {:>14} {:>14} {:>8} {:>22}\n", "fluid", "1 thread ms",
+               fmt::format("{} threads ms", many), "ratio", "ungoverned ms (ratio)");
+    for (int c : columns) {
+        std::vector<std::string> o = sets;
+        o.push_back(fmt::format("particles.spacing={:.17g}", 0.146 / c));
+        const Case cs = LoadCaseFile(casePath, o);
+        double ms[3] = {0, 0, 0};
+        int nf = 0;
+        for (int k = 0; k < 3; ++k) {
+            omp_set_num_threads(k == 0 ? 1 : many);
+            const bool governed = k < 2;
+            Simulation sim(cs.sim);
+            ThreadGovernor governor(k == 0 ? 1 : many, omp_get_num_procs());
+            for (int w = 0; w < warmup; ++w) {
+                if (governed) governor.BeforeStep();
+                sim.Step();
+            }
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int w = 0; w < steps; ++w) {
+                if (governed) governor.BeforeStep();
+                sim.Step();
+            }
+            ms[k] = 1e3 *
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                    steps;
+            nf = sim.NumFluid();
+        }
+        fmt::print("{:>7} {:>14.2f} {:>14.2f} {:>8.2f} {:>14.2f} ({:.2f})\n", nf, ms[0], ms[1],
+                   ms[1] / ms[0], ms[2], ms[2] / ms[0]);
+    }
+    kill(rival, SIGKILL);
+    waitpid(rival, nullptr, 0);
+    return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     using namespace nigori;
@@ -45,6 +100,11 @@ int main(int argc, char** argv) {
     app.add_option("--render-particles", renderParticles,
                    "--render: fluid particles of the synthetic frame");
     app.add_option("--repeat", repeat, "--render: timed frames per mode");
+    bool contended = false;
+    app.add_flag("--contended", contended,
+                 "Time each size with 1 thread and with --threads (default: one per core) while "
+                 "one CPU-bound process competes, threads governed as in nigori run "
+                 "(run/thread_governor.h); prints both and their ratio");
     CLI11_PARSE(app, argc, argv);
     TuneMalloc();
     if (threads > 0) omp_set_num_threads(threads);
@@ -62,6 +122,7 @@ int main(int argc, char** argv) {
         return RenderBench(r);
     }
 
+    if (contended) return Contended(casePath, sets, columns, warmup, steps, threads);
     fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",
                "fluid-steps/s", "ppe-it", "stage seconds (share)");
     double prevMs = 0, prevN = 0;

@@ -351,7 +351,8 @@ CLI::App* AddRunCommand(CLI::App& app, RunArgs& args) {
         ->check(StopTime);
     run->add_option("--threads", args.threads,
                     "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-                    "cores (default)")
+                    "cores (default). Fewer while other processes keep the cores busy (checked "
+                    "four times a second); the results do not depend on the count")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     AddMaxMemory(run, args.maxMemory);
@@ -385,7 +386,8 @@ CLI::App* AddResumeCommand(CLI::App& app, ResumeArgs& args) {
     resume
         ->add_option("--threads", args.threads,
                      "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-                     "cores (default)")
+                     "cores (default). Fewer while other processes keep the cores busy (checked "
+                     "four times a second); the results do not depend on the count")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     AddMaxMemory(resume, args.maxMemory);
@@ -424,7 +426,8 @@ CLI::App* AddBranchCommand(CLI::App& app, BranchArgs& args) {
     branch
         ->add_option("--threads", args.threads,
                      "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-                     "cores (default)")
+                     "cores (default). Fewer while other processes keep the cores busy (checked "
+                     "four times a second); the results do not depend on the count")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     AddMaxMemory(branch, args.maxMemory);

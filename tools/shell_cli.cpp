@@ -66,7 +66,8 @@ CLI::App* AddShellCommand(CLI::App& app, shell::ConsoleOptions& o) {
         ->check(CLI::ExistingFile);
     cmd->add_option("--threads", o.threads,
                     "Number of OpenMP threads (at most four per core); 0: OMP_NUM_THREADS or all "
-                    "cores (default)")
+                    "cores (default). Fewer while other processes keep the cores busy (checked "
+                    "four times a second); the results do not depend on the count")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
     cmd->add_option("--history", o.history,
