@@ -139,5 +139,29 @@ TEST(TimeStep, ANonFiniteStepNamesTheFirstStageThatSawIt) {
     feenableexcept(traps);
 }
 
+/// A step after which no fluid particle is left (all crossed the domain's edge and were
+/// retired) reports FluidLost, a fatal status, with a message that says what to change: a run
+/// must not go on with nothing to simulate.
+TEST(TimeStep, AStepThatLosesAllTheFluidSaysSo) {
+    SimulationSettings s;
+    s.particles.spacing = 0.01;
+    s.fluidBlocks.push_back({"row", Vec2(0, 0), Vec2(0.05, 0.01), 1000.0});
+    s.domain.automatic = false;
+    // The row's centres at y = 0.005; one step of free fall (dt = max_dt = 1 ms) takes them
+    // g dt^2 = 1e-5 m down, across the domain's lower edge.
+    s.domain.lower = Vec2(-1, 0.005 - 5e-6);
+    s.domain.upper = Vec2(1, 1);
+    s.time.maxDt = 1e-3;
+    Simulation sim(s);
+    ASSERT_EQ(sim.NumFluid(), 5);
+    const StepStatus st = sim.Step();
+    EXPECT_EQ(sim.NumFluid(), 0);
+    EXPECT_NE(st & FluidLost, 0u);
+    EXPECT_NE(st & FatalStepStatus, 0u);
+    EXPECT_NE(DescribeStepStatus(st).find("every fluid particle has left the domain"),
+              std::string::npos)
+        << DescribeStepStatus(st);
+}
+
 }  // namespace
 }  // namespace nigori
