@@ -126,8 +126,8 @@ class Simulation {
     void TrackFrontPassage();
     /// Starts the energy budget at the current state (PE0, KE0, since = now, terms zero).
     void StartEnergyBudget();
-    /// Step status from the PPE verdict and the state's finiteness.
-    /// The step's status bits; hadFluid: the step began with fluid particles.
+    /// Step status from the PPE verdict, the state's finiteness and whether fluid is left
+    /// (hadFluid: the step began with fluid particles).
     StepStatus Verdict(bool hadFluid) const;
     StageContext Context() const { return StageContext{settings, kernel, grid, ref.d0, ref.detM0}; }
     ProbeContext ProbeCtx() const { return ProbeContext{settings, kernel, ref, domain}; }

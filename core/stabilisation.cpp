@@ -146,7 +146,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        if (!IsFluidType(type[i])) continue;
+        if (!IsFluidType(type[i]) || (fixedSurface && p.surface[i])) continue;
         const bool nearSurface = near[i] != 0;
         Vec2 nsum = kernel.W(0) * gradC[i];
         for (auto k = grid.Begin(i); k < grid.End(i) && nearSurface; ++k) {
@@ -155,7 +155,6 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             const Real r = (x[j] - x[i]).norm();
             if (r < re) nsum += kernel.W(r) * gradC[j];
         }
-        if (fixedSurface && p.surface[i]) continue;
         const Real diffusion = a * u[i].norm();
         Vec2 d = Vec2::Zero();
         if (!nearSurface) {

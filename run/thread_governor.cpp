@@ -1,6 +1,9 @@
 #include "run/thread_governor.h"
 
 #include <omp.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -69,6 +72,19 @@ void ThreadGovernor::BeforeStep() {
         omp_set_num_threads(use);
         current = use;
     }
+}
+
+BusyProcess::BusyProcess() : pid(fork()) {
+    if (pid == 0) {
+        volatile unsigned long spin = 0;
+        for (;;) spin = spin + 1;
+    }
+}
+
+BusyProcess::~BusyProcess() {
+    if (pid <= 0) return;
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
 }
 
 }  // namespace nigori

@@ -26,7 +26,6 @@ class ThreadGovernor {
     void BeforeStep();
     /// Gives the count asked for back to OpenMP (at the end of a drive).
     ~ThreadGovernor();
-    int Current() const { return current; }
     /// The count for `others` runnable tasks of other processes.
     int CountFor(int others) const;
 
@@ -35,6 +34,20 @@ class ThreadGovernor {
     int previous;  ///< the count the last check allowed
     std::chrono::steady_clock::time_point next{};
     static constexpr std::chrono::milliseconds period{250};
+};
+
+/// A CPU-bound child process for as long as this object lives (the competitor of
+/// `nigori_bench --contended` and of the governor's tests).
+class BusyProcess {
+  public:
+    BusyProcess();
+    ~BusyProcess();
+    BusyProcess(const BusyProcess&) = delete;
+    BusyProcess& operator=(const BusyProcess&) = delete;
+    int Pid() const { return pid; }  ///< < 0 if fork failed
+
+  private:
+    int pid;
 };
 
 }  // namespace nigori

@@ -7,9 +7,6 @@
 // mean PPE iterations.
 #include <fmt/format.h>
 #include <omp.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -29,12 +26,8 @@ int Contended(const std::string& casePath, const std::vector<std::string>& sets,
               const std::vector<int>& columns, int warmup, int steps, int threads) {
     using namespace nigori;
     const int many = threads > 0 ? threads : omp_get_num_procs();
-    const pid_t rival = fork();
-    if (rival == 0) {
-        volatile unsigned long spin = 0;
-        for (;;) spin = spin + 1;
-    }
-    fmt::print("one CPU-bound competitor (pid {}) on {} cores\n", rival, omp_get_num_procs());
+    const BusyProcess rival;
+    fmt::print("one CPU-bound competitor (pid {}) on {} cores\n", rival.Pid(), omp_get_num_procs());
     fmt::print("{:>7} {:>14} {:>14} {:>8} {:>22}\n", "fluid", "1 thread ms",
                fmt::format("{} threads ms", many), "ratio", "ungoverned ms (ratio)");
     for (int c : columns) {
@@ -48,12 +41,9 @@ int Contended(const std::string& casePath, const std::vector<std::string>& sets,
             const bool governed = k < 2;
             Simulation sim(cs.sim);
             ThreadGovernor governor(k == 0 ? 1 : many, omp_get_num_procs());
-            for (int w = 0; w < warmup; ++w) {
-                if (governed) governor.BeforeStep();
-                sim.Step();
-            }
-            const auto t0 = std::chrono::steady_clock::now();
-            for (int w = 0; w < steps; ++w) {
+            auto t0 = std::chrono::steady_clock::now();
+            for (int w = 0; w < warmup + steps; ++w) {
+                if (w == warmup) t0 = std::chrono::steady_clock::now();
                 if (governed) governor.BeforeStep();
                 sim.Step();
             }
@@ -65,8 +55,6 @@ int Contended(const std::string& casePath, const std::vector<std::string>& sets,
         fmt::print("{:>7} {:>14.2f} {:>14.2f} {:>8.2f} {:>14.2f} ({:.2f})\n", nf, ms[0], ms[1],
                    ms[1] / ms[0], ms[2], ms[2] / ms[0]);
     }
-    kill(rival, SIGKILL);
-    waitpid(rival, nullptr, 0);
     return 0;
 }
 

@@ -367,20 +367,22 @@ TEST(ReplayCheckpointFormatFixture, Version1FixtureStaysReadable) {
                                                "epsilon", "deposit", "acceleration_filtered"}));
 }
 
-/// A checkpoint of format version 2, before the energy budget: it loads, and restored it
-/// starts the budget at its own state (since = its time, PE0 and KE0 of it, no work yet).
-TEST(ReplayCheckpointFormatFixture, Version2FixtureStartsTheEnergyBudget) {
-    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
-    const std::string path =
-        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v2.ckpt";
+/// A fixture of an older format `version` without (all) the energy counters: it loads with its
+/// state intact, and restored it starts the budget at its own state (since = its time, PE0 and
+/// KE0 of it, no work yet), which a checkpoint written again carries.
+std::unique_ptr<Simulation> ExpectOldFixtureStartsTheEnergyBudget(const char* file,
+                                                                  std::uint32_t version) {
+    const std::string path = std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/" + file;
     const Checkpoint c = ReadCheckpointFile(path);
-    EXPECT_EQ(c.formatVersion, 2u);
+    EXPECT_EQ(c.formatVersion, version);
     EXPECT_EQ(c.counters.step, 3);
-    EXPECT_EQ(HashText(c.stateHash), "5ec60a5d2fd685e3");
-    EXPECT_LT(c.counters.energy.since, 0);  // none stored
-    Simulation sim(LoadCaseString(c.caseText, path).sim);
+    EXPECT_EQ(c.counters.time, Real(0.003));
+    EXPECT_TRUE(Contains(c.caseText, fmt::format("name = \"format_v{}_fixture\"", version)));
+    EXPECT_LT(c.counters.energy.since, 0);  // none stored, or the older terms dropped
+    auto owned = std::make_unique<Simulation>(LoadCaseString(c.caseText, path).sim);
+    Simulation& sim = *owned;
     RestoreCheckpoint(c, sim, path);
-    EXPECT_EQ(HashText(sim.StateHash()), "5ec60a5d2fd685e3");
+    EXPECT_EQ(sim.StateHash(), c.stateHash);
     const EnergyCounters& e = sim.Counters().energy;
     EXPECT_EQ(e.since, Real(0.003));
     EXPECT_EQ(e.potential0, static_cast<Real>(sim.MechanicalEnergyNow().potential));
@@ -388,42 +390,31 @@ TEST(ReplayCheckpointFormatFixture, Version2FixtureStartsTheEnergyBudget) {
     EXPECT_GT(e.kinetic0, 0);
     EXPECT_EQ(e.viscous, 0);
     EXPECT_EQ(e.pressure, 0);
+    EXPECT_EQ(e.dsBuoyant, 0);
     EXPECT_EQ(sim.Energy().BudgetError(), 0);
+    EXPECT_EQ(sim.Energy().BuoyantBudgetError(), 0);
     // Written again, it is a checkpoint of the current version with the budget.
     const Checkpoint again =
         DecodeCheckpoint(EncodeCheckpoint(CaptureCheckpoint(sim, c.caseText)), path);
     EXPECT_EQ(again.formatVersion, CheckpointFormatVersion);
     EXPECT_EQ(again.counters.energy.since, Real(0.003));
-    sim.Step();
-    EXPECT_GT(sim.Counters().energy.gravity, 0);
+    return owned;
 }
 
-/// A checkpoint of format version 3, with the energy budget but not its buoyant work terms:
-/// it loads with the state intact, and restored it starts the budget again at its own state,
-/// so every column of energy.csv counts from one time.
+/// Format version 2, before the energy budget.
+TEST(ReplayCheckpointFormatFixture, Version2FixtureStartsTheEnergyBudget) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    const auto sim = ExpectOldFixtureStartsTheEnergyBudget("checkpoint_v2.ckpt", 2);
+    EXPECT_EQ(HashText(sim->StateHash()), "5ec60a5d2fd685e3");
+    sim->Step();
+    EXPECT_GT(sim->Counters().energy.gravity, 0);
+}
+
+/// Format version 3, with the energy budget but not its buoyant work terms: the budget starts
+/// again, so every column of energy.csv counts from one time.
 TEST(ReplayCheckpointFormatFixture, Version3FixtureStartsTheEnergyBudgetAgain) {
     if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
-    const std::string path =
-        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v3.ckpt";
-    const Checkpoint c = ReadCheckpointFile(path);
-    EXPECT_EQ(c.formatVersion, 3u);
-    EXPECT_EQ(c.counters.step, 3);
-    EXPECT_EQ(c.counters.time, Real(0.003));
-    EXPECT_TRUE(Contains(c.caseText, "name = \"format_v3_fixture\""));
-    EXPECT_LT(c.counters.energy.since, 0);  // the version-3 terms are dropped with the rest
-    Simulation sim(LoadCaseString(c.caseText, path).sim);
-    const std::string hash = HashText(c.stateHash);
-    RestoreCheckpoint(c, sim, path);
-    EXPECT_EQ(HashText(sim.StateHash()), hash);
-    const EnergyCounters& e = sim.Counters().energy;
-    EXPECT_EQ(e.since, Real(0.003));
-    EXPECT_EQ(e.viscous, 0);
-    EXPECT_EQ(e.dsBuoyant, 0);
-    EXPECT_EQ(sim.Energy().BuoyantBudgetError(), 0);
-    const Checkpoint again =
-        DecodeCheckpoint(EncodeCheckpoint(CaptureCheckpoint(sim, c.caseText)), path);
-    EXPECT_EQ(again.formatVersion, CheckpointFormatVersion);
-    EXPECT_EQ(again.counters.energy.since, Real(0.003));
+    ExpectOldFixtureStartsTheEnergyBudget("checkpoint_v3.ckpt", 3);
 }
 
 /// Random single and multiple byte flips and truncations (and both): every one is rejected

@@ -4,9 +4,6 @@
 
 #include <gtest/gtest.h>
 #include <omp.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <thread>
@@ -30,21 +27,17 @@ TEST(ThreadGovernor, UsesTheCoresOthersLeaveFreeAndNoMoreThanAsked) {
 
 TEST(ThreadGovernor, SeesABusyCompetitor) {
     ASSERT_GE(OtherRunnableTasks(), 0) << "/proc/stat or /proc/self/task unreadable";
-    const pid_t rival = fork();
-    ASSERT_GE(rival, 0);
-    if (rival == 0) {
-        volatile unsigned long spin = 0;
-        for (;;) spin = spin + 1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    // The competitor is always runnable: every reading counts it (and maybe others).
     int least = 1 << 30;
-    for (int k = 0; k < 5; ++k) {
-        least = std::min(least, OtherRunnableTasks());
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    {
+        const BusyProcess rival;
+        ASSERT_GT(rival.Pid(), 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        // The competitor is always runnable: every reading counts it (and maybe others).
+        for (int k = 0; k < 5; ++k) {
+            least = std::min(least, OtherRunnableTasks());
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
     }
-    kill(rival, SIGKILL);
-    waitpid(rival, nullptr, 0);
     EXPECT_GE(least, 1);
 }
 
