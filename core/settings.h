@@ -76,9 +76,13 @@ struct FluidSettings {
 struct TimeSettings {
     Real end = 1.0;              ///< s; case key time.end
     Real cfl = 0.1;              ///< 1; case key time.cfl (isph.md §13)
-    Real maxDt = 1.0e-3;         ///< s; case key time.max_dt
+    Real maxDt = 4.0e-3;         ///< s; case key time.max_dt
     Real minDt = 1.0e-8;         ///< s; case key time.min_dt
     Real viscousNumber = 0.125;  ///< 1; case key time.viscous_number
+    /// 1; case key time.gravity_number: dt <= gravity_number sqrt(d0 / |g|). Water at rest
+    /// under a free surface is unstable above about 0.11 (d0 = 1 cm and 5 mm): the noise
+    /// grows until DS or a blow-up stops it (docs/research/b8-lock-exchange, the still tank).
+    Real gravityNumber = 0.09;
 };
 
 /// HL normalisation kappa_HL (isph.md §7.3, uncertainty register §16.2).

@@ -119,7 +119,8 @@ int Simulation::NumFluid() const {
                                        static_cast<std::uint8_t>(ParticleType::Fluid)));
 }
 
-/// The smallest of the advective limits (CFL and gravity start-up, isph.md §13) and each
+/// The smallest of the advective limits (CFL, gravity start-up and the still surface's
+/// gravity_number sqrt(d0 / g), isph.md §13) and each
 /// model's diffusion limit: the fluid's with nu + nu_t,max (the turbulence model's eddy
 /// viscosity from the state, so that a restart takes the same step) and the sediment's.
 Real Simulation::StableTimeStep() const {
@@ -132,7 +133,8 @@ Real Simulation::StableTimeStep() const {
     Real dt = t.maxDt;
     if (umax > 0) dt = std::min(dt, t.cfl * d0 / umax);  // CFL (§13)
     const Real g = settings.fluid.gravity.norm();
-    if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));  // gravity start-up
+    if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));        // gravity start-up
+    if (g > 0) dt = std::min(dt, t.gravityNumber * std::sqrt(d0 / g));  // still surface
     const Real nutMax = turbulence->MaxEddyViscosity(settings.turbulence, particles);
     dt = std::min(dt, DiffusionTimeStep(t, kernel, settings.fluid.nu + nutMax));
     dt = std::min(dt, sediment.TimeStepLimit(settings, kernel, nutMax));

@@ -20,6 +20,10 @@ void AddTimeKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("time.viscous_number", "", GreaterThan(0),
                           "viscous limit: dt <= viscous_number * h^2 / nu",
                           NIGORI_FIELD(c.sim.time.viscousNumber)));
+    keys.push_back(Number("time.gravity_number", "", GreaterThan(0),
+                          "free-surface limit: dt <= gravity_number * sqrt(d0 / |g|); still water "
+                          "grows noise above about 0.11",
+                          NIGORI_FIELD(c.sim.time.gravityNumber)));
 }
 
 void FinishTime(const Case& c, const KeyContext& ctx) {

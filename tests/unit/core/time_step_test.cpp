@@ -59,6 +59,7 @@ Real InlineLimit(const Simulation& sim) {
     if (umax > 0) dt = std::min(dt, s.time.cfl * d0 / umax);
     const Real g = s.fluid.gravity.norm();
     if (g > 0) dt = std::min(dt, std::sqrt(2 * s.time.cfl * d0 / g));
+    if (g > 0) dt = std::min(dt, s.time.gravityNumber * std::sqrt(d0 / g));
     Real diffusivity = s.fluid.nu + nutMax;
     if (sim.HasSediment())
         diffusivity = std::max(diffusivity, nutMax / s.turbulence.sigmaK + s.sediment.diffusivity);
@@ -161,6 +162,23 @@ TEST(TimeStep, AStepThatLosesAllTheFluidSaysSo) {
     EXPECT_NE(DescribeStepStatus(st).find("every fluid particle has left the domain"),
               std::string::npos)
         << DescribeStepStatus(st);
+}
+
+}  // namespace
+}  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// Water at rest under a free surface: only the gravity rule bounds the step
+// (docs/research/b8-lock-exchange, the still tank is unstable above gravity_number 0.11).
+TEST(TimeStep, StillWaterStepsAtTheGravityNumber) {
+    SimulationSettings s = nigori::testing::Hydrostatic(0.01, 0.2, 0.2);
+    s.time.maxDt = 1;
+    s.fluid.nu = 0;
+    Simulation sim(s);
+    EXPECT_EQ(sim.StableTimeStep(), s.time.gravityNumber * std::sqrt(Real(0.01) / Real(9.81)));
+    EXPECT_NEAR(sim.StableTimeStep(), 2.87e-3, 0.01e-3);
 }
 
 }  // namespace

@@ -132,7 +132,7 @@ inline std::string SmallHydrostaticToml() {
     return "schema_version = 1\n"
            "name = \"small_tank\"\n"
            "[particles]\nspacing = 0.02\n"
-           "[time]\nend = 1.0\n"
+           "[time]\nend = 1.0\nmax_dt = 0.001\n"  // 1 ms steps: checkpoints at steps 10, 20
            "[output]\ncheckpoint_every = 0.01\n"
            "[[fluid]]\nbox = [0.0, 0.0, 0.2, 0.1]\n"
            "[[wall]]\npoints = [[0.0, 0.2], [0.0, 0.0], [0.2, 0.0], [0.2, 0.2]]\n";

@@ -30,9 +30,9 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "3aeb7804987f10ee";
+    static constexpr const char* turbidRun = "1e44335a9511b78e";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "f1d3c699728130c4";
+    static constexpr const char* turbidBranch = "0cab16fca4ea28f5";
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
     static constexpr const char* lockRun = "938a73ec167694a5";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
