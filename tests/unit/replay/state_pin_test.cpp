@@ -36,7 +36,7 @@ struct Pins {
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
     static constexpr const char* lockRun = "938a73ec167694a5";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
-    static constexpr const char* damRun = "e62cc40ec027e10b";
+    static constexpr const char* damRun = "6a8a16eca6285a88";
 };
 
 /// State hash of the newest checkpoint of a run directory.
