@@ -22,6 +22,20 @@ TEST(TimeStep, EvenOutTowardsAStop) {
     EXPECT_EQ(EvenOut(1e-3, 1e-3), 1e-3);
     EXPECT_EQ(EvenOut(1e-3, 1.5e-3), 0.75e-3);  // two equal steps instead of a sliver
     EXPECT_EQ(EvenOut(1e-3, 2e-3), 1e-3);
+    // The fewest equal steps to the stop: 0.1 s at most 1.953125 ms apart is 52 steps.
+    EXPECT_EQ(EvenOut(0.001953125, 0.1), 0.1 / 52);
+    EXPECT_EQ(EvenOut(1e-3, 0.01), 0.01 / 10);  // a whole number of steps away, up to rounding
+    EXPECT_EQ(EvenOut(1e-3, 0.01 * (1 + 1e-12)), 0.01 * (1 + 1e-12) / 10);
+    EXPECT_EQ(EvenOut(1e-3, 0.0101), 0.0101 / 11);
+    // Steps taken one after another land on the stop in that number of steps.
+    Real clock = 0;
+    int n = 0;
+    while (clock < 0.1 && n < 100) {
+        clock += EvenOut(0.00287, 0.1 - clock);
+        ++n;
+    }
+    EXPECT_EQ(n, 35);
+    EXPECT_NEAR(clock, 0.1, 1e-15);
     const WendlandKernel k(0.012);
     TimeSettings t;
     EXPECT_EQ(DiffusionTimeStep(t, k, 1e-6), t.viscousNumber * k.H() * k.H() / 1e-6);
