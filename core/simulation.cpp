@@ -133,8 +133,10 @@ Real Simulation::StableTimeStep() const {
     Real dt = t.maxDt;
     if (umax > 0) dt = std::min(dt, t.cfl * d0 / umax);  // CFL (§13)
     const Real g = settings.fluid.gravity.norm();
-    if (g > 0) dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));        // gravity start-up
-    if (g > 0) dt = std::min(dt, t.gravityNumber * std::sqrt(d0 / g));  // still surface
+    if (g > 0) {
+        dt = std::min(dt, std::sqrt(2 * t.cfl * d0 / g));        // gravity start-up
+        dt = std::min(dt, t.gravityNumber * std::sqrt(d0 / g));  // still surface
+    }
     const Real nutMax = turbulence->MaxEddyViscosity(settings.turbulence, particles);
     dt = std::min(dt, DiffusionTimeStep(t, kernel, settings.fluid.nu + nutMax));
     dt = std::min(dt, sediment.TimeStepLimit(settings, kernel, nutMax));

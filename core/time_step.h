@@ -20,8 +20,8 @@ inline Real DiffusionTimeStep(const TimeSettings& t, const WendlandKernel& k, Re
 /// stop then has the same length, within a few per cent of dt: the 1/dt and 1/dt^2 terms of
 /// the source (HS at r*, ECS, density relaxation) and DS kick the flow wherever the step
 /// changes, and the old rule (the last two steps halved) put a kick into every output. In a
-/// still tank it left 4.4e-3 m/s at the output times against 6e-6 m/s with equal steps
-/// (docs/research/b8-lock-exchange).
+/// still tank it left max|u| = 4.4e-3 m/s at the output times against 2.7e-5 m/s with equal
+/// steps (docs/research/b8-lock-exchange).
 inline Real EvenOut(Real dt, Real dtCap) {
     if (!(dtCap > 0)) return dt;
     if (dtCap <= dt) return dtCap;
