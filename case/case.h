@@ -62,6 +62,7 @@ struct SlopeTankSettings {
 /// Blocks the loader made (from [slope_tank]); they come last and are not written back.
 struct GeneratedBlocks {
     std::size_t fluid = 0, walls = 0, probes = 0;
+    std::size_t classes = 0;  ///< [[sediment.class]] made by sediment.distribution
 };
 
 /// Frame sizes "WxH" accept 16..16384 px on each side and at most MaxFramePixels in all: the

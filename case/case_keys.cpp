@@ -15,8 +15,9 @@ const std::vector<std::string>& StateTables() {
     // spacing and kernel ratio (lattice, dummy layers), the fluid blocks, the walls, the
     // domain (retirement bounds, neighbour grid) and the slope tank (which makes walls and
     // fluid blocks).
-    static const std::vector<std::string> tables = {"particles", "domain", "fluid", "wall",
-                                                    "slope_tank"};
+    // The grain-size classes make the state's class arrays and split every block's C.
+    static const std::vector<std::string> tables = {"particles", "domain",     "fluid",
+                                                    "wall",      "slope_tank", "sediment.class"};
     return tables;
 }
 
@@ -40,6 +41,7 @@ const std::vector<KeyDef>& Keys() {
         AddFluidBlockKeys(all);
         AddWallBlockKeys(all);
         AddProbeBlockKeys(all);
+        AddSedimentClassBlockKeys(all);
         const auto& state = StateTables();
         for (KeyDef& d : all) {
             // A key of another table may be flagged where it is defined.
@@ -53,7 +55,8 @@ const std::vector<KeyDef>& Keys() {
 }
 
 const std::vector<BlockDef>& Blocks() {
-    static const std::vector<BlockDef> blocks = {FluidBlockDef(), WallBlockDef(), ProbeBlockDef()};
+    static const std::vector<BlockDef> blocks = {FluidBlockDef(), WallBlockDef(), ProbeBlockDef(),
+                                                 SedimentClassBlockDef()};
     return blocks;
 }
 
@@ -63,6 +66,7 @@ void FinishCase(Case& c, const KeyContext& ctx) {
     FinishSlopeTank(c, ctx);
     FinishFluidBlocks(c, ctx);
     FinishProbes(c, ctx);
+    FinishSediment(c, ctx);
 }
 
 }  // namespace nigori::casekeys

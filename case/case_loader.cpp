@@ -56,6 +56,17 @@ const KeyDef* FindKey(const std::string& table, bool inBlock, const std::string&
     return nullptr;
 }
 
+/// The node of a table or block name, dotted for one nested in a table ("sediment.class").
+const toml::node* NodeAt(const toml::table& root, const std::string& name) {
+    const auto dot = name.find('.');
+    if (dot == std::string::npos) {
+        return root.get(name);
+    }
+    const toml::node* head = root.get(name.substr(0, dot));
+    const toml::table* t = head != nullptr ? head->as_table() : nullptr;
+    return t != nullptr ? NodeAt(*t, name.substr(dot + 1)) : nullptr;
+}
+
 /// Whether some key of the table starts with prefix (a subtable of dotted keys, "pickup.").
 bool HasKeysUnder(const std::string& table, bool inBlock, const std::string& prefix) {
     const auto& keys = casekeys::Keys();
@@ -230,7 +241,7 @@ class Loader final : public casekeys::KeyContext {
             ReadKey(d, table, 0, c);
         }
         for (const BlockDef& b : casekeys::Blocks()) {
-            const toml::node* node = root.get(b.table);
+            const toml::node* node = NodeAt(root, b.table);
             if (node == nullptr) {
                 continue;
             }
@@ -338,6 +349,11 @@ class Loader final : public casekeys::KeyContext {
                 parts.push_back(part);
             }
         }
+        // A block nested in a table ("sediment.class.0.d") is one part, as a top-level one.
+        if (parts.size() >= 3 && IsBlockTable(parts[0] + "." + parts[1])) {
+            parts[0] += "." + parts[1];
+            parts.erase(parts.begin() + 1);
+        }
         const KeyDef* def = nullptr;
         std::size_t index = 0;
         const bool indexed = parts.size() == 3 && IsBlockTable(parts[0]) && !parts[1].empty() &&
@@ -380,7 +396,7 @@ class Loader final : public casekeys::KeyContext {
                                const std::string& where, const std::string& path) const {
         toml::table* target = &root;
         if (d.inBlock) {
-            toml::node* node = root.get(d.table);
+            toml::node* node = const_cast<toml::node*>(NodeAt(root, d.table));
             toml::array* elements = node != nullptr ? node->as_array() : nullptr;
             const std::size_t count = elements != nullptr ? elements->size() : 0;
             if (index >= count) {
@@ -478,6 +494,9 @@ class Loader final : public casekeys::KeyContext {
                     if (FindKey(table, inBlock, key) != nullptr) {
                         continue;
                     }
+                    if (!inBlock && IsBlockTable(table + "." + key)) {
+                        continue;  // a nested block ([[sediment.class]]): checked below
+                    }
                     const toml::table* sub = node.as_table();
                     if (sub != nullptr && HasKeysUnder(table, inBlock, key + ".")) {
                         checkTable(*sub, table, prefix, inBlock, key + ".");
@@ -487,6 +506,36 @@ class Loader final : public casekeys::KeyContext {
                 }
             };
 
+        const auto checkBlock = [&](const toml::node& node, const std::string& name) {
+            const toml::array* elements = node.as_array();
+            if (elements == nullptr) {
+                issues.push_back(
+                    {Where(node, name), name,
+                     fmt::format("expected an array of tables (write [[{0}]], not [{0}]), "
+                                 "got {1}",
+                                 name, Describe(node))});
+                return;
+            }
+            for (std::size_t i = 0; i < elements->size(); ++i) {
+                const std::string element = fmt::format("{}[{}]", name, i);
+                if (const toml::table* t = (*elements)[i].as_table()) {
+                    checkTable(*t, name, element + ".", true, "");
+                } else {
+                    issues.push_back(
+                        {Where((*elements)[i], element), element,
+                         fmt::format("expected a table, got {}", Describe((*elements)[i]))});
+                }
+            }
+        };
+        for (const BlockDef& b : casekeys::Blocks()) {
+            // Blocks nested in a table; the top-level ones are met in the loop below.
+            if (b.table.find('.') == std::string::npos) {
+                continue;
+            }
+            if (const toml::node* node = NodeAt(root, b.table)) {
+                checkBlock(*node, b.table);
+            }
+        }
         for (auto&& [k, node] : root) {
             const std::string name(k.str());
             if (FindKey("", false, name) != nullptr) {
@@ -501,25 +550,7 @@ class Loader final : public casekeys::KeyContext {
                          fmt::format("expected a table [{}], got {}", name, Describe(node))});
                 }
             } else if (IsBlockTable(name)) {
-                const toml::array* elements = node.as_array();
-                if (elements == nullptr) {
-                    issues.push_back(
-                        {Where(node, name), name,
-                         fmt::format("expected an array of tables (write [[{0}]], not [{0}]), "
-                                     "got {1}",
-                                     name, Describe(node))});
-                    continue;
-                }
-                for (std::size_t i = 0; i < elements->size(); ++i) {
-                    const std::string element = fmt::format("{}[{}]", name, i);
-                    if (const toml::table* t = (*elements)[i].as_table()) {
-                        checkTable(*t, name, element + ".", true, "");
-                    } else {
-                        issues.push_back(
-                            {Where((*elements)[i], element), element,
-                             fmt::format("expected a table, got {}", Describe((*elements)[i]))});
-                    }
-                }
+                checkBlock(node, name);
             } else {
                 unknown(k, node, name, "", false);
             }
@@ -766,6 +797,15 @@ std::string ResolvedToml(const Case& c) {
             }
         }
     }
+    if (c.generated.classes > 0) {
+        out += fmt::format(
+            "\n# sediment.distribution made these {} classes of equal mass (not read back):\n",
+            c.generated.classes);
+        for (const SedimentClass& k : c.sim.sediment.classes) {
+            out += fmt::format("#   {}: d = {} m, fraction = {}\n", k.name, casekeys::FormatReal(k.d),
+                               casekeys::FormatReal(k.fraction));
+        }
+    }
     return out;
 }
 
@@ -775,10 +815,13 @@ std::vector<KeyDoc> CaseKeys() {
     defaults.sim.walls.emplace_back();
     defaults.sim.probes.emplace_back();
     std::vector<KeyDoc> docs;
+    // The class block's defaults (a class is made only for its keys' documentation).
+    Case withClass = defaults;
+    withClass.sim.sediment.classes.emplace_back();
     for (const KeyDef& d : casekeys::Keys()) {
         std::string defaultValue = d.defaultText;
         if (defaultValue.empty()) {
-            const auto value = d.get(defaults, 0);
+            const auto value = d.get(d.table == "sediment.class" ? withClass : defaults, 0);
             defaultValue = value ? casekeys::FormatValue(*value) : "none";
         }
         docs.push_back(KeyDoc{d.Path(), TypeText(d), d.unit, defaultValue, casekeys::AllowedText(d),

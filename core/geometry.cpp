@@ -1,5 +1,7 @@
 #include "geometry.h"
 
+#include "sediment/grain_classes.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -181,6 +183,14 @@ ParticleEstimate EstimateParticles(const SimulationSettings& s) {
 
 void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
     const Real d0 = s.particles.spacing;
+    // Grain-size classes: class arrays from the start, each block's C split by the fractions.
+    const std::vector<GrainClass> classes = GrainClasses(s.sediment);
+    const bool classArrays = HasClassArrays(s.sediment);
+    if (classArrays) {
+        std::vector<std::string> names;
+        for (const GrainClass& g : classes) names.push_back(g.name);
+        particles.SetClasses(names);
+    }
     const Real re = 2 * s.particles.smoothingRatio * d0;
     const int nd = DummyLayers(re, d0);
 
@@ -239,8 +249,19 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
         const auto nj = static_cast<std::int64_t>(
             std::max(0.0, std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6)));
         // Mixture density rho_l + (rho_s - rho_l) C (turbidity.md §6.1).
-        const Real density = (blk.density > 0 ? blk.density : s.fluid.rho0) +
-                             (s.sediment.rhoS - s.fluid.rho0) * blk.concentration;
+        Real density = (blk.density > 0 ? blk.density : s.fluid.rho0);
+        Real total = blk.concentration;
+        std::vector<Real> ck;
+        if (classArrays) {
+            total = 0;
+            for (const GrainClass& g : classes) {
+                ck.push_back(g.fraction * blk.concentration);
+                total += ck.back();
+                density += (g.rhoS - s.fluid.rho0) * ck.back();
+            }
+        } else {
+            density += (s.sediment.rhoS - s.fluid.rho0) * blk.concentration;
+        }
         int placed = 0;
         for (std::int64_t j = 0; j < nj; ++j) {
             for (std::int64_t i = 0; i < ni; ++i) {
@@ -256,7 +277,8 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
                 if (!ok || fluid.Near(pt)) continue;
                 fluid.Insert(pt);
                 particles.Add(pt, ParticleType::Fluid, density, static_cast<std::int32_t>(bi));
-                particles.c.back() = blk.concentration;
+                particles.c.back() = total;
+                for (std::size_t k = 0; k < ck.size(); ++k) particles.cClass[k].back() = ck[k];
                 ++placed;
             }
         }

@@ -21,10 +21,39 @@ void ParticleArrays::Add(const Vec2& pos, ParticleType t, Real density, std::int
     n.push_back(0);
     surface.push_back(0);
     normal.push_back(Vec2::Zero());
+    for (auto& ck : cClass) ck.push_back(0);
+    for (auto& dk : depositClass) dk.push_back(0);
+}
+
+void ParticleArrays::SetClasses(const std::vector<std::string>& names) {
+    if (names.size() < 2) {
+        classNames.clear();
+        cClass.clear();
+        depositClass.clear();
+        return;
+    }
+    classNames = names;
+    cClass.assign(names.size(), std::vector<Real>(Size(), 0));
+    depositClass.assign(names.size(), std::vector<Real>(Size(), 0));
+}
+
+void ParticleArrays::SumClasses() {
+    if (classNames.empty()) return;
+    const std::size_t n = Size(), K = classNames.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        Real sc = 0, sd = 0;
+        for (std::size_t k = 0; k < K; ++k) {
+            sc += cClass[k][i];
+            sd += depositClass[k][i];
+        }
+        c[i] = sc;
+        deposit[i] = sd;
+    }
 }
 
 std::vector<FieldInfo> ParticleArrays::Fields() {
-    return {
+    std::vector<FieldInfo> f{
         {"position", "m", FieldKind::State, &x},
         {"velocity", "m/s", FieldKind::State, &u},
         {"pressure", "Pa", FieldKind::State, &p},
@@ -44,6 +73,11 @@ std::vector<FieldInfo> ParticleArrays::Fields() {
         {"nu_t", "m^2/s", FieldKind::Derived, &nut},
         {"shields", "1", FieldKind::Derived, &shields},
     };
+    for (std::size_t k = 0; k < classNames.size(); ++k) {
+        f.push_back({"concentration_" + classNames[k], "1", FieldKind::State, &cClass[k]});
+        f.push_back({"deposit_" + classNames[k], "m^3/m", FieldKind::State, &depositClass[k]});
+    }
+    return f;
 }
 
 }  // namespace nigori

@@ -43,6 +43,12 @@ struct ParticleArrays {
     std::vector<Real> eps;            ///< m^2/s^3, dissipation rate (k-epsilon)
     std::vector<Real> deposit;        ///< m^3/m, deposited sediment volume (wall particles)
     std::vector<Vec2> accel;          ///< m/s^2, filtered fluid acceleration Du/Dt (Model-2)
+    /// Grain-size classes (issue 16): empty for one grain size, whose C and deposit are c and
+    /// deposit. With two or more, cClass[k] and depositClass[k] are class k's C (1) and
+    /// deposit (m^3/m), and c and deposit hold their sums over the classes, in class order.
+    std::vector<std::string> classNames;
+    std::vector<std::vector<Real>> cClass;
+    std::vector<std::vector<Real>> depositClass;
 
     // Derived (rebuilt every step).
     std::vector<Real> n;                ///< 1/m^2, Wendland number density at level n
@@ -58,7 +64,15 @@ struct ParticleArrays {
     /// Append one particle; derived fields are sized too.
     void Add(const Vec2& pos, ParticleType t, Real density, std::int32_t groupIndex);
 
-    /// Every array, with name, unit and kind.
+    /// Two or more classes (names): sizes cClass and depositClass; fewer: one grain size.
+    void SetClasses(const std::vector<std::string>& names);
+    /// Number of class arrays (0 for one grain size).
+    std::size_t Classes() const { return classNames.size(); }
+    /// c = sum_k cClass[k] and deposit = sum_k depositClass[k] (class order), where classes.
+    void SumClasses();
+
+    /// Every array, with name, unit and kind; with classes, concentration_<name> and
+    /// deposit_<name> (State) follow the others.
     std::vector<FieldInfo> Fields();
 };
 

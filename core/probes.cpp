@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "geometry.h"
+#include "sediment/grain_classes.h"
 #include "sph_operators.h"
 
 namespace nigori {
@@ -37,11 +38,31 @@ void MeasureFluid(const ProbeContext& ctx, const ParticleArrays& p, const Neighb
 }
 
 /// Suspended, deposited and retired volumes and the sediment budget against sedimentInitial.
-void MeasureSediment(const ProbeContext& ctx, Real sedimentInitial, const ParticleArrays& p,
+void MeasureSediment(const ProbeContext& ctx, Real sedimentInitial,
+                     const std::vector<Real>& classInitial, const ParticleArrays& p,
                      Diagnostics& d) {
     const Real d0 = ctx.lattice.d0;
     d.suspendedVolume = SuspendedVolume(p, d0);
     d.depositedVolume = DepositedVolume(p);
+    if (p.Classes() > 0) {
+        const std::vector<GrainClass> classes = GrainClasses(ctx.settings.sediment);
+        Real mass = 0, mass0 = 0, off = 0;
+        for (std::size_t k = 0; k < p.Classes(); ++k) {
+            const Real s = SuspendedClassVolume(p, k, d0), dep = DepositedClassVolume(p, k);
+            const Real all = s + dep + RetiredClassVolume(p, k, d0);
+            const Real v0 = k < classInitial.size() ? classInitial[k] : Real(0);
+            d.classNames.push_back(p.classNames[k]);
+            d.suspendedClass.push_back(s);
+            d.depositedClass.push_back(dep);
+            mass += classes[k].rhoS * all;
+            mass0 += classes[k].rhoS * v0;
+            off += classes[k].rhoS * std::abs(all - v0);
+        }
+        d.sedimentMass = mass;
+        d.sedimentMassInitial = mass0;
+        d.sedimentMassError = mass0 > 0 ? off / mass0 : Real(0);
+        return;
+    }
     if (sedimentInitial > 0)
         d.sedimentMassError =
             (d.suspendedVolume + d.depositedVolume + RetiredVolume(p, d0) - sedimentInitial) /
@@ -71,6 +92,27 @@ Real RetiredVolume(const ParticleArrays& p, Real d0) {
     Real v = 0;
     for (std::size_t i = 0; i < p.Size(); ++i)
         if (p.type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) v += p.c[i];
+    return v * d0 * d0;
+}
+
+Real SuspendedClassVolume(const ParticleArrays& p, std::size_t k, Real d0) {
+    Real v = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (IsFluidType(p.type[i])) v += p.cClass[k][i];
+    return v * d0 * d0;
+}
+
+Real DepositedClassVolume(const ParticleArrays& p, std::size_t k) {
+    Real v = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (IsWallType(p.type[i])) v += p.depositClass[k][i];
+    return v;
+}
+
+Real RetiredClassVolume(const ParticleArrays& p, std::size_t k, Real d0) {
+    Real v = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) v += p.cClass[k][i];
     return v * d0 * d0;
 }
 
@@ -152,10 +194,24 @@ Real ProbeValue(const ProbeContext& ctx, const ProbeSettings& pr, const Particle
     }
     if (pr.kind == ProbeKind::CurrentFront) return CurrentFrontX(ctx, pr, p, g);
     if (pr.kind == ProbeKind::Deposit) {
+        const auto in = [&](std::size_t i) {
+            return IsWallType(p.type[i]) && p.x[i].x() >= pr.xRange.x() &&
+                   p.x[i].x() < pr.xRange.y();
+        };
+        if (p.Classes() > 0) {
+            const std::vector<GrainClass> classes = GrainClasses(ctx.settings.sediment);
+            Real mass = 0;
+            for (std::size_t k = 0; k < p.Classes(); ++k) {
+                Real v = 0;
+                for (std::size_t i = 0; i < n; ++i)
+                    if (in(i)) v += p.depositClass[k][i];
+                mass += classes[k].rhoS * v;
+            }
+            return mass;
+        }
         Real v = 0;
         for (std::size_t i = 0; i < n; ++i)
-            if (IsWallType(p.type[i]) && p.x[i].x() >= pr.xRange.x() && p.x[i].x() < pr.xRange.y())
-                v += p.deposit[i];
+            if (in(i)) v += p.deposit[i];
         return ctx.settings.sediment.rhoS * v;
     }
     // Leading edge: the furthest fluid particle within the band above the floor, plus half
@@ -170,7 +226,8 @@ Real ProbeValue(const ProbeContext& ctx, const ProbeSettings& pr, const Particle
     return front;
 }
 
-Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArrays& p) {
+Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArrays& p,
+                    const std::vector<Real>& classInitial) {
     Diagnostics d;
     const std::size_t n = p.Size();
     // Number density at the current positions with a fresh neighbour grid.
@@ -182,7 +239,7 @@ Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArray
                                  g.Data() + g.End(i), [](std::int32_t) { return true; });
     }
     MeasureFluid(ctx, p, g, d);
-    MeasureSediment(ctx, sedimentInitial, p, d);
+    MeasureSediment(ctx, sedimentInitial, classInitial, p, d);
     for (const ProbeSettings& pr : ctx.settings.probes)
         d.probes.emplace_back(pr.name, ProbeValue(ctx, pr, p, g));
     return d;

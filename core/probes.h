@@ -30,6 +30,11 @@ struct Diagnostics {
     Real sedimentMassError = 0;
     Real sedimentMass = 0;         ///< kg/m, rho_s (suspended + deposited + carried out)
     Real sedimentMassInitial = 0;  ///< kg/m, rho_s times the budget reference
+    /// Grain-size classes (empty for one size): each class's suspended and deposited volume
+    /// (m^3/m), in class order. With classes, sedimentMassError is sum_k rho_s,k |V_k -
+    /// V_k,initial| / sum_k rho_s,k V_k,initial (every class's error counts).
+    std::vector<Real> suspendedClass, depositedClass;
+    std::vector<std::string> classNames;  ///< their names (columns <name>_<class>)
     std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
 };
 
@@ -68,7 +73,14 @@ Real ProbeValue(const ProbeContext& ctx, const ProbeSettings& probe, const Parti
 /// Everything of Diagnostics measured from the particles (number density recomputed into
 /// p.n at the current positions with a fresh grid); time, step, dt and the PPE fields are
 /// the caller's. sedimentInitial (m^3/m) is the budget reference.
-Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArrays& p);
+/// classInitial (m^3/m): each grain-size class's budget reference (empty for one size).
+Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArrays& p,
+                    const std::vector<Real>& classInitial = {});
+
+/// m^3/m, the volumes of grain-size class k (p.cClass[k], p.depositClass[k]).
+Real SuspendedClassVolume(const ParticleArrays& p, std::size_t k, Real d0);
+Real DepositedClassVolume(const ParticleArrays& p, std::size_t k);
+Real RetiredClassVolume(const ParticleArrays& p, std::size_t k, Real d0);
 
 /// Whether every fluid particle has a finite position, velocity and pressure.
 bool FluidFinite(const ParticleArrays& p);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sediment.h"
+#include "sediment/grain_classes.h"
 
 namespace nigori {
 
@@ -35,7 +36,14 @@ class SedimentStage {
     Real TimeStepLimit(const SimulationSettings& s, const WendlandKernel& k, Real nutMax) const;
 
   private:
+    /// hindrance[k][i]: H_k of every fluid particle (sediment.hindered_law) from the classes'
+    /// C at the step's start.
+    void ClassHindrance(const StageContext& ctx, const std::vector<GrainClass>& classes,
+                        const ParticleArrays& p);
+
     std::unique_ptr<SettlingModel> settling;
+    std::vector<std::vector<Real>> hindrance;  ///< 1, per class (several classes only)
+    std::vector<Real> totalC, totalDeposit;    ///< 1, m^3/m: sums at the step's start
     SedimentWork work;
     LatticeFactors factors;
     std::vector<Vec2> uOld;  ///< m/s, velocities at level n (Du/Dt for Model-2)

@@ -250,6 +250,34 @@ struct PickupSettings {
     Real roughness = 2.5;   ///< 1; case key sediment.pickup.roughness
 };
 
+/// Hindered settling of a suspension of several grain sizes (issue 16).
+enum class HinderedLaw {
+    /// Masliyah (1979) / Lockett & Bassoon (1979): the slip velocity of class k is its
+    /// single-grain speed times (1 - C)^(n-2) (rho_s,k - rho_mix) / (rho_s,k - rho_l), and its
+    /// velocity relative to the mixture is that slip less sum_j C_j slip_j (C the total).
+    Mlb,
+    /// The single-size Richardson-Zaki factor (1 - C)^n of the total C applied to each class.
+    RichardsonZaki
+};
+
+/// One grain-size class of the sediment ([[sediment.class]], or made by
+/// sediment.distribution).
+struct SedimentClass {
+    std::string name;   ///< case key sediment.class[].name: labels the class's outputs
+    Real d = 0;         ///< m; case key sediment.class[].d
+    Real fraction = 0;  ///< 1; case key sediment.class[].fraction, of every block's sediment
+    Real rhoS = 0;      ///< kg/m^3; case key sediment.class[].rho_s (0: sediment.rho_s)
+};
+
+/// A log-normal grain-size distribution discretised into classes of equal mass
+/// (sediment.distribution).
+struct GrainDistribution {
+    bool enabled = false;  ///< given in the case
+    Real d50 = 110e-6;     ///< m, median diameter
+    Real sigmaG = 1.3;     ///< 1, geometric standard deviation (> 1)
+    int classes = 5;       ///< number of equal-mass classes
+};
+
 struct SedimentSettings {
     SettlingModelKind model = SettlingModelKind::None;  ///< case key sediment.model
     Real d50 = 110e-6;                                  ///< m; case key sediment.d50
@@ -267,6 +295,11 @@ struct SedimentSettings {
     bool accelShepard = true;     ///< case key sediment.accel_shepard
     Real accelClip = 1.0;         ///< 1; case key sediment.accel_clip
     PickupSettings pickup;        ///< [sediment.pickup]
+    /// Grain-size classes; empty: one grain of size d50 and density rho_s (the runs before
+    /// classes existed, bit for bit). Made from `distribution` when that is given.
+    std::vector<SedimentClass> classes;
+    GrainDistribution distribution;              ///< case key sediment.distribution
+    HinderedLaw hinderedLaw = HinderedLaw::Mlb;  ///< case key sediment.hindered_law
 };
 
 enum class TurbulenceModelKind { None, KEpsilon };

@@ -55,6 +55,9 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
     ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
     sediment.Initialise(settings, kernel, d0, particles, grid);
     ctr.sedimentInitial = SuspendedVolume() + DepositedVolume();
+    for (std::size_t k = 0; k < particles.Classes(); ++k)
+        ctr.classInitial.push_back(SuspendedClassVolume(particles, k, d0) +
+                                   DepositedClassVolume(particles, k));
     TrackFrontPassage();
     StartEnergyBudget();
 }
@@ -255,7 +258,7 @@ StepStatus Simulation::Verdict(bool hadFluid) const {
 }
 
 Diagnostics Simulation::Diagnose() {
-    Diagnostics d = Measure(ProbeCtx(), ctr.sedimentInitial, particles);
+    Diagnostics d = Measure(ProbeCtx(), ctr.sedimentInitial, particles, ctr.classInitial);
     d.time = ctr.time;
     d.step = ctr.step;
     d.dt = ctr.lastDt;
@@ -285,6 +288,8 @@ std::uint64_t Simulation::StateHash() const {
     mix(&ctr.sedimentRetired, sizeof(ctr.sedimentRetired));
     // Only once set, so states from before this counter existed keep their hash.
     if (ctr.frontPassTime >= 0) mix(&ctr.frontPassTime, sizeof(ctr.frontPassTime));
+    if (!ctr.classInitial.empty())
+        mix(ctr.classInitial.data(), ctr.classInitial.size() * sizeof(Real));
     auto& self = const_cast<ParticleArrays&>(particles);
     for (const FieldInfo& f : self.Fields()) {
         if (f.kind != FieldKind::State) continue;

@@ -41,6 +41,8 @@ struct SimulationCounters {
     Real frontPassTime = -1;
     /// J/m, the energy budget since the lineage started (energy_budget.h); not in StateHash.
     EnergyCounters energy;
+    /// m^3/m, each grain-size class's sedimentInitial (empty for one grain size).
+    std::vector<Real> classInitial;
 };
 
 class TurbulenceModel;  // turbulence.h

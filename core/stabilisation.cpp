@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "geometry.h"
+#include "sediment/grain_classes.h"
 #include "sph_operators.h"
 
 namespace nigori {
@@ -132,7 +133,12 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     gradC.assign(n, Vec2::Zero());
     dr.assign(n, Vec2::Zero());
     du.assign(n, Vec2::Zero());
-    if (taylorC) dc.assign(n, 0);
+    const std::size_t K = p.Classes();  // grain-size classes: each C corrected on its own
+    if (taylorC) {
+        dc.assign(n, 0);
+        dcClass.resize(K);
+        for (auto& d : dcClass) d.assign(n, 0);
+    }
     const auto present = [&](std::int32_t j) {
         return type[j] != static_cast<std::uint8_t>(ParticleType::Retired);
     };
@@ -184,19 +190,40 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         du[i] = Vec2(gx.dot(d), gy.dot(d));
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
-            const Vec2 gc = GradientAt(kernel, v0, x.data(), p.c.data(), i, list + grid.Begin(i),
-                                       list + grid.End(i), fluid, true, detLimit);
-            Real lo = p.c[i], hi = p.c[i];
-            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
-                const std::int32_t j = list[k];
-                if (!IsFluidType(type[j]) || (x[j] - x[i]).norm() >= re) continue;
-                lo = std::min(lo, p.c[j]);
-                hi = std::max(hi, p.c[j]);
-            }
-            dc[i] = std::clamp(p.c[i] + gc.dot(d), lo, hi) - p.c[i];
+            const auto taylor = [&](const std::vector<Real>& c) {
+                const Vec2 gc = GradientAt(kernel, v0, x.data(), c.data(), i, list + grid.Begin(i),
+                                           list + grid.End(i), fluid, true, detLimit);
+                Real lo = c[i], hi = c[i];
+                for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                    const std::int32_t j = list[k];
+                    if (!IsFluidType(type[j]) || (x[j] - x[i]).norm() >= re) continue;
+                    lo = std::min(lo, c[j]);
+                    hi = std::max(hi, c[j]);
+                }
+                return std::clamp(c[i] + gc.dot(d), lo, hi) - c[i];
+            };
+            if (K == 0) dc[i] = taylor(p.c);
+            for (std::size_t k = 0; k < K; ++k) dcClass[k][i] = taylor(p.cClass[k]);
         }
     }
-    if (taylorC) KeepSedimentTotal(p);
+    if (taylorC) {
+        KeepSedimentTotal(p, dc);
+        for (auto& d : dcClass) KeepSedimentTotal(p, d);
+    }
+    if (taylorC && K > 0) {
+        // rho follows each class with its own grain density; C is the classes' sum.
+        const std::vector<GrainClass> classes = GrainClasses(ctx.settings.sediment);
+        for (std::size_t k = 0; k < K; ++k) {
+            const Real drhoK = classes[k].rhoS - ctx.settings.fluid.rho0;
+#pragma omp parallel for schedule(static)
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!IsFluidType(type[i]) || dcClass[k][i] == 0) continue;
+                p.cClass[k][i] += dcClass[k][i];
+                p.rho[i] += drhoK * dcClass[k][i];
+            }
+        }
+        p.SumClasses();
+    }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
@@ -213,7 +240,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
 /// of the positive and negative parts) the positive parts are scaled by 1 - E/P, with a net
 /// loss the negative parts by 1 + E/N. Each correction keeps its sign and shrinks, so C stays
 /// within its neighbourhood's range. Sums in index order (any thread count gives the same).
-void Stabilisation::KeepSedimentTotal(const ParticleArrays& p) {
+void Stabilisation::KeepSedimentTotal(const ParticleArrays& p, std::vector<Real>& dc) {
     Real pos = 0, neg = 0;
     for (std::size_t i = 0; i < p.Size(); ++i) {
         if (!IsFluidType(p.type[i])) continue;

@@ -43,11 +43,12 @@ class Stabilisation {
     static void GuardWalls(const StageContext& ctx, const DomainBox& domain, ParticleArrays& p);
 
   private:
-    void KeepSedimentTotal(const ParticleArrays& p);
+    static void KeepSedimentTotal(const ParticleArrays& p, std::vector<Real>& dc);
 
     std::vector<Vec2> du;                      ///< m/s, velocity change (DS, shifting)
     std::vector<Vec2> gradShift, gradC, dr;    ///< shifting: tensile and plain grad C, 1/m; m
     std::vector<Real> dc;                      ///< 1, shifting's correction of C
+    std::vector<std::vector<Real>> dcClass;    ///< 1, the same per grain-size class
     std::vector<std::uint8_t> zone, zoneNext;  ///< near-surface marks
 };
 

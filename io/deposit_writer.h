@@ -2,6 +2,7 @@
 /// OUT/deposit.csv: the deposit along the bed, one block of rows per output time.
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "core/simulation.h"
 
@@ -21,8 +22,11 @@ class DepositWriter {
     /// binWidth (m) > 0 sums the wall particles into bins [k w, (k + 1) w) of x instead: one
     /// row per bin that holds a bed particle, at the bin centre, y the mean of its particles,
     /// mass_per_area = rho_s sum V_dep / w (kg per m^2 of horizontal bed).
+    /// With grain-size classes (classNames, two or more) every row also has
+    /// mass_per_area_<class> for each class and d50 (m), the median grain size of the row's
+    /// deposit by mass (nan where there is none).
     explicit DepositWriter(std::string path, bool append = false, double keepUpTo = 0,
-                           Real binWidth = 0);
+                           Real binWidth = 0, const std::vector<std::string>& classNames = {});
     ~DepositWriter();
     DepositWriter(const DepositWriter&) = delete;
     DepositWriter& operator=(const DepositWriter&) = delete;
@@ -31,9 +35,13 @@ class DepositWriter {
     const std::string& Path() const { return path; }
 
   private:
+    /// The rows of a run with grain-size classes (bed: the bed particles in x order).
+    void WriteClasses(const Simulation& sim, const std::vector<std::size_t>& bed);
+
     std::string path;
     std::FILE* file = nullptr;
     Real binWidth = 0;
+    std::size_t classes = 0;
 };
 
 }  // namespace nigori

@@ -30,6 +30,18 @@ std::vector<std::string> SplitCsv(const std::string& line) {
     return parts;
 }
 
+/// The named columns after the built-in ones: each grain-size class's suspended and deposited
+/// volume, then the probes.
+std::vector<std::pair<std::string, Real>> NamedColumns(const Diagnostics& d) {
+    std::vector<std::pair<std::string, Real>> out;
+    for (std::size_t k = 0; k < d.classNames.size(); ++k) {
+        out.emplace_back("suspended_volume_" + d.classNames[k], d.suspendedClass[k]);
+        out.emplace_back("deposited_volume_" + d.classNames[k], d.depositedClass[k]);
+    }
+    out.insert(out.end(), d.probes.begin(), d.probes.end());
+    return out;
+}
+
 }  // namespace
 
 DiagnosticsWriter::DiagnosticsWriter(std::string filePath, Mode mode) : path(std::move(filePath)) {
@@ -142,7 +154,7 @@ std::string DiagnosticsWriter::Header(const Diagnostics& d) {
         "time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,kinetic_energy,"
         "fluid_volume,suspended_volume,deposited_volume,sediment_mass_error,sediment_mass,"
         "sediment_mass_initial";
-    for (const auto& [name, value] : d.probes) out += "," + name;
+    for (const auto& [name, value] : NamedColumns(d)) out += "," + name;
     return out;
 }
 
@@ -153,19 +165,20 @@ std::string DiagnosticsWriter::Row(const Diagnostics& d) {
                     d.ppeIterations, d.ppeResidual, d.maxDensityError, d.kineticEnergy,
                     d.fluidVolume, d.suspendedVolume, d.depositedVolume, d.sedimentMassError,
                     d.sedimentMass, d.sedimentMassInitial);
-    for (const auto& [name, value] : d.probes) out += fmt::format(",{}", value);
+    for (const auto& [name, value] : NamedColumns(d)) out += fmt::format(",{}", value);
     return out;
 }
 
 void DiagnosticsWriter::Write(const Diagnostics& d) {
     std::string text;
+    const auto named = NamedColumns(d);
     if (!headerWritten) {
-        for (const auto& [name, value] : d.probes) probeNames.push_back(name);
+        for (const auto& [name, value] : named) probeNames.push_back(name);
         text = Header(d) + "\n";
     } else {
-        bool same = d.probes.size() == probeNames.size();
+        bool same = named.size() == probeNames.size();
         for (std::size_t i = 0; same && i < probeNames.size(); ++i) {
-            same = d.probes[i].first == probeNames[i];
+            same = named[i].first == probeNames[i];
         }
         if (!same) {
             throw std::runtime_error(

@@ -12,7 +12,8 @@ namespace nigori {
 /// CSV with the header
 /// `time,step,dt,n_fluid,ppe_iterations,ppe_residual,max_density_error,kinetic_energy,
 /// fluid_volume,suspended_volume,deposited_volume,sediment_mass_error,sediment_mass,
-/// sediment_mass_initial,<probe names...>`, the probe columns taken from the first row.
+/// sediment_mass_initial,[suspended_volume_<class>,deposited_volume_<class>...,]<probe
+/// names...>`, the class and probe columns taken from the first row.
 /// Floating-point values are written in the shortest form that reads back to the same bits.
 class DiagnosticsWriter {
   public:

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <type_traits>
 
@@ -92,6 +93,25 @@ ParticleArrays ReadFieldFile(const std::string& path, const std::vector<std::str
         n = rows;
     }
     ParticleArrays p;
+    if (H5Aexists(file.Get(), "grain_classes") > 0) {
+        // Grain-size classes (written by FieldWriter as comma-joined names).
+        const std::string what = path + ": attribute grain_classes";
+        Handle attr(H5Aopen(file.Get(), "grain_classes", H5P_DEFAULT), H5Aclose, what);
+        Handle type(H5Aget_type(attr.Get()), H5Tclose, what);
+        const std::size_t size = H5Tget_size(type.Get());
+        if (size == 0 || size > 65536) throw std::runtime_error(what + " has an unusable size");
+        std::string text(size, '\0');
+        Check(H5Aread(attr.Get(), type.Get(), text.data()), what);
+        text.resize(std::strlen(text.c_str()));
+        std::vector<std::string> names;
+        std::size_t start = 0;
+        while (start <= text.size()) {
+            const std::size_t comma = std::min(text.find(',', start), text.size());
+            names.push_back(text.substr(start, comma - start));
+            start = comma + 1;
+        }
+        p.SetClasses(names);
+    }
     for (hsize_t i = 0; i < n; ++i) p.Add(Vec2::Zero(), ParticleType::Fluid, 0, 0);
 
     std::vector<std::int32_t> buffer;

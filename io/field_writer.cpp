@@ -290,6 +290,13 @@ void FieldWriter::Write(ParticleArrays& p, double time, std::int64_t step) {
                     "cannot create " + where + " in memory");
         WriteScalarAttribute(file.Get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time, where);
         WriteScalarAttribute(file.Get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step, where);
+        if (p.Classes() > 0) {
+            // The grain-size classes, so that a reader knows concentration_<class> and
+            // deposit_<class> (and a tool can list them): names joined by commas.
+            std::string names;
+            for (const std::string& c : p.classNames) names += (names.empty() ? "" : ",") + c;
+            WriteStringAttribute(file.Get(), "grain_classes", names, where);
+        }
 
         std::vector<std::int32_t> buffer;
         for (const FieldInfo& f : p.Fields()) {

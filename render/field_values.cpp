@@ -40,6 +40,11 @@ constexpr Presentation Presentations[] = {
 const Presentation* Find(const std::string& name) {
     for (const Presentation& p : Presentations)
         if (name == p.name) return &p;
+    // A grain-size class's fields are shown as their totals are (label: the name).
+    static const Presentation classC{nullptr, nullptr, true, false};
+    static const Presentation classDeposit{nullptr, nullptr, true, true};
+    if (name.rfind("concentration_", 0) == 0) return &classC;
+    if (name.rfind("deposit_", 0) == 0) return &classDeposit;
     return nullptr;
 }
 
@@ -92,11 +97,26 @@ std::vector<std::string> DrawableFields() {
     return names;
 }
 
+bool IsClassFieldName(const std::string& name) {
+    for (const std::string prefix : {"concentration_", "deposit_"}) {
+        if (name.rfind(prefix, 0) != 0 || name.size() == prefix.size()) continue;
+        return std::all_of(name.begin() + static_cast<std::ptrdiff_t>(prefix.size()), name.end(),
+                           [](char ch) {
+                               return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                                      (ch >= '0' && ch <= '9') || ch == '_';
+                           });
+    }
+    return false;
+}
+
 void CheckDrawableField(const std::string& name) {
     const std::vector<std::string> names = DrawableFields();
     if (std::find(names.begin(), names.end(), name) != names.end()) return;
-    throw std::invalid_argument(fmt::format("unknown field '{}'; fields that can be drawn: {}",
-                                            name, fmt::join(names, ", ")));
+    if (IsClassFieldName(name)) return;  // the state says whether it has the class
+    throw std::invalid_argument(
+        fmt::format("unknown field '{}'; fields that can be drawn: {} (and, with grain-size "
+                    "classes, concentration_<class> and deposit_<class>)",
+                    name, fmt::join(names, ", ")));
 }
 
 ScalarField ExtractField(const ParticleArrays& p, const std::string& name) {
@@ -105,6 +125,7 @@ ScalarField ExtractField(const ParticleArrays& p, const std::string& name) {
     out.name = name;
     const Presentation* pres = Find(name);
     out.onWalls = pres != nullptr && pres->onWalls;
+    bool found = false;
     for (const FieldInfo& f : RegistryOf(p)) {
         if (f.name != name) continue;
         std::string label = f.name;
@@ -124,7 +145,16 @@ ScalarField ExtractField(const ParticleArrays& p, const std::string& name) {
                 if constexpr (std::is_same_v<T, Vec2>) label += " magnitude";
             },
             f.data);
-        out.label = pres != nullptr ? pres->label : label;
+        out.label = pres != nullptr && pres->label != nullptr ? pres->label : label;
+        found = true;
+    }
+    if (!found) {
+        throw std::invalid_argument(
+            p.Classes() > 0
+                ? fmt::format("field '{}' is not in this state; its grain-size classes are: {}",
+                              name, fmt::join(p.classNames, ", "))
+                : fmt::format("field '{}' is not in this state: it has no grain-size classes",
+                              name));
     }
     if (out.values.size() != p.Size()) {
         throw std::invalid_argument(fmt::format("field '{}' has {} values for {} particles", name,

@@ -21,7 +21,11 @@ struct ScalarField {
 std::vector<std::string> DrawableFields();
 
 /// Throws std::invalid_argument listing DrawableFields() if name is not one of them.
+/// concentration_<class> and deposit_<class> (letters, digits and _) pass too: whether the
+/// state has that class is for ExtractField to say.
 void CheckDrawableField(const std::string& name);
+/// Whether name has the form of a grain-size class's field (concentration_<c>, deposit_<c>).
+bool IsClassFieldName(const std::string& name);
 
 /// The named field of p (a Vec2 field by its magnitude). Throws like CheckDrawableField.
 ScalarField ExtractField(const ParticleArrays& p, const std::string& name);

@@ -1,5 +1,5 @@
 #pragma once
-/// The checkpoint container, version 3 (reads 1 to 3).
+/// The checkpoint container, version 5 (reads 1 to 5).
 ///
 /// Design note
 /// - A fixed header (72 bytes, integers little-endian whatever the host), then the payload,
@@ -22,7 +22,9 @@
 ///
 ///   The payload is, in order: the resolved case text (string); the SimulationCounters
 ///   (counters_archive.h; version 2 adds frontPassTime after sedimentRetired, version 3 the energy
-///   budget after that, eleven reals, version 4 the four buoyant work terms after those); the
+///   budget after that, eleven reals, version 4 the four buoyant work terms after those, version 5 the grain-size classes'
+///   budget references, a vector of reals); with grain-size classes the State fields include
+///   concentration_<class> and deposit_<class>; the
 ///   state hash and
 ///   particle count again; the parent (a flag, then checkpoint path, state hash, file hash, time,
 ///   step and the changed keys as (key, from, to) strings); the number of fields, then per State
@@ -46,7 +48,7 @@
 namespace nigori::checkpointformat {
 
 inline constexpr char Magic[8] = {'N', 'I', 'G', 'O', 'R', 'I', 'C', 'K'};
-inline constexpr std::uint32_t Version = 4;
+inline constexpr std::uint32_t Version = 5;
 inline constexpr std::uint32_t OldestReadable = 1;
 
 inline constexpr std::size_t OffsetVersion = 8;

@@ -6,7 +6,9 @@
 /// none: since = -1, and Simulation::Restore starts the budget at the restored state); version
 /// 4 adds the buoyant work of DS, shifting, the wall guard and the sediment stage after since
 /// (a version-3 state has the other terms but not these, so its budget is started again at the
-/// restored state as well: every column of energy.csv then counts from one time).
+/// restored state as well: every column of energy.csv then counts from one time); version 5
+/// adds classInitial, the sediment budget reference of each grain-size class (a version-4
+/// state has one grain size: none).
 ///
 /// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
 /// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
@@ -46,7 +48,7 @@ constexpr std::size_t MemberCount() {
 
 }  // namespace detail
 
-static_assert(detail::MemberCount<SimulationCounters>() == 10,
+static_assert(detail::MemberCount<SimulationCounters>() == 11,
               "SimulationCounters gained or lost a member: store it in save()/load() of "
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
@@ -81,9 +83,11 @@ void save(Archive& ar, const SimulationCounters& c) {
     ar(c.time, c.step, c.lastDt, static_cast<std::int32_t>(c.lastIterations), c.lastResidual,
        static_cast<std::uint8_t>(c.lastConverged ? 1 : 0), c.sedimentInitial, c.sedimentRetired,
        c.frontPassTime, c.energy);
+    ar(static_cast<std::uint64_t>(c.classInitial.size()));
+    for (const Real v : c.classInitial) ar(v);
 }
 
-/// Reads the counters of a payload of format version `version` (1 to 4).
+/// Reads the counters of a payload of format version `version` (1 to 5).
 template <class Archive>
 void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     std::int32_t iterations = 0;
@@ -95,6 +99,15 @@ void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     c.energy = EnergyCounters{};
     c.energy.since = -1;  // no budget stored: Simulation::Restore starts one
     if (version >= 3) LoadEnergyCounters(ar, c.energy, version);
+    c.classInitial.clear();
+    if (version >= 5) {
+        std::uint64_t classes = 0;
+        ar(classes);
+        // A case has at most a few dozen classes; a larger count is a damaged payload.
+        if (classes > 4096) throw std::runtime_error("counters: implausible grain-class count");
+        c.classInitial.resize(static_cast<std::size_t>(classes));
+        for (Real& v : c.classInitial) ar(v);
+    }
     if (converged > 1) throw std::runtime_error("counters: lastConverged is not 0 or 1");
     c.lastIterations = iterations;
     c.lastConverged = converged == 1;

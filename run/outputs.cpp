@@ -173,7 +173,7 @@ class DepositOutput final : public PeriodicOutput {
     DepositOutput(const RunDirectory& dir, RunContext& run, StartMode mode)
         : PeriodicOutput(run, run.c.output.fieldEvery, mode),
           writer(dir.Deposit().string(), mode == StartMode::Resume, run.sim.Time(),
-                 run.c.output.depositBinWidth) {
+                 run.c.output.depositBinWidth, run.sim.Particles().classNames) {
         if (mode == StartMode::Resume) StartStateWritten(EndsAtNow(dir.Deposit(), run));
     }
     void Failed(RunContext& run) override { Finish(run, false); }
@@ -348,7 +348,9 @@ SavedRun WriteRunDirectory(const RunDirectory& dir, RunContext& run,
     }
     FieldWriter(dir.Fields().string()).Write(sim.Particles(), sim.Time(), sim.StepCount());
     if (sim.HasSediment())
-        DepositWriter(dir.Deposit().string(), false, 0, run.c.output.depositBinWidth).Write(sim);
+        DepositWriter(dir.Deposit().string(), false, 0, run.c.output.depositBinWidth,
+                      sim.Particles().classNames)
+            .Write(sim);
     const std::filesystem::path ckPath = dir.CheckpointPath(sim.StepCount());
     const Checkpoint ck = CaptureCheckpoint(sim, caseText, parent);
     WriteCheckpointFile(ck, ckPath.string());

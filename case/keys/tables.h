@@ -28,9 +28,11 @@ void AddSlopeTankKeys(std::vector<KeyDef>& keys);    ///< [slope_tank]
 void AddFluidBlockKeys(std::vector<KeyDef>& keys);  ///< [[fluid]]
 void AddWallBlockKeys(std::vector<KeyDef>& keys);   ///< [[wall]]
 void AddProbeBlockKeys(std::vector<KeyDef>& keys);  ///< [[probe]]
+void AddSedimentClassBlockKeys(std::vector<KeyDef>& keys);  ///< [[sediment.class]]
 BlockDef FluidBlockDef();
 BlockDef WallBlockDef();
 BlockDef ProbeBlockDef();
+BlockDef SedimentClassBlockDef();
 
 // Rules across a table's keys (or with other tables), applied by FinishCase in this order.
 void FinishDomain(const Case& c, const KeyContext& ctx);       ///< lower and upper together
@@ -38,5 +40,7 @@ void FinishTime(const Case& c, const KeyContext& ctx);         ///< min_dt < max
 void FinishSlopeTank(Case& c, const KeyContext& ctx);          ///< builds the geometry
 void FinishFluidBlocks(const Case& c, const KeyContext& ctx);  ///< at least one block
 void FinishProbes(const Case& c, const KeyContext& ctx);       ///< unique names
+/// Distribution or classes, fractions, unique names, d50 from the classes.
+void FinishSediment(Case& c, const KeyContext& ctx);
 
 }  // namespace nigori::casekeys

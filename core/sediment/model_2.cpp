@@ -21,6 +21,7 @@ class Model2 final : public PairFluxModel<Model2> {
     const char* Name() const override { return "model_2"; }
     DragLaw DefaultDrag() const override { return DragLaw::Linear; }  // eq. 4 as written
     bool NeedsFilteredAcceleration() const override { return true; }
+    bool Hindered() const override { return true; }
     void Velocities(const StageContext& ctx, ParticleArrays& p,
                     std::vector<Vec2>& us0) const override {
         const SimulationSettings& s = ctx.settings;
@@ -48,12 +49,19 @@ class Model2 final : public PairFluxModel<Model2> {
             p.us[i] = us0[i] * std::pow(1 - c, sed.hinderedExponent);
         }
     }
-    /// w.hind = h(C) = C (1 - C)^n of each particle (C clamped to [0, 1]).
+    /// w.hind = h(C) = C (1 - C)^n of each particle (C clamped to [0, 1]); for one class of
+    /// several, C_k H_k with the stage's hindrance factors.
     void PrepareFlux(const StageContext& ctx, const ParticleArrays& p,
                      SedimentWork& w) const override {
         const Real nh = ctx.settings.sediment.hinderedExponent;
         const std::size_t n = p.Size();
         w.hind.resize(n);
+        if (!w.classHind.empty()) {
+#pragma omp parallel for schedule(static)
+            for (std::size_t i = 0; i < n; ++i)
+                w.hind[i] = std::max(p.c[i], Real(0)) * w.classHind[i];
+            return;
+        }
 #pragma omp parallel for schedule(static)
         for (std::size_t i = 0; i < n; ++i) {
             const Real c = std::clamp(p.c[i], Real(0), Real(1));
@@ -66,14 +74,19 @@ class Model2 final : public PairFluxModel<Model2> {
     auto MakeFlux(const StageContext& ctx, const ParticleArrays& p, const SedimentWork& w) const {
         const Real nh = ctx.settings.sediment.hinderedExponent;
         const Real cpk = 1 / (nh + 1), hp = cpk * std::pow(1 - cpk, nh);
-        const bool godunov = ctx.settings.sediment.flux == SettlingFlux::Godunov;
-        return [&p, &w, cpk, hp, godunov](std::size_t a, std::size_t b) -> Vec2 {
+        // Several classes: the donor value of C_k H_k, upstream along the hindered velocity
+        // (a class can move against g in a polydisperse suspension); the Godunov flux is that
+        // of one size.
+        const bool classes = !w.classHind.empty();
+        const bool godunov = ctx.settings.sediment.flux == SettlingFlux::Godunov && !classes;
+        return [&p, &w, cpk, hp, godunov, classes](std::size_t a, std::size_t b) -> Vec2 {
             const Vec2 xab = p.x[a] - p.x[b];
             const Vec2 u0 = Real(0.5) * (w.us0[a] + w.us0[b]);
+            const Vec2 uh = classes ? Vec2(Real(0.5) * (p.us[a] + p.us[b])) : u0;
             Vec2 f;
             for (int k = 0; k < 2; ++k) {
                 const Real uk = u0[k];
-                const bool bUp = uk * xab[k] > 0;  // b upstream along component k
+                const bool bUp = uh[k] * xab[k] > 0;  // b upstream along component k
                 const std::size_t up = bUp ? b : a, dn = bUp ? a : b;
                 const Real h = godunov ? GodunovH(p.c[up], w.hind[up], p.c[dn], w.hind[dn], cpk, hp)
                                        : w.hind[up];

@@ -35,6 +35,8 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
     const Real dNorm = setup.dNorm;
     const Real sigmaK = s.turbulence.sigmaK;
     const Real cMax = sed.cMax;
+    // Saturation is of the total C (all classes).
+    const Real* cSat = w.cTotal != nullptr ? w.cTotal->data() : p.c.data();
     // D_i = nu_t / sigma_k + background (m^2/s).
     auto diff = [&](std::size_t i) { return p.nut[i] / sigmaK + sed.diffusivity; };
 
@@ -61,7 +63,7 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
                         const Vec2 gradA = kern.dWOverR(r) * (x[a] - x[b]);
                         ta = pairCoef * pairFlux(a, b).dot(gradA);
                         // Acceptance blocked at saturation.
-                        if ((ta > 0 && p.c[a] >= cMax) || (ta < 0 && p.c[b] >= cMax)) ta = 0;
+                        if ((ta > 0 && cSat[a] >= cMax) || (ta < 0 && cSat[b] >= cMax)) ta = 0;
                     }
                     const Real da = diff(a), db = diff(b);
                     if (da + db > 0) {

@@ -50,6 +50,10 @@ class SettlingModel {
     /// Whether the grains move relative to the fluid (false: no settling flux and no bed
     /// exchange; C only diffuses).
     virtual bool Settles() const { return true; }
+    /// Whether the settling is hindered by the concentration (Model-2). With grain-size
+    /// classes the stage then sets w.classHind from sediment.hindered_law, p.us becomes
+    /// u_s0 H_k, and PrepareFlux uses C_k H_k.
+    virtual bool Hindered() const { return false; }
     /// u_s (m/s) of each fluid particle into p.us (and the unhindered u_s0 into us0); 0 on
     /// the others.
     virtual void Velocities(const StageContext& ctx, ParticleArrays& p,

@@ -107,6 +107,12 @@ std::vector<std::int32_t> DepositOwners(const ParticleArrays& p, const Neighbour
 void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
                      const LatticeFactors& lattice, const std::vector<Vec2>& uOld, Real dt,
                      ParticleArrays& p, SedimentWork& w) {
+    if (model.NeedsFilteredAcceleration()) UpdateFilteredAcceleration(ctx, uOld, dt, p, w);
+    AdvanceSedimentClass(ctx, model, lattice, dt, p, w);
+}
+
+void UpdateFilteredAcceleration(const StageContext& ctx, const std::vector<Vec2>& uOld, Real dt,
+                                ParticleArrays& p, SedimentWork& w) {
     const SimulationSettings& s = ctx.settings;
     const SedimentSettings& sed = s.sediment;
     const std::size_t n = p.Size();
@@ -114,7 +120,6 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
     const std::int32_t* list = ctx.grid.Data();
     const WendlandKernel& kern = ctx.kernel;
     const Real re = kern.Support();
-    const Real v0 = ctx.d0 * ctx.d0;
     const Real g = s.fluid.gravity.norm();
     const auto& x = p.x;
 
@@ -123,7 +128,7 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
     //    filter, clip |a| <= accelClip g. Only a model that reads it updates it (Model-2; a
     //    branch that switches to Model-2 starts from the filter state it finds and relaxes
     //    within a few filter times).
-    if (model.NeedsFilteredAcceleration()) {
+    {
         w.acc.resize(n);
 #pragma omp parallel for schedule(static)
         for (std::size_t i = 0; i < n; ++i)
@@ -166,9 +171,30 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
             }
         }
     }
+}
 
-    // 2. Settling velocities and the per-step state of the model's pair flux.
+void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
+                          const LatticeFactors& lattice, Real dt, ParticleArrays& p,
+                          SedimentWork& w) {
+    const SimulationSettings& s = ctx.settings;
+    const SedimentSettings& sed = s.sediment;
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const std::int32_t* list = ctx.grid.Data();
+    const WendlandKernel& kern = ctx.kernel;
+    const Real re = kern.Support();
+    const Real v0 = ctx.d0 * ctx.d0;
+    const Real g = s.fluid.gravity.norm();
+    const auto& x = p.x;
+
+    // 2. Settling velocities and the per-step state of the model's pair flux; one class of
+    //    several moves at u_s0 H_k (the stage's polydisperse hindrance).
     model.Velocities(ctx, p, w.us0);
+    if (!w.classHind.empty()) {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+            if (IsFluidType(type[i])) p.us[i] = w.us0[i] * w.classHind[i];
+    }
     model.PrepareFlux(ctx, p, w);
     const bool settling = model.Settles();
 
@@ -258,7 +284,12 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
             const Real tau =
                 ShieldsNumber(sed, su / sw, std::max(sy / sw, Real(0.05) * ctx.d0), sRatio, g, nu);
             p.shields[b] = tau;
-            const Real ps = PickupFlux(tau, sed.pickup.tauC, sed.pickup.cp, sRatio, g, sed.d50, nu);
+            Real ps = PickupFlux(tau, sed.pickup.tauC, sed.pickup.cp, sRatio, g, sed.d50, nu);
+            // One class of several: in proportion to its share of the bed.
+            if (w.depositTotal != nullptr) {
+                const Real all = (*w.depositTotal)[b];
+                ps = all > 0 ? ps * (p.deposit[b] / all) : Real(0);
+            }
             w.pick[b] = std::min(p.deposit[b], ctx.d0 * ps * dt);  // A_b = d0 per metre
         }
 #pragma omp parallel for schedule(static)

@@ -38,6 +38,17 @@ void AdvanceSediment(const StageContext& ctx, const SettlingModel& model,
                      const LatticeFactors& lattice, const std::vector<Vec2>& uOld, Real dt,
                      ParticleArrays& p, SedimentWork& w);
 
+/// Step 1 of AdvanceSediment: the filtered fluid acceleration p.accel (turbidity.md §3.2) from
+/// the level-n velocities uOld.
+void UpdateFilteredAcceleration(const StageContext& ctx, const std::vector<Vec2>& uOld, Real dt,
+                                ParticleArrays& p, SedimentWork& w);
+/// Steps 2 to 6 of AdvanceSediment for the grains of ctx.settings.sediment (d50, rho_s) held
+/// in p.c and p.deposit: one grain size, or one class of several (SedimentStage swaps the
+/// class's arrays in and sets w's class members).
+void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
+                          const LatticeFactors& lattice, Real dt, ParticleArrays& p,
+                          SedimentWork& w);
+
 /// For every dummy particle, the wall particle (same wall) nearest to it; walls map to
 /// themselves, everything else to -1.
 std::vector<std::int32_t> DepositOwners(const ParticleArrays& p, const NeighbourGrid& grid,

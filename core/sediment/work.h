@@ -22,6 +22,12 @@ struct SedimentWork {
     std::vector<Vec2> acc;             ///< raw / Shepard-averaged acceleration
     std::vector<Real> cOld;
     std::vector<std::int32_t> owner;  ///< wall particle that stores a dummy's deposit
+
+    // Grain-size classes (set by SedimentStage while it advances one class of several;
+    // empty / null for one grain size).
+    std::vector<Real> classHind;  ///< 1, this class's hindrance factor H_k of each particle
+    const std::vector<Real>* cTotal = nullptr;        ///< 1, total C at the step's start
+    const std::vector<Real>* depositTotal = nullptr;  ///< m^3/m, total deposit at its start
 };
 
 }  // namespace nigori

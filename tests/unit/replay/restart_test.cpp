@@ -39,6 +39,15 @@ SimulationSettings Turbid(SettlingModelKind model) {
     return s;
 }
 
+/// The same with three grain-size classes (one of its own density): every class array takes
+/// part (issue 16).
+SimulationSettings ThreeClasses(SettlingModelKind model) {
+    SimulationSettings s = Turbid(model);
+    s.sediment.classes = {{"fine", 80e-6, 0.2, 0}, {"mid", 110e-6, 0.5, 0},
+                          {"coarse", 150e-6, 0.3, 2650}};
+    return s;
+}
+
 std::vector<RestartCase> RestartCases() {
     return {
         {"DamBreak", testing::DamBreak(8), 12, 36},
@@ -51,6 +60,8 @@ std::vector<RestartCase> RestartCases() {
          12, 36},
         {"TurbidModel1", Turbid(SettlingModelKind::Model1), 12, 36},
         {"TurbidModel2", Turbid(SettlingModelKind::Model2), 12, 36},
+        {"ThreeClassesModel1", ThreeClasses(SettlingModelKind::Model1), 12, 36},
+        {"ThreeClassesModel2", ThreeClasses(SettlingModelKind::Model2), 12, 36},
     };
 }
 
