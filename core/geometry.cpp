@@ -188,8 +188,12 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
     const bool classArrays = HasClassArrays(s.sediment);
     if (classArrays) {
         std::vector<std::string> names;
-        for (const GrainClass& g : classes) names.push_back(g.name);
-        particles.SetClasses(names);
+        std::vector<Real> diameters;
+        for (const GrainClass& g : classes) {
+            names.push_back(g.name);
+            diameters.push_back(g.d);
+        }
+        particles.SetClasses(names, diameters);
     }
     const Real re = 2 * s.particles.smoothingRatio * d0;
     const int nd = DummyLayers(re, d0);

@@ -25,14 +25,18 @@ void ParticleArrays::Add(const Vec2& pos, ParticleType t, Real density, std::int
     for (auto& dk : depositClass) dk.push_back(0);
 }
 
-void ParticleArrays::SetClasses(const std::vector<std::string>& names) {
+void ParticleArrays::SetClasses(const std::vector<std::string>& names,
+                                const std::vector<Real>& d) {
     if (names.size() < 2) {
         classNames.clear();
+        classD.clear();
         cClass.clear();
         depositClass.clear();
         return;
     }
     classNames = names;
+    classD = d;
+    classD.resize(names.size(), 0);
     cClass.assign(names.size(), std::vector<Real>(Size(), 0));
     depositClass.assign(names.size(), std::vector<Real>(Size(), 0));
 }

@@ -47,6 +47,7 @@ struct ParticleArrays {
     /// deposit. With two or more, cClass[k] and depositClass[k] are class k's C (1) and
     /// deposit (m^3/m), and c and deposit hold their sums over the classes, in class order.
     std::vector<std::string> classNames;
+    std::vector<Real> classD;  ///< m, the classes' grain diameters (for d50 of a deposit)
     std::vector<std::vector<Real>> cClass;
     std::vector<std::vector<Real>> depositClass;
 
@@ -64,8 +65,9 @@ struct ParticleArrays {
     /// Append one particle; derived fields are sized too.
     void Add(const Vec2& pos, ParticleType t, Real density, std::int32_t groupIndex);
 
-    /// Two or more classes (names): sizes cClass and depositClass; fewer: one grain size.
-    void SetClasses(const std::vector<std::string>& names);
+    /// Two or more classes (names, diameters d in m): sizes cClass and depositClass; fewer:
+    /// one grain size.
+    void SetClasses(const std::vector<std::string>& names, const std::vector<Real>& d);
     /// Number of class arrays (0 for one grain size).
     std::size_t Classes() const { return classNames.size(); }
     /// c = sum_k cClass[k] and deposit = sum_k depositClass[k] (class order), where classes.

@@ -110,7 +110,16 @@ ParticleArrays ReadFieldFile(const std::string& path, const std::vector<std::str
             names.push_back(text.substr(start, comma - start));
             start = comma + 1;
         }
-        p.SetClasses(names);
+        std::vector<Real> d(names.size(), 0);
+        if (H5Aexists(file.Get(), "grain_class_d") > 0) {
+            const std::string dwhat = path + ": attribute grain_class_d";
+            Handle dattr(H5Aopen(file.Get(), "grain_class_d", H5P_DEFAULT), H5Aclose, dwhat);
+            Handle space(H5Aget_space(dattr.Get()), H5Sclose, dwhat);
+            if (H5Sget_simple_extent_npoints(space.Get()) != static_cast<hssize_t>(d.size()))
+                throw std::runtime_error(dwhat + " does not have one value per class");
+            Check(H5Aread(dattr.Get(), hdf5::NativeReal(), d.data()), dwhat);
+        }
+        p.SetClasses(names, d);
     }
     for (hsize_t i = 0; i < n; ++i) p.Add(Vec2::Zero(), ParticleType::Fluid, 0, 0);
 

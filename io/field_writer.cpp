@@ -296,6 +296,13 @@ void FieldWriter::Write(ParticleArrays& p, double time, std::int64_t step) {
             std::string names;
             for (const std::string& c : p.classNames) names += (names.empty() ? "" : ",") + c;
             WriteStringAttribute(file.Get(), "grain_classes", names, where);
+            // Their diameters (m), for the median grain size of a deposit.
+            const hsize_t count = p.classD.size();
+            Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose, where);
+            Handle attr(H5Acreate2(file.Get(), "grain_class_d", H5T_IEEE_F64LE, space.Get(),
+                                   H5P_DEFAULT, H5P_DEFAULT),
+                        H5Aclose, where);
+            Check(H5Awrite(attr.Get(), hdf5::NativeReal(), p.classD.data()), where);
         }
 
         std::vector<std::int32_t> buffer;

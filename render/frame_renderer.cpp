@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/neighbour_grid.h"
+#include "core/sediment/grain_classes.h"
 #include "render/colormap.h"
 #include "render/fp_guard.h"
 #include "render/gl_canvas.h"
@@ -54,6 +55,7 @@ struct Layout {
     int scaleLength = 0;  ///< px, of the length scale
     int legendRow = 0;    ///< y of the middle of the deposit legend's row (bottomRow if shared)
     int legendX = 0;      ///< x of the legend's swatch
+    bool gradedSwatch = false;  ///< the swatch is the d50 scale of a graded deposit
 };
 
 /// A round length (1, 2 or 5 x 10^k m) of at most a quarter of the view width.
@@ -161,20 +163,25 @@ Layout ComputeLayoutRows(int width, int height, int panels, const ViewBox& view,
 
 /// The swatch of the deposit legend (px) at font size F.
 int SwatchWidth(int F) { return static_cast<int>(std::lround(1.4 * F)); }
+/// The d50 scale of a graded deposit's legend (px).
+int GradedSwatchWidth(int F) { return 4 * SwatchWidth(F); }
 
 /// The layout of a figure; legend is the deposit legend's text ("" for none). The legend goes
 /// at the right of the scale bar's row where it fits there beside the scale bar and its label,
 /// else on a row of its own under it: at small sizes the two never overlap (issue 15 item 14).
 Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, TextRenderer& text,
-                     const std::vector<std::string>& tickLabels, const std::string& legend) {
+                     const std::vector<std::string>& tickLabels, const std::string& legend,
+                     bool graded) {
     Layout L = ComputeLayoutRows(width, height, panels, view, text, tickLabels, false);
+    L.gradedSwatch = graded;
     const auto place = [&](Layout& l) {
         const PlotArea& a = l.plots.back();
         const double metres = ScaleLength(view.x1 - view.x0);
         l.scaleLength =
             std::max(1, static_cast<int>(std::lround(metres * a.width / (view.x1 - view.x0))));
         if (legend.empty()) return true;
-        const int legendWidth = SwatchWidth(l.font) + l.gap + text.Measure(legend, l.font).width;
+        const int swatch = graded ? GradedSwatchWidth(l.font) : SwatchWidth(l.font);
+        const int legendWidth = swatch + l.gap + text.Measure(legend, l.font).width;
         const int scaleRight =
             a.x + l.scaleLength + l.gap + text.Measure(LengthLabel(metres), l.font).width;
         l.legendX = a.x + a.width - legendWidth;
@@ -185,6 +192,7 @@ Layout ComputeLayout(int width, int height, int panels, const ViewBox& view, Tex
     };
     if (!place(L)) {
         L = ComputeLayoutRows(width, height, panels, view, text, tickLabels, true);
+        L.gradedSwatch = graded;
         place(L);
     }
     return L;
@@ -297,6 +305,9 @@ struct FigureSettings {
     double porosity = 0.4;     ///< of the deposited layer
     bool interpolate = false;  ///< Shepard-interpolated fluid (else discs)
     bool onWalls = false;      ///< the field lives on the walls (fluid drawn neutral)
+    /// Grain-size classes: the deposit band coloured by its d50 between dFine and dCoarse (m).
+    bool graded = false;
+    double dFine = 0, dCoarse = 0;
 };
 
 /// The shapes of one panel, relative to the view's lower-left corner: fluid discs, wall-field
@@ -304,8 +315,32 @@ struct FigureSettings {
 struct PanelShapes {
     Points fluid, coloured;
     std::vector<float> solid, band;
+    /// With grain-size classes: the band in GradedBins bins of its d50 (fine to coarse).
+    std::vector<std::vector<float>> graded;
     bool anyDeposit = false;
 };
+
+/// The deposit band's d50 colours: dark (fine) to light (coarse), in this many steps.
+constexpr int GradedBins = 8;
+constexpr Rgba8 FineDepositColour{104, 66, 36, 255}, CoarseDepositColour{238, 210, 158, 255};
+
+/// The colour of bin k of GradedBins.
+Rgba8 GradedColour(int k) {
+    const double t = (k + 0.5) / GradedBins;
+    const auto mix = [t](std::uint8_t a, std::uint8_t b) {
+        return static_cast<std::uint8_t>(std::lround(a + t * (b - a)));
+    };
+    return {mix(FineDepositColour.r, CoarseDepositColour.r),
+            mix(FineDepositColour.g, CoarseDepositColour.g),
+            mix(FineDepositColour.b, CoarseDepositColour.b), 255};
+}
+
+/// The d50 (m) of wall particle i's deposit by volume over the classes (NaN without).
+double DepositD50(const ParticleArrays& p, std::size_t i) {
+    std::vector<Real> v(p.Classes());
+    for (std::size_t k = 0; k < p.Classes(); ++k) v[k] = p.depositClass[k][i];
+    return MassMedianDiameter(p.classD, v);
+}
 
 /// Appends the two triangles of the quadrilateral abcd, relative to the view's lower-left corner.
 void AddQuad(std::vector<float>& out, const ViewBox& view, const Vec2& a, const Vec2& b,
@@ -348,7 +383,17 @@ PanelShapes GatherShapes(const ParticleArrays& p, const std::vector<float>& valu
             const double thick = s.depositScale * DepositThickness(p.deposit[i], d0, s.porosity);
             const Vec2 base = p.x[i] + Real(0.5 * d0) * n;
             const Vec2 a = base - Real(0.525 * d0) * t, b = base + Real(0.525 * d0) * t;
-            AddQuad(out.band, view, a, b, b + Real(thick) * n, a + Real(thick) * n);
+            std::vector<float>* band = &out.band;
+            if (s.graded) {
+                // Its bin of d50 on a log scale between the finest and coarsest class.
+                const double d50 = DepositD50(p, i);
+                double t = std::log(d50 / s.dFine) / std::log(s.dCoarse / s.dFine);
+                if (!std::isfinite(t)) t = 0.5;
+                const int k = std::clamp(static_cast<int>(t * GradedBins), 0, GradedBins - 1);
+                out.graded.resize(GradedBins);
+                band = &out.graded[static_cast<std::size_t>(k)];
+            }
+            AddQuad(*band, view, a, b, b + Real(thick) * n, a + Real(thick) * n);
             out.anyDeposit = true;
         }
     }
@@ -382,6 +427,9 @@ void DrawShapes(GlCanvas& canvas, const PanelShapes& shapes, const FigureSetting
     canvas.Discs(coloured.xy.data(), coloured.value.data(), coloured.Size(),
                  static_cast<float>(std::sqrt(2.0) * d0), lo, hi);
     canvas.Triangles(shapes.band.data(), shapes.band.size() / 2, DepositColour);
+    for (std::size_t k = 0; k < shapes.graded.size(); ++k)
+        canvas.Triangles(shapes.graded[k].data(), shapes.graded[k].size() / 2,
+                         GradedColour(static_cast<int>(k)));
     canvas.Wait();
     timings.render += Since(tp);
 }
@@ -492,16 +540,35 @@ void DrawDepositLegend(Image& img, TextRenderer& text, const Layout& L, const st
     const int F = L.font;
     const int swatch = SwatchWidth(F);
     const int sx = L.legendX;
+    if (L.gradedSwatch) {
+        // The d50 scale: fine (left) to coarse (right), the bins' colours.
+        const int w = GradedSwatchWidth(F);
+        for (int x = 0; x < w; ++x) {
+            const int k = std::min(GradedBins - 1, x * GradedBins / w);
+            img.FillRect(sx + x, L.legendRow - F / 3, sx + x + 1, L.legendRow + F / 3,
+                         GradedColour(k));
+        }
+        out.push_back(
+            {"deposit swatch", {sx, L.legendRow - F / 3, sx + w, L.legendRow + F / 3}});
+        DrawText(img, text, out, "deposit label", sx + w + L.gap, L.legendRow, legend, F,
+                 HAlign::Left, VAlign::Middle);
+        return;
+    }
     img.FillRect(sx, L.legendRow - F / 3, sx + swatch, L.legendRow + F / 3, DepositColour);
     out.push_back({"deposit swatch", {sx, L.legendRow - F / 3, sx + swatch, L.legendRow + F / 3}});
     DrawText(img, text, out, "deposit label", sx + swatch + L.gap, L.legendRow, legend, F,
              HAlign::Left, VAlign::Middle);
 }
 
-/// The deposit legend's text for an exaggeration.
-std::string DepositLegend(double depositScale) {
-    return depositScale > 1 ? fmt::format("deposit (thickness ×{:g})", depositScale)
-                            : std::string("deposit");
+/// The deposit legend's text for an exaggeration; with grain-size classes the d50 scale's ends
+/// (µm) as well.
+std::string DepositLegend(double depositScale, const FigureSettings& s) {
+    const std::string thickness =
+        depositScale > 1 ? fmt::format(" (thickness ×{:g})", depositScale) : std::string();
+    if (s.graded)
+        return fmt::format("deposit d50, {:.0f} µm (dark) to {:.0f} µm (light){}", 1e6 * s.dFine,
+                           1e6 * s.dCoarse, thickness);
+    return "deposit" + thickness;
 }
 
 /// The labels of the colour-bar ticks.
@@ -580,6 +647,12 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
     s.onWalls = fields.front().onWalls;
     s.depositScale = PanelDepositScale(panels, opt, s.d0);
     s.porosity = opt.porosity;
+    // Grain-size classes with known diameters: the band shows the deposit's d50.
+    if (first.Classes() > 0 && !first.classD.empty()) {
+        s.dFine = *std::min_element(first.classD.begin(), first.classD.end());
+        s.dCoarse = *std::max_element(first.classD.begin(), first.classD.end());
+        s.graded = s.dFine > 0 && s.dCoarse > s.dFine;
+    }
 
     // The shapes of every panel first: whether there is a deposit decides the legend, and so
     // the layout.
@@ -589,13 +662,13 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
         shapes.push_back(GatherShapes(*panels[k].particles, fields[k].values, s));
         anyDeposit = anyDeposit || shapes.back().anyDeposit;
     }
-    const std::string legend = anyDeposit ? DepositLegend(s.depositScale) : std::string();
+    const std::string legend = anyDeposit ? DepositLegend(s.depositScale, s) : std::string();
 
     const std::vector<double> ticks = Ticks(range.lo, range.hi, 5);
     const std::vector<std::string> tickLabels = TickLabels(ticks, range);
     TextRenderer& text = impl->text;
     const Layout L = ComputeLayout(opt.width, opt.height, static_cast<int>(panels.size()), view,
-                                   text, tickLabels, legend);
+                                   text, tickLabels, legend, s.graded);
     if (L.height > MaxSize || static_cast<long long>(L.width) * L.height > MaxPixels) {
         // The height follows from the width for stacked panels.
         throw std::invalid_argument(fmt::format(

@@ -5,7 +5,8 @@ to draw the concentration panels), or directly with /usr/bin/python3 (Debian's
 python3-matplotlib; `tools/install-deps --python`).
 
 Reads per run: front.csv, deposit.csv, diagnostics.csv, case.resolved.toml, lineage.toml.
-Writes into DIR: front.png, deposit.png, panels_<run>.png, report.md.
+Writes into DIR: front.png, deposit.png, panels_<run>.png, report.md; with grain-size classes
+also deposit_classes.png (the deposit of each class) and d50.png (the deposit's d50 along x).
 
 The settings compared are the resolved ones: `nigori report` passes, per run, its
 case.resolved.toml as this nigori resolves it (--resolved), so a key that an older run's file
@@ -118,6 +119,20 @@ class Run:
         rows = [r for r in self.deposit if r["time"] == t]
         return t, [r["x"] for r in rows], [r["mass_per_area"] for r in rows]
 
+    def classes(self):
+        """The grain-size classes of deposit.csv (its mass_per_area_<class> columns), in order."""
+        if not self.deposit:
+            return []
+        return [k[len("mass_per_area_"):] for k in self.deposit[0] if k.startswith("mass_per_area_")]
+
+    def final_deposit_of(self, column):
+        """(xs, values) of a deposit.csv column in its last block."""
+        if not self.deposit:
+            return [], []
+        t = self.deposit[-1]["time"]
+        rows = [r for r in self.deposit if r["time"] == t]
+        return [r["x"] for r in rows], [r[column] for r in rows]
+
     def released_mass(self):
         """kg/m of grains the case says were released ([slope_tank]), or None."""
         s = self.settings
@@ -207,6 +222,58 @@ def draw_deposit(runs, out):
 
     plot(out, "Deposit along the bed", "x from the initial shoreline [m]",
          "deposited mass per bed area [kg/m²]", draw)
+
+
+def draw_classes(runs, out_classes, out_d50):
+    """With grain-size classes: the deposit of each class along the bed, and its d50 along x.
+    Returns whether any run has classes (else nothing is drawn)."""
+    graded = [r for r in runs if r.classes()]
+    if not graded:
+        return False
+    styles = ["-", "--", ":", "-."]
+
+    def draw_mass(ax):
+        for n, r in enumerate(graded):
+            for k, c in enumerate(r.classes()):
+                xs, ms = r.final_deposit_of("mass_per_area_" + c)
+                ax.step(xs, ms, where="mid", ls=styles[k % len(styles)], lw=1.3,
+                        color="C{}".format(n), label="{}: {}".format(r.label, c))
+
+    plot(out_classes, "Deposit per grain-size class", "x from the initial shoreline [m]",
+         "deposited mass per bed area [kg/m²]", draw_mass)
+
+    def draw_d50(ax):
+        for n, r in enumerate(graded):
+            xs, ds = r.final_deposit_of("d50")
+            pts = [(x, 1e6 * d) for x, d in zip(xs, ds) if d is not None and d == d]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.4, color="C{}".format(n),
+                        label=r.label)
+
+    plot(out_d50, "Median grain size of the deposit", "x from the initial shoreline [m]",
+         "d50 of the deposit [µm]", draw_d50)
+    return True
+
+
+def fining(r):
+    """(d50 near, d50 far) in µm: the mass-weighted d50 of the first and last third of the
+    deposit's extent along x (where the deposit exceeds 1 % of its peak), or None."""
+    xs, ms = r.final_deposit_of("mass_per_area")
+    _, ds = r.final_deposit_of("d50")
+    if not ms or max(ms) <= 0:
+        return None
+    keep = [(x, m, d) for x, m, d in zip(xs, ms, ds) if m > 0.01 * max(ms) and d == d]
+    if len(keep) < 3:
+        return None
+    lo, hi = keep[0][0], keep[-1][0]
+    third = (hi - lo) / 3
+
+    def mean(a, b):
+        sel = [(m, d) for x, m, d in keep if a <= x <= b]
+        w = sum(m for m, _ in sel)
+        return 1e6 * sum(m * d for m, d in sel) / w if w > 0 else None
+
+    return mean(lo, lo + third), mean(hi - third, hi)
 
 
 def panel_times(r):
@@ -303,6 +370,35 @@ def write_report(runs, out_dir, panels):
         lines.append("| {} | {} | {} | {} | {} | {} |".format(
             r.name, fmt(t, 4), fmt(peak, 3), fmt(where, 3), fmt(last.get("floor_deposit_mass"), 4),
             fmt(last.get("slope_deposit_mass"), 4)))
+    graded = [r for r in runs if r.classes()]
+    if graded:
+        lines.append("")
+        lines.append("## Grain sizes")
+        lines.append("")
+        lines.append("![deposit per class](deposit_classes.png)")
+        lines.append("")
+        lines.append("![d50 of the deposit](d50.png)")
+        lines.append("")
+        lines.append("| run | class | deposited [kg/m] | share of the deposit |")
+        lines.append("|---|---|---|---|")
+        for r in graded:
+            xs, total = r.final_deposit_of("mass_per_area")
+            width = (xs[1] - xs[0]) if len(xs) > 1 else 1.0
+            all_mass = sum(total) * width
+            for c in r.classes():
+                _, ms = r.final_deposit_of("mass_per_area_" + c)
+                m = sum(ms) * width
+                lines.append("| {} | {} | {} | {} |".format(
+                    r.name, c, fmt(m, 4), "—" if all_mass <= 0 else "{:.1%}".format(m / all_mass)))
+        lines.append("")
+        for r in graded:
+            f = fining(r)
+            if f and f[0] is not None and f[1] is not None:
+                lines.append("{}: d50 of the deposit {:.0f} µm in its nearest third, {:.0f} µm in "
+                             "its farthest: the deposit {} offshore.".format(
+                                 r.label, f[0], f[1], "fines" if f[1] < f[0] else "does not fine"))
+        lines.append("")
+        lines.append("(Sums over the deposit.csv rows of the last time, times the row spacing.)")
     lines.append("")
     lines.append("## Sediment budget")
     lines.append("")
@@ -388,12 +484,15 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     draw_front(runs, os.path.join(a.out, "front.png"))
     draw_deposit(runs, os.path.join(a.out, "deposit.png"))
+    graded = draw_classes(runs, os.path.join(a.out, "deposit_classes.png"),
+                          os.path.join(a.out, "d50.png"))
     panels = {}
     for r in runs:
         panels[r.name] = draw_panels(a.nigori, r, os.path.join(a.out, "panels_{}.png".format(r.name)))
     write_report(runs, a.out, panels)
-    print("report in {}: report.md, front.png, deposit.png, {}".format(
-        a.out, ", ".join("panels_{}.png".format(n) for n in names if panels.get(n))))
+    print("report in {}: report.md, front.png, deposit.png, {}{}".format(
+        a.out, "deposit_classes.png, d50.png, " if graded else "",
+        ", ".join("panels_{}.png".format(n) for n in names if panels.get(n))))
 
 
 if __name__ == "__main__":

@@ -418,10 +418,11 @@ TEST(CaseResolved, RoundTripIsExact) {
 
 TEST(CaseResolved, EveryKeyIsWritten) {
     // A current_front probe, so that its kind-specific keys are written too.
-    // A deposit probe and a slope tank for theirs.
+    // A deposit probe and a slope tank for theirs, a grain-size class for the class keys.
     const std::string resolved = ResolvedToml(LoadCaseString(
         std::string(kMinimal) + "\n[slope_tank]\nwater_depth = 0.3\n[[probe]]\nkind = "
-                                "\"current_front\"\n[[probe]]\nkind = \"deposit\"\n",
+                                "\"current_front\"\n[[probe]]\nkind = \"deposit\"\n"
+                                "[[sediment.class]]\nd = 1e-4\nfraction = 1.0\nrho_s = 2650.0\n",
         "t.toml"));
     for (const KeyDoc& key : CaseKeys()) {
         const std::string leaf = key.path.substr(key.path.find_last_of('.') + 1);
