@@ -643,7 +643,8 @@ Image FrameRenderer::RenderPanels(const std::vector<Snapshot>& panels, const Fra
             fmt::format("empty colour range [{}, {}]: LO must be below HI", range.lo, range.hi));
     }
     s.interpolate = opt.style == FrameStyle::Interpolated ||
-                    (opt.style == FrameStyle::Auto && opt.field == "concentration");
+                    (opt.style == FrameStyle::Auto &&
+                     (opt.field == "concentration" || opt.field.rfind("concentration_", 0) == 0));
     s.onWalls = fields.front().onWalls;
     s.depositScale = PanelDepositScale(panels, opt, s.d0);
     s.porosity = opt.porosity;

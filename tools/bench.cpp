@@ -14,6 +14,7 @@
 
 #include "bench_render.h"
 #include "case/case_loader.h"
+#include "core/sediment/grain_classes.h"
 #include "core/simulation.h"
 #include "run/thread_governor.h"
 #include "tune_malloc.h"
@@ -79,6 +80,10 @@ int main(int argc, char** argv) {
     app.add_flag("--turbid", turbid,
                  "turbid column: concentration 0.1, sediment.model = model_2, k-epsilon, "
                  "pick-up on (prints the sediment + turbulence share of the step)");
+    int classes = 0;
+    app.add_option("--classes", classes,
+                   "with --turbid: this many grain-size classes (log-normal around d50 = 110 um, "
+                   "sigma_g = 1.3, equal mass) instead of one grain size");
     bool render = false;
     int renderParticles = 100000, repeat = 10;
     app.add_flag("--render", render,
@@ -94,6 +99,10 @@ int main(int argc, char** argv) {
                  "one CPU-bound process competes, threads governed as in nigori run "
                  "(run/thread_governor.h); prints both and their ratio");
     CLI11_PARSE(app, argc, argv);
+    if (classes >= 2 && !turbid) {
+        fmt::print(stderr, "nigori_bench: --classes needs --turbid (the dam break has no sediment)\n");
+        return 2;
+    }
     TuneMalloc();
     if (threads > 0) omp_set_num_threads(threads);
     if (turbid) {
@@ -117,7 +126,8 @@ int main(int argc, char** argv) {
     for (int c : columns) {
         std::vector<std::string> o = sets;
         o.push_back(fmt::format("particles.spacing={:.17g}", 0.146 / c));
-        const Case cs = LoadCaseFile(casePath, o);
+        Case cs = LoadCaseFile(casePath, o);
+        if (classes >= 2) cs.sim.sediment.classes = LognormalClasses(110e-6, 1.3, classes);
         Simulation sim(cs.sim);
         for (int k = 0; k < warmup; ++k) sim.Step();
         sim.Timers().Reset();
