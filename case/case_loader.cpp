@@ -802,8 +802,8 @@ std::string ResolvedToml(const Case& c) {
             "\n# sediment.distribution made these {} classes of equal mass (not read back):\n",
             c.generated.classes);
         for (const SedimentClass& k : c.sim.sediment.classes) {
-            out += fmt::format("#   {}: d = {} m, fraction = {}\n", k.name, casekeys::FormatReal(k.d),
-                               casekeys::FormatReal(k.fraction));
+            out += fmt::format("#   {}: d = {} m, fraction = {}\n", k.name,
+                               casekeys::FormatReal(k.d), casekeys::FormatReal(k.fraction));
         }
     }
     return out;

@@ -1,11 +1,11 @@
 #include "geometry.h"
 
-#include "sediment/grain_classes.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
+
+#include "sediment/grain_classes.h"
 
 namespace nigori {
 namespace {

@@ -25,8 +25,7 @@ void ParticleArrays::Add(const Vec2& pos, ParticleType t, Real density, std::int
     for (auto& dk : depositClass) dk.push_back(0);
 }
 
-void ParticleArrays::SetClasses(const std::vector<std::string>& names,
-                                const std::vector<Real>& d) {
+void ParticleArrays::SetClasses(const std::vector<std::string>& names, const std::vector<Real>& d) {
     if (names.size() < 2) {
         classNames.clear();
         classD.clear();

@@ -34,7 +34,7 @@ struct Diagnostics {
     /// (m^3/m), in class order. With classes, sedimentMassError is sum_k rho_s,k |V_k -
     /// V_k,initial| / sum_k rho_s,k V_k,initial (every class's error counts).
     std::vector<Real> suspendedClass, depositedClass;
-    std::vector<std::string> classNames;  ///< their names (columns <name>_<class>)
+    std::vector<std::string> classNames;               ///< their names (columns <name>_<class>)
     std::vector<std::pair<std::string, Real>> probes;  ///< name -> value, in case order
 };
 

@@ -85,8 +85,8 @@ void SedimentStage::ClassHindrance(const StageContext& ctx, const std::vector<Gr
             // The grains' drive |Du/Dt - g| (|g| for a model without the acceleration).
             const Real G = drive ? (p.accel[i] - g).norm() : g.norm();
             for (std::size_t k = 0; k < K; ++k) {
-                w0[k] = SettlingSpeed(classes[k].d, classes[k].rhoS, s.fluid.rho0, s.fluid.nu, G,
-                                      law);
+                w0[k] =
+                    SettlingSpeed(classes[k].d, classes[k].rhoS, s.fluid.rho0, s.fluid.nu, G, law);
                 c[k] = p.cClass[k][i];
             }
             HinderedFactors(s.sediment.hinderedLaw, s.sediment.hinderedExponent, s.fluid.rho0,

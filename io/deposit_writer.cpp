@@ -87,12 +87,13 @@ void DepositWriter::WriteClasses(const Simulation& sim, const std::vector<std::s
         Real y = 0, total = 0;
         for (std::size_t k = 0; k < classes; ++k) {
             mass[k] = 0;
-            for (std::size_t q = a; q < b; ++q) mass[k] += grains[k].rhoS * p.depositClass[k][bed[q]];
+            for (std::size_t q = a; q < b; ++q)
+                mass[k] += grains[k].rhoS * p.depositClass[k][bed[q]];
             total += mass[k];
         }
         for (std::size_t q = a; q < b; ++q) y += p.x[bed[q]].y();
-        block += fmt::format("{},{},{},{}", sim.Time(), x, y / static_cast<Real>(b - a),
-                             total / length);
+        block +=
+            fmt::format("{},{},{},{}", sim.Time(), x, y / static_cast<Real>(b - a), total / length);
         for (std::size_t k = 0; k < classes; ++k) block += fmt::format(",{}", mass[k] / length);
         block += fmt::format(",{}\n", MassMedianDiameter(diameters, mass));
     };

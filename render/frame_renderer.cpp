@@ -548,8 +548,7 @@ void DrawDepositLegend(Image& img, TextRenderer& text, const Layout& L, const st
             img.FillRect(sx + x, L.legendRow - F / 3, sx + x + 1, L.legendRow + F / 3,
                          GradedColour(k));
         }
-        out.push_back(
-            {"deposit swatch", {sx, L.legendRow - F / 3, sx + w, L.legendRow + F / 3}});
+        out.push_back({"deposit swatch", {sx, L.legendRow - F / 3, sx + w, L.legendRow + F / 3}});
         DrawText(img, text, out, "deposit label", sx + w + L.gap, L.legendRow, legend, F,
                  HAlign::Left, VAlign::Middle);
         return;

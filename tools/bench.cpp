@@ -100,7 +100,8 @@ int main(int argc, char** argv) {
                  "(run/thread_governor.h); prints both and their ratio");
     CLI11_PARSE(app, argc, argv);
     if (classes >= 2 && !turbid) {
-        fmt::print(stderr, "nigori_bench: --classes needs --turbid (the dam break has no sediment)\n");
+        fmt::print(stderr,
+                   "nigori_bench: --classes needs --turbid (the dam break has no sediment)\n");
         return 2;
     }
     TuneMalloc();

@@ -1,15 +1,15 @@
 /// [sediment] and [sediment.pickup]: the grains, the settling model and the pick-up of
 /// deposited sediment.
+#include "core/sediment.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/sediment.h"
-#include "core/sediment/grain_classes.h"
-
 #include "case/keys/builders.h"
 #include "case/keys/tables.h"
+#include "core/sediment/grain_classes.h"
 
 namespace nigori::casekeys {
 
@@ -40,8 +40,9 @@ void AddSettlingKeys(std::vector<KeyDef>& keys) {
                                              SettlingModelChoices(),
                                              NIGORI_FIELD(c.sim.sediment.model)));
     KeyDef d50 = Number("sediment.d50", "m", GreaterThan(0),
-                        "grain diameter d50 (one grain size; with classes it is theirs: one "
-                        "class's d, or the mass median of several, and may not be given)",
+                        "grain diameter d50 (one grain size; with [[sediment.class]] blocks it is "
+                        "theirs: one class's d, or the mass median of several, and may not be "
+                        "given; with sediment.distribution the distribution's median)",
                         NIGORI_FIELD(c.sim.sediment.d50));
     d50.get = [](const Case& c, std::size_t) -> std::optional<KeyValue> {
         if (!c.sim.sediment.classes.empty()) return std::nullopt;
@@ -94,6 +95,7 @@ void AddClassKeys(std::vector<KeyDef>& keys) {
                         "median grain diameter of the log-normal distribution",
                         NIGORI_FIELD(c.sim.sediment.distribution.d50));
     d50.describesState = true;
+    d50.defaultText = "sediment.d50";
     keys.push_back(d50);
     KeyDef sigma = Number("sediment.distribution.sigma_g", "", AtLeast(1),
                           "geometric standard deviation sigma_g = sqrt(d84 / d16)",
@@ -232,12 +234,19 @@ void FinishSediment(Case& c, const KeyContext& ctx) {
             ctx.Fail("sediment.distribution.kind",
                      "sediment.distribution and [[sediment.class]] blocks are both given: the "
                      "distribution makes the classes, so give one or the other");
+        // The distribution's median is sediment.d50 unless it is given (then they agree).
+        const bool both = ctx.Given("sediment.d50") && ctx.Given("sediment.distribution.d50");
+        if (both && sed.d50 != sed.distribution.d50)
+            ctx.Fail("sediment.distribution.d50",
+                     fmt::format("differs from sediment.d50 ({} m); give one of them",
+                                 FormatReal(sed.d50)));
+        if (!ctx.Given("sediment.distribution.d50")) sed.distribution.d50 = sed.d50;
         sed.classes = LognormalClasses(sed.distribution.d50, sed.distribution.sigmaG,
                                        sed.distribution.classes);
         c.generated.classes = sed.classes.size();
     }
     if (sed.classes.empty()) return;
-    if (ctx.Given("sediment.d50"))
+    if (!sed.distribution.enabled && ctx.Given("sediment.d50"))
         ctx.Fail("sediment.d50",
                  "is set by the grain-size classes (one class's d, or the mass median of "
                  "several); give each class's d instead");

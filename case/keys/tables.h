@@ -25,9 +25,9 @@ void AddDiagnosticsKeys(std::vector<KeyDef>& keys);  ///< [diagnostics]
 void AddSlopeTankKeys(std::vector<KeyDef>& keys);    ///< [slope_tank]
 
 // Arrays of tables: their keys, and the block itself (count, append, finish).
-void AddFluidBlockKeys(std::vector<KeyDef>& keys);  ///< [[fluid]]
-void AddWallBlockKeys(std::vector<KeyDef>& keys);   ///< [[wall]]
-void AddProbeBlockKeys(std::vector<KeyDef>& keys);  ///< [[probe]]
+void AddFluidBlockKeys(std::vector<KeyDef>& keys);          ///< [[fluid]]
+void AddWallBlockKeys(std::vector<KeyDef>& keys);           ///< [[wall]]
+void AddProbeBlockKeys(std::vector<KeyDef>& keys);          ///< [[probe]]
 void AddSedimentClassBlockKeys(std::vector<KeyDef>& keys);  ///< [[sediment.class]]
 BlockDef FluidBlockDef();
 BlockDef WallBlockDef();

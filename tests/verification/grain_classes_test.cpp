@@ -57,8 +57,10 @@ Shocks SolveShocks(const Velocity& uf, const Velocity& uc, Real cf0, Real cc0) {
     };
     // The root above cf0 (the fines are enriched where the coarse grains have left).
     Real lo = cf0, hi = std::min(Real(0.6), 4 * cf0 + 0.1);
-    if (jump(lo) == 0) hi = lo;  // a linear flux (no hindrance): the fines keep cf0
-    else EXPECT_LT(jump(lo) * jump(hi), 0) << "no fines concentration solves the jump condition";
+    if (jump(lo) == 0)
+        hi = lo;  // a linear flux (no hindrance): the fines keep cf0
+    else
+        EXPECT_LT(jump(lo) * jump(hi), 0) << "no fines concentration solves the jump condition";
     for (int it = 0; it < 200 && hi > lo; ++it) {
         const Real mid = 0.5 * (lo + hi);
         (jump(lo) * jump(mid) <= 0 ? hi : lo) = mid;
@@ -100,10 +102,10 @@ ColumnRun RunTwoClassColumn(const std::vector<std::string>& sets) {
     const Real cf0 = c0 * s.sediment.classes[0].fraction, cc0 = c0 * s.sediment.classes[1].fraction;
     const DragLaw law = EffectiveDrag(s.sediment, s.sediment.model);
     const Real g = s.fluid.gravity.norm();
-    const Real wf = SettlingSpeed(s.sediment.classes[0].d, s.sediment.rhoS, s.fluid.rho0,
-                                  s.fluid.nu, g, law);
-    const Real wc = SettlingSpeed(s.sediment.classes[1].d, s.sediment.rhoS, s.fluid.rho0,
-                                  s.fluid.nu, g, law);
+    const Real wf =
+        SettlingSpeed(s.sediment.classes[0].d, s.sediment.rhoS, s.fluid.rho0, s.fluid.nu, g, law);
+    const Real wc =
+        SettlingSpeed(s.sediment.classes[1].d, s.sediment.rhoS, s.fluid.rho0, s.fluid.nu, g, law);
     ColumnRun r;
     if (s.sediment.hinderedLaw == HinderedLaw::Mlb) {
         const Mlb m{wf, wc, s.sediment.hinderedExponent, s.sediment.rhoS, s.fluid.rho0};
@@ -111,9 +113,9 @@ ColumnRun RunTwoClassColumn(const std::vector<std::string>& sets) {
                                  [&](Real a, Real b) { return m.Uc(a, b); }, cf0, cc0);
     } else {
         const Real n = s.sediment.hinderedExponent;
-        r.expected = SolveShocks([&](Real a, Real b) { return wf * std::pow(1 - a - b, n); },
-                                 [&](Real a, Real b) { return wc * std::pow(1 - a - b, n); },
-                                 cf0, cc0);
+        r.expected =
+            SolveShocks([&](Real a, Real b) { return wf * std::pow(1 - a - b, n); },
+                        [&](Real a, Real b) { return wc * std::pow(1 - a - b, n); }, cf0, cc0);
     }
     const Shocks& e = r.expected;
     Simulation sim(c.sim);
@@ -167,9 +169,7 @@ void ExpectShocks(const ColumnRun& r) {
 }
 
 // Model-2 with the default polydisperse hindrance (Masliyah-Lockett-Bassoon).
-TEST(SettlingColumn, TwoClassesFollowTheKinematicShocksMlb) {
-    ExpectShocks(RunTwoClassColumn({}));
-}
+TEST(SettlingColumn, TwoClassesFollowTheKinematicShocksMlb) { ExpectShocks(RunTwoClassColumn({})); }
 
 // The single-size Richardson-Zaki factor of the total C on each class.
 TEST(SettlingColumn, TwoClassesFollowTheKinematicShocksRichardsonZaki) {

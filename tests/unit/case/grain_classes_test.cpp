@@ -1,5 +1,7 @@
 // Grain-size classes (issue 16): the case keys and their errors, the log-normal classes, the
 // polydisperse hindrance, one class against the one-size run, and pick-up from a mixed bed.
+#include "core/sediment/grain_classes.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include "case/case_error.h"
 #include "case/case_loader.h"
 #include "core/sediment.h"
-#include "core/sediment/grain_classes.h"
 #include "core/simulation.h"
 #include "tests/support/test_cases.h"
 
@@ -42,8 +43,8 @@ std::string ErrorOf(const std::string& text, const std::vector<std::string>& set
 
 ::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
     if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part
-                                         << "\"";
+    return ::testing::AssertionFailure()
+           << "\"" << text << "\" does not contain \"" << part << "\"";
 }
 
 TEST(GrainClasses, ClassesLoadAndRoundTripThroughTheResolvedCase) {
@@ -63,17 +64,19 @@ TEST(GrainClasses, ClassesLoadAndRoundTripThroughTheResolvedCase) {
 }
 
 TEST(GrainClasses, BadClassesAreRefusedNamingTheKey) {
-    EXPECT_TRUE(Contains(
-        ErrorOf(TurbidCase("", "[[sediment.class]]\nd = 1e-4\nfraction = 0.5\n"
-                               "[[sediment.class]]\nd = 2e-4\nfraction = 0.4\n")),
-        "sediment.class[0].fraction: the fractions of the 2 classes sum to 0.9, not 1"));
+    EXPECT_TRUE(
+        Contains(ErrorOf(TurbidCase("",
+                                    "[[sediment.class]]\nd = 1e-4\nfraction = 0.5\n"
+                                    "[[sediment.class]]\nd = 2e-4\nfraction = 0.4\n")),
+                 "sediment.class[0].fraction: the fractions of the 2 classes sum to 0.9, not 1"));
     EXPECT_TRUE(Contains(ErrorOf(TurbidCase("", "[[sediment.class]]\nd = 0\nfraction = 1\n")),
                          "sediment.class[0].d: 0.0 is out of range"));
     EXPECT_TRUE(Contains(ErrorOf(TurbidCase("", "[[sediment.class]]\nd = -1e-4\nfraction = 1\n")),
                          "sediment.class[0].d"));
     EXPECT_TRUE(Contains(
-        ErrorOf(TurbidCase("", "[[sediment.class]]\nname = \"a\"\nd = 1e-4\nfraction = 0.5\n"
-                               "[[sediment.class]]\nname = \"a\"\nd = 2e-4\nfraction = 0.5\n")),
+        ErrorOf(TurbidCase("",
+                           "[[sediment.class]]\nname = \"a\"\nd = 1e-4\nfraction = 0.5\n"
+                           "[[sediment.class]]\nname = \"a\"\nd = 2e-4\nfraction = 0.5\n")),
         "sediment.class[1].name: class name \"a\" is already used by sediment.class[0]"));
     EXPECT_TRUE(Contains(
         ErrorOf(TurbidCase("distribution = { kind = \"lognormal\", d50 = 110e-6 }\n", kTwo)),
@@ -83,8 +86,9 @@ TEST(GrainClasses, BadClassesAreRefusedNamingTheKey) {
                          "sediment.d50: is set by the grain-size classes"));
     EXPECT_TRUE(Contains(ErrorOf(TurbidCase("", "[[sediment.class]]\nfraction = 1\n")),
                          "sediment.class[0].d: missing (required)"));
-    EXPECT_TRUE(Contains(ErrorOf(TurbidCase("", "[[sediment.class]]\nd = 1e-4\nfraction = 1\n"
-                                                "size = 3\n")),
+    EXPECT_TRUE(Contains(ErrorOf(TurbidCase("",
+                                            "[[sediment.class]]\nd = 1e-4\nfraction = 1\n"
+                                            "size = 3\n")),
                          "sediment.class[0].size: unknown key"));
     EXPECT_TRUE(Contains(ErrorOf(TurbidCase("", kTwo), {"sediment.class.2.d=1e-4"}),
                          "block index 2 is out of range"));
@@ -112,6 +116,14 @@ TEST(GrainClasses, LognormalDistributionMakesEqualMassClasses) {
     }
     // Phi(z) = 0.1 for the finest class: z = -1.2815515655.
     EXPECT_NEAR(k[0].d, 110e-6 * std::pow(1.3, -1.2815515655446004), 1e-15);
+    // Its median is sediment.d50 unless given; both given must agree.
+    const Case fromD50 = LoadCaseString(TurbidCase("d50 = 9e-5\n", ""), "gsd.toml",
+                                        {"sediment.distribution.kind=lognormal"});
+    EXPECT_NEAR(fromD50.sim.sediment.classes[2].d, 9e-5, 1e-18);
+    EXPECT_TRUE(Contains(
+        ErrorOf(TurbidCase("d50 = 9e-5\n", ""),
+                {"sediment.distribution.kind=lognormal", "sediment.distribution.d50=1e-4"}),
+        "sediment.distribution.d50: differs from sediment.d50"));
     // The resolved case lists the classes it made and reads back to the same case.
     const std::string resolved = ResolvedToml(c);
     EXPECT_TRUE(Contains(resolved, "# sediment.distribution made these 5 classes"));
@@ -227,9 +239,10 @@ TEST(GrainClasses, PickupFromAMixedBedFollowsTheFractionsAndTheShieldsNumbers) {
         beds += all > 0;
     }
     ASSERT_GT(beds, 10);
-    std::printf("mixed-bed pick-up in one step: fine %.6e (expected %.6e), coarse %.6e (%.6e) "
-                "m^3/m\n",
-                picked[0], expected[0], picked[1], expected[1]);
+    std::printf(
+        "mixed-bed pick-up in one step: fine %.6e (expected %.6e), coarse %.6e (%.6e) "
+        "m^3/m\n",
+        picked[0], expected[0], picked[1], expected[1]);
     ASSERT_GT(expected[1], 0);
     for (std::size_t k = 0; k < 2; ++k) {
         EXPECT_NEAR(picked[k], expected[k], 1e-9 * expected[k]) << k;
@@ -237,8 +250,7 @@ TEST(GrainClasses, PickupFromAMixedBedFollowsTheFractionsAndTheShieldsNumbers) {
         Real bed0 = 0;
         for (std::size_t i = 0; i < p.Size(); ++i)
             if (p.Type(i) == ParticleType::Wall) bed0 += before[k][i];
-        EXPECT_NEAR(SuspendedClassVolume(p, k, d0) + DepositedClassVolume(p, k), bed0,
-                    1e-12 * bed0)
+        EXPECT_NEAR(SuspendedClassVolume(p, k, d0) + DepositedClassVolume(p, k), bed0, 1e-12 * bed0)
             << k;
     }
     // The fines are picked up more than their 30 % share of the bed (smaller grains, larger

@@ -43,8 +43,8 @@ SimulationSettings Turbid(SettlingModelKind model) {
 /// part (issue 16).
 SimulationSettings ThreeClasses(SettlingModelKind model) {
     SimulationSettings s = Turbid(model);
-    s.sediment.classes = {{"fine", 80e-6, 0.2, 0}, {"mid", 110e-6, 0.5, 0},
-                          {"coarse", 150e-6, 0.3, 2650}};
+    s.sediment.classes = {
+        {"fine", 80e-6, 0.2, 0}, {"mid", 110e-6, 0.5, 0}, {"coarse", 150e-6, 0.3, 2650}};
     return s;
 }
 
