@@ -233,6 +233,36 @@ TEST(FrameRenderer, DepositIsABandOnTheBed) {
     EXPECT_NE(img.At(nx, ny), DepositColour);
 }
 
+// With grain-size classes the band is coloured by the deposit's d50: fines dark, coarse light.
+TEST(FrameRenderer, GradedDepositIsColouredByItsD50) {
+    FrameRenderer r;
+    ParticleArrays p = testing::Tank(0.4, 0.1, D0, [](double, double) { return 0.0; });
+    p.SetClasses({"fine", "coarse"}, {80e-6, 150e-6});
+    const Real layer = static_cast<Real>(0.3e-3 * D0 * (1 - 0.4));
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Wall || p.x[i].x() < 0.05 || p.x[i].x() > 0.35) continue;
+        (p.x[i].x() < 0.2 ? p.depositClass[0] : p.depositClass[1])[i] = layer;
+    }
+    p.SumClasses();
+    FrameOptions o = Options("discs");
+    o.field = "velocity";
+    const Image img = r.Render(p, 0, o);
+    const FrameGeometry& g = r.Geometry();
+    const auto [fx, fy] = PixelOf(g, 0.1, 0.01);
+    const auto [cx, cy] = PixelOf(g, 0.3, 0.01);
+    const Rgba8 fine = img.At(fx, fy), coarse = img.At(cx, cy);
+    EXPECT_NE(fine, DepositColour);
+    EXPECT_NE(coarse, DepositColour);
+    EXPECT_LT(fine.r + fine.g + fine.b + 150, coarse.r + coarse.g + coarse.b);  // darker
+    // The legend's swatch is the d50 scale: dark at its left end, light at its right.
+    const auto swatch = std::find_if(g.decorations.begin(), g.decorations.end(),
+                                     [](const Decoration& d) { return d.what == "deposit swatch"; });
+    ASSERT_NE(swatch, g.decorations.end());
+    const int my = (swatch->box.y0 + swatch->box.y1) / 2;
+    EXPECT_LT(Distance(img.At(swatch->box.x0 + 1, my), fine), 40);
+    EXPECT_LT(Distance(img.At(swatch->box.x1 - 2, my), coarse), 40);
+}
+
 TEST(FrameRenderer, BadOptionsSayWhatIsExpected) {
     FrameRenderer r;
     const ParticleArrays p = testing::Tank(0.1, 0.1, D0, [](double, double) { return 0.0; });
