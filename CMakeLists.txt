@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
 find_package(spdlog REQUIRED CONFIG)
 find_package(cereal REQUIRED CONFIG)
+find_package(muparser REQUIRED CONFIG)          # muparser::muparser (case expressions)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 

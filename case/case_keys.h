@@ -23,11 +23,19 @@ enum class KeyType {
     String,   ///< TOML string (also enums: see KeyDef::choices)
     Vec2,     ///< [x, y]
     Box,      ///< [x0, y0, x1, y1]
-    Points    ///< [[x, y], [x, y], ...]
+    Points,   ///< [[x, y], [x, y], ...]
+    /// [a, b], each a number or a formula string (stored as the formula's text; a number as its
+    /// shortest round-trip text)
+    Formulas2,
+    /// A number or a formula string: the value is a Real or a std::string (no alternative of
+    /// its own)
+    Formula
 };
 
 using Box = std::array<Real, 4>;
-using KeyValue = std::variant<bool, std::int64_t, Real, std::string, Vec2, Box, std::vector<Vec2>>;
+using Formulas = std::array<std::string, 2>;
+using KeyValue =
+    std::variant<bool, std::int64_t, Real, std::string, Vec2, Box, std::vector<Vec2>, Formulas>;
 
 /// One side of a numeric range.
 struct Bound {

@@ -597,7 +597,9 @@ class Loader final : public casekeys::KeyContext {
         }
         given_[path] = Where(*node, path);
         const KeyValue value = Convert(d, *node, path);
-        if (d.type == KeyType::Integer || d.type == KeyType::Real) {
+        const bool numeric = d.type == KeyType::Integer || d.type == KeyType::Real ||
+                             (d.type == KeyType::Formula && std::holds_alternative<Real>(value));
+        if (numeric) {
             const double number = d.type == KeyType::Integer
                                       ? static_cast<double>(std::get<std::int64_t>(value))
                                       : static_cast<double>(std::get<Real>(value));
@@ -698,6 +700,30 @@ class Loader final : public casekeys::KeyContext {
                 }
                 return points;
             }
+            case KeyType::Formulas2: {
+                const toml::array* a = node.as_array();
+                if (a == nullptr || a->size() != 2) {
+                    FailType(node, path, "[a, b]: two numbers or formula strings");
+                }
+                casekeys::Formulas f;
+                for (std::size_t k = 0; k < 2; ++k) {
+                    const toml::node& e = (*a)[k];
+                    if (const auto* s = e.as_string()) {
+                        f[k] = s->get();
+                    } else {
+                        f[k] = casekeys::FormatReal(Number(e, path, fmt::format("item {}: ", k)));
+                    }
+                }
+                return f;
+            }
+            case KeyType::Formula:
+                if (const auto* s = node.as_string()) {
+                    return s->get();
+                }
+                if (node.is_number()) {
+                    return Number(node, path);
+                }
+                FailType(node, path, "a number or a formula string");
         }
         FailNode(node, path, "unsupported key type");
     }
@@ -723,6 +749,10 @@ std::string TypeText(const KeyDef& d) {
             return "[x0, y0, x1, y1]";
         case KeyType::Points:
             return "[[x, y], ...]";
+        case KeyType::Formulas2:
+            return "[a, b] (numbers or formulas)";
+        case KeyType::Formula:
+            return "real or formula";
     }
     return "";
 }

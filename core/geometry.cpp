@@ -181,6 +181,64 @@ ParticleEstimate EstimateParticles(const SimulationSettings& s) {
     return e;
 }
 
+bool InsidePolygon(const std::vector<Vec2>& poly, const Vec2& p) {
+    // Even-odd rule: the number of edges a ray towards +x crosses.
+    bool inside = false;
+    for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++) {
+        const Vec2 &pa = poly[a], &pb = poly[b];
+        if ((pa.y() > p.y()) != (pb.y() > p.y()) &&
+            p.x() < pa.x() + (p.y() - pa.y()) * (pb.x() - pa.x()) / (pb.y() - pa.y()))
+            inside = !inside;
+    }
+    return inside;
+}
+
+int PolygonSelfIntersection(const std::vector<Vec2>& poly) {
+    const std::size_t n = poly.size();
+    const auto cross = [](const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); };
+    // Whether the closed segments pq and rs share a point.
+    const auto meet = [&](const Vec2& p, const Vec2& q, const Vec2& r, const Vec2& s) {
+        const Real d1 = cross(q - p, r - p), d2 = cross(q - p, s - p);
+        const Real d3 = cross(s - r, p - r), d4 = cross(s - r, q - r);
+        if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) &&
+            ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+            return true;
+        const auto on = [&](const Vec2& a, const Vec2& b, const Vec2& c, Real d) {
+            return d == 0 && std::min(a.x(), b.x()) <= c.x() && c.x() <= std::max(a.x(), b.x()) &&
+                   std::min(a.y(), b.y()) <= c.y() && c.y() <= std::max(a.y(), b.y());
+        };
+        return on(p, q, r, d1) || on(p, q, s, d2) || on(r, s, p, d3) || on(r, s, q, d4);
+    };
+    for (std::size_t a = 0; a < n; ++a) {
+        for (std::size_t b = a + 1; b < n; ++b) {
+            // Neighbouring edges share their corner; that is not a crossing.
+            if (b == a + 1 || (a == 0 && b == n - 1)) continue;
+            if (meet(poly[a], poly[(a + 1) % n], poly[b], poly[(b + 1) % n]))
+                return static_cast<int>(a);
+        }
+    }
+    return -1;
+}
+
+BlockFields::BlockFields(const FluidBlock& b) : block(b) {
+    if (!b.below.empty()) below.emplace(b.below);
+    if (!b.concentrationExpr.empty()) concentration.emplace(b.concentrationExpr);
+    for (int k = 0; k < 2; ++k)
+        if (!b.velocity[k].empty()) velocity[k].emplace(b.velocity[k]);
+}
+
+bool BlockFields::Holds(const Vec2& p) const {
+    if (!block.polygon.empty() && !InsidePolygon(block.polygon, p)) return false;
+    return !below || p.y() < (*below)(p.x(), p.y());
+}
+
+Vec2 BlockFields::Velocity(const Vec2& p) const {
+    Vec2 u = Vec2::Zero();
+    for (int k = 0; k < 2; ++k)
+        if (velocity[k]) u[k] = (*velocity[k])(p.x(), p.y());
+    return u;
+}
+
 void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
     const Real d0 = s.particles.spacing;
     // Grain-size classes: class arrays from the start, each block's C split by the fractions.
@@ -252,25 +310,34 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
             std::max(0.0, std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6)));
         const auto nj = static_cast<std::int64_t>(
             std::max(0.0, std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6)));
-        // Mixture density rho_l + (rho_s - rho_l) C (turbidity.md §6.1).
-        Real density = (blk.density > 0 ? blk.density : s.fluid.rho0);
-        Real total = blk.concentration;
+        // Mixture density rho_l + (rho_s - rho_l) C (turbidity.md §6.1), of the block's C or,
+        // where it is an expression of x and y, of each particle's.
+        const Real base = blk.density > 0 ? blk.density : s.fluid.rho0;
+        Real total = 0, density = base;
         std::vector<Real> ck;
-        if (classArrays) {
-            total = 0;
-            for (const GrainClass& g : classes) {
-                ck.push_back(g.fraction * blk.concentration);
-                total += ck.back();
-                density += (g.rhoS - s.fluid.rho0) * ck.back();
+        const auto mixture = [&](Real c) {
+            total = c;
+            density = base;
+            ck.clear();
+            if (classArrays) {
+                total = 0;
+                for (const GrainClass& g : classes) {
+                    ck.push_back(g.fraction * c);
+                    total += ck.back();
+                    density += (g.rhoS - s.fluid.rho0) * ck.back();
+                }
+            } else {
+                density += (s.sediment.rhoS - s.fluid.rho0) * c;
             }
-        } else {
-            density += (s.sediment.rhoS - s.fluid.rho0) * blk.concentration;
-        }
+        };
+        mixture(blk.concentration);
+        const BlockFields fields(blk);
         int placed = 0;
         for (std::int64_t j = 0; j < nj; ++j) {
             for (std::int64_t i = 0; i < ni; ++i) {
                 if (blk.limit > 0 && placed >= blk.limit) break;
                 const Vec2 pt = blk.lower + Vec2((i + Real(0.5)) * d0, (j + Real(0.5)) * d0);
+                if (!fields.Holds(pt)) continue;
                 bool ok = true;
                 for (const WallPolyline& w : s.walls) {
                     if (SignedDistance(w, pt) < Real(0.45) * d0) {
@@ -280,9 +347,11 @@ void BuildParticles(const SimulationSettings& s, ParticleArrays& particles) {
                 }
                 if (!ok || fluid.Near(pt)) continue;
                 fluid.Insert(pt);
+                if (fields.concentration) mixture((*fields.concentration)(pt.x(), pt.y()));
                 particles.Add(pt, ParticleType::Fluid, density, static_cast<std::int32_t>(bi));
                 particles.c.back() = total;
                 for (std::size_t k = 0; k < ck.size(); ++k) particles.cClass[k].back() = ck[k];
+                particles.u.back() = fields.Velocity(pt);
                 ++placed;
             }
         }

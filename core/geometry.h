@@ -9,8 +9,10 @@
 /// at a corner (an interior vertex) so that the layers of a box meet on one lattice; at
 /// interior vertices the layers are extended by nd + 1 spacings so corners are filled, and
 /// duplicates closer than 3/4 d0 are dropped (first one wins).
+#include <optional>
 #include <vector>
 
+#include "expression.h"
 #include "particles.h"
 #include "settings.h"
 
@@ -29,6 +31,28 @@ void NearestOnWall(const WallPolyline& wall, const Vec2& p, Vec2& nearest, Vec2&
 
 /// Number of dummy layers needed behind the wall layer for support radius re (m).
 int DummyLayers(Real re, Real d0);
+
+/// Whether p lies inside the closed polygon poly (even-odd rule; its last point joins the
+/// first).
+bool InsidePolygon(const std::vector<Vec2>& poly, const Vec2& p);
+/// The first edge a (from poly[a] to poly[a + 1]) that meets an edge other than its two
+/// neighbours, or -1 for a simple polygon.
+int PolygonSelfIntersection(const std::vector<Vec2>& poly);
+
+/// The shape and initial fields of a fluid block with its expressions parsed (issue 17): which
+/// lattice points it fills (box, polygon, below) and their velocity; concentration is set when
+/// the block's C is an expression of x and y.
+class BlockFields {
+  public:
+    explicit BlockFields(const FluidBlock& b);  ///< throws ExpressionError for a bad formula
+    bool Holds(const Vec2& p) const;            ///< inside the polygon and below `below`
+    Vec2 Velocity(const Vec2& p) const;         ///< m/s; 0 where not given
+    std::optional<Expression> concentration;
+
+  private:
+    const FluidBlock& block;
+    std::optional<Expression> below, velocity[2];
+};
 
 /// Append the wall and dummy particles of every wall, then the fluid particles of every
 /// block, to `particles`.

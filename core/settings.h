@@ -3,6 +3,7 @@
 /// The TOML case loader (case/) fills these; core never reads files. A field set by a case key
 /// names the key and its unit (1: dimensionless); the key registry (case/keys/, cases/README.md)
 /// holds its description.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,14 @@ struct FluidBlock {
     Real density = 0;        ///< kg/m^3; case key fluid[].density; 0 means fluid.rho0
     Real concentration = 0;  ///< 1; case key fluid[].concentration (turbidity.md §6.1)
     int limit = 0;           ///< case key fluid[].limit
+    /// m; case key fluid[].polygon: a simple polygon filled instead of the box (lower, upper
+    /// are then its bounding box).
+    std::vector<Vec2> polygon;
+    std::string below;  ///< case key fluid[].below: only points with y < this formula of x
+    /// Case key fluid[].velocity: the initial u and v (m/s) as formulas of x and y ("": 0).
+    std::array<std::string, 2> velocity;
+    /// Case key fluid[].concentration given as a formula of x and y ("": the number).
+    std::string concentrationExpr;
 };
 
 /// Tangential condition of a wall in the viscous operator (density_currents.md §2).

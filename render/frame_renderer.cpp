@@ -11,7 +11,7 @@
 #include "core/neighbour_grid.h"
 #include "core/sediment/grain_classes.h"
 #include "render/colormap.h"
-#include "render/fp_guard.h"
+#include "core/fp_guard.h"
 #include "render/gl_canvas.h"
 #include "render/text.h"
 

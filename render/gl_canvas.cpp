@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "render/fp_guard.h"
+#include "core/fp_guard.h"
 
 namespace nigori::render {
 

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 
 namespace nigori::casekeys {
 
@@ -132,6 +134,20 @@ std::string FormatValue(const KeyValue& v) {
             }
             return fmt::format("[{}]", fmt::join(parts, ", "));
         }
+        case KeyType::Formulas2: {
+            // A number written as one, a formula as a string.
+            const auto item = [](const std::string& t) {
+                double v = 0;
+                const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+                if (ec == std::errc() && end == t.data() + t.size() && std::isfinite(v))
+                    return FormatReal(static_cast<Real>(v));
+                return Quote(t);
+            };
+            const auto& f = std::get<Formulas>(v);
+            return fmt::format("[{}, {}]", item(f[0]), item(f[1]));
+        }
+        case KeyType::Formula:
+            break;  // no alternative of its own (a Real or a std::string)
     }
     return "";
 }

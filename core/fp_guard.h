@@ -1,10 +1,12 @@
 #pragma once
 /// Floating-point traps off while alive. Mesa's llvmpipe JIT code and its worker threads (which
 /// inherit the creating thread's FP environment) compute with infinities on purpose, so every
-/// call into OSMesa runs under this guard; the tests and debug runs keep their traps elsewhere.
+/// call into OSMesa runs under this guard, as does the evaluation of a case's formulas (a
+/// division by zero there is an answer to check, not a bug); the tests and debug runs keep
+/// their traps elsewhere.
 #include <cfenv>
 
-namespace nigori::render {
+namespace nigori {
 
 class FpTrapsOff {
   public:
@@ -20,4 +22,4 @@ class FpTrapsOff {
     std::fenv_t saved;
 };
 
-}  // namespace nigori::render
+}  // namespace nigori
