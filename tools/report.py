@@ -245,13 +245,18 @@ def draw_classes(runs, out_classes, out_d50):
     def draw_d50(ax):
         for n, r in enumerate(graded):
             xs, ds = r.final_deposit_of("d50")
-            pts = [(x, 1e6 * d) for x, d in zip(xs, ds) if d is not None and d == d]
+            _, ms = r.final_deposit_of("mass_per_area")
+            # Where there is deposit to speak of (1e-3 of the peak): the numerical tails far
+            # from the current hold 1e-100 kg/m^2 whose d50 means nothing.
+            floor = 1e-3 * max(ms) if ms else 0
+            pts = [(x, 1e6 * d) for x, d, m in zip(xs, ds, ms)
+                   if d is not None and d == d and m > floor]
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.4, color="C{}".format(n),
                         label=r.label)
 
-    plot(out_d50, "Median grain size of the deposit", "x from the initial shoreline [m]",
-         "d50 of the deposit [µm]", draw_d50)
+    plot(out_d50, "Median grain size of the deposit (where it exceeds 1e-3 of its peak)",
+         "x from the initial shoreline [m]", "d50 of the deposit [µm]", draw_d50)
     return True
 
 
@@ -441,8 +446,15 @@ def write_report(runs, out_dir, panels):
         parent = "—"
         if r.parent:
             parent = "`{}` (t = {:.4g} s)".format(parent_checkpoint(r, out_dir), r.parent.get("time", float("nan")))
+        d50 = s.get("sediment.d50")
+        if d50 is None and s.get("sediment.distribution.kind") == "lognormal":
+            d50 = "{} (log-normal, sigma_g {}, {} classes)".format(
+                s.get("sediment.distribution.d50"), s.get("sediment.distribution.sigma_g"),
+                s.get("sediment.distribution.classes"))
+        elif d50 is None and r.classes():
+            d50 = "{} classes".format(len(r.classes()))
         lines.append("| {} | {} | {} | {} | {} | {} |".format(
-            r.name, r.model, s.get("sediment.d50"), s.get("particles.spacing"), s.get("time.end"), parent))
+            r.name, r.model, d50, s.get("particles.spacing"), s.get("time.end"), parent))
     diff = differing_settings(runs)
     if len(runs) > 1:
         lines.append("")
