@@ -417,6 +417,27 @@ TEST(ReplayCheckpointFormatFixture, Version3FixtureStartsTheEnergyBudgetAgain) {
     ExpectOldFixtureStartsTheEnergyBudget("checkpoint_v3.ckpt", 3);
 }
 
+/// Format version 4, before the grain-size classes: it reads as one grain size (no class
+/// fields, no class references), restores to its own hash and runs on; written again it is a
+/// checkpoint of the current version.
+TEST(ReplayCheckpointFormatFixture, Version4FixtureReadsAsOneGrainSize) {
+    if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
+    const std::string path = std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v4.ckpt";
+    const Checkpoint c = ReadCheckpointFile(path);
+    EXPECT_EQ(c.formatVersion, 4u);
+    EXPECT_EQ(c.counters.step, 3);
+    EXPECT_TRUE(c.counters.classInitial.empty());
+    EXPECT_GE(c.counters.energy.since, 0);  // version 4 has the whole budget
+    Simulation sim(LoadCaseString(c.caseText, path).sim);
+    RestoreCheckpoint(c, sim, path);
+    EXPECT_EQ(HashText(sim.StateHash()), "0b4f22b78bf9c107");
+    EXPECT_EQ(sim.Particles().Classes(), 0u);
+    EXPECT_EQ(sim.Step(), StepOk);
+    const Checkpoint again =
+        DecodeCheckpoint(EncodeCheckpoint(CaptureCheckpoint(sim, c.caseText)), path);
+    EXPECT_EQ(again.formatVersion, CheckpointFormatVersion);
+}
+
 /// Random single and multiple byte flips and truncations (and both): every one is rejected
 /// with a CheckpointError, none crashes (this test also runs under ASan/UBSan).
 TEST_F(ReplayCheckpointFormat, RandomFlipsAndTruncationsAreAllRejected) {
