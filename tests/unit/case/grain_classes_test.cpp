@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "case/case_error.h"
 #include "case/case_loader.h"
 #include "core/sediment.h"
 #include "core/simulation.h"
+#include "tests/support/case_errors.h"
 #include "tests/support/test_cases.h"
 
 namespace nigori {
@@ -33,19 +33,9 @@ const std::string kTwo =
     "[[sediment.class]]\nname = \"coarse\"\nd = 150e-6\nfraction = 0.7\n";
 
 std::string ErrorOf(const std::string& text, const std::vector<std::string>& sets = {}) {
-    try {
-        LoadCaseString(text, "gsd.toml", sets);
-    } catch (const CaseError& e) {
-        return e.what();
-    }
-    return "";
+    return testing::CaseErrorOf(text, "gsd.toml", sets);
 }
-
-::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
-    if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure()
-           << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using testing::Contains;
 
 TEST(GrainClasses, ClassesLoadAndRoundTripThroughTheResolvedCase) {
     const Case c = LoadCaseString(TurbidCase("", kTwo), "gsd.toml");

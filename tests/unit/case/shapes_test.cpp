@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "case/case_error.h"
 #include "case/case_loader.h"
 #include "core/geometry.h"
 #include "core/simulation.h"
+#include "tests/support/case_errors.h"
 
 namespace nigori {
 namespace {
@@ -22,20 +22,8 @@ std::string Block(const std::string& keys) {
            keys + "\n";
 }
 
-std::string ErrorOf(const std::string& text) {
-    try {
-        LoadCaseString(text, "shape.toml");
-    } catch (const CaseError& e) {
-        return e.what();
-    }
-    return "";
-}
-
-::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
-    if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure()
-           << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+std::string ErrorOf(const std::string& text) { return testing::CaseErrorOf(text, "shape.toml"); }
+using testing::Contains;
 
 /// The fluid particles a case makes.
 ParticleArrays FluidOf(const std::string& text) {
