@@ -67,6 +67,7 @@ void FinishCase(Case& c, const KeyContext& ctx) {
     FinishFluidBlocks(c, ctx);
     FinishProbes(c, ctx);
     FinishSediment(c, ctx);
+    FinishWallMotion(c, ctx);
 }
 
 }  // namespace nigori::casekeys

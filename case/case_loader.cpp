@@ -356,6 +356,11 @@ class Loader final : public casekeys::KeyContext {
         }
         const KeyDef* def = nullptr;
         std::size_t index = 0;
+        // A block's subtable key ("wall.1.motion.velocity"): the key is "motion.velocity".
+        if (parts.size() > 3 && IsBlockTable(parts[0])) {
+            for (std::size_t k = 3; k < parts.size(); ++k) parts[2] += "." + parts[k];
+            parts.resize(3);
+        }
         const bool indexed = parts.size() == 3 && IsBlockTable(parts[0]) && !parts[1].empty() &&
                              parts[1].size() <= 9 &&
                              std::all_of(parts[1].begin(), parts[1].end(),

@@ -15,6 +15,15 @@ DomainBox ResolveDomain(const SimulationSettings& s, const ParticleArrays& p, Re
         lo = lo.cwiseMin(x);
         hi = hi.cwiseMax(x);
     }
+    // A moving wall's path to the end of the run (wall[].motion).
+    for (const WallPolyline& w : s.walls) {
+        if (!w.motion.Moves()) continue;
+        const Vec2 d = w.motion.Displacement(s.time.end);
+        for (const Vec2& q : w.points) {
+            lo = lo.cwiseMin(q + d);
+            hi = hi.cwiseMax(q + d);
+        }
+    }
     // Splashes rise and fall back: leave the height of the geometry free above it.
     const Vec2 margin = Vec2::Constant(Real(0.1) * (hi - lo).maxCoeff() + 4 * re);
     return DomainBox{lo - margin, hi + margin + Vec2(0, hi.y() - lo.y())};

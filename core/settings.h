@@ -3,6 +3,7 @@
 /// The TOML case loader (case/) fills these; core never reads files. A field set by a case key
 /// names the key and its unit (1: dimensionless); the key registry (case/keys/, cases/README.md)
 /// holds its description.
+#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -21,12 +22,12 @@ struct FluidBlock {
     int limit = 0;           ///< case key fluid[].limit
     /// m; case key fluid[].polygon: a simple polygon filled instead of the box (lower, upper
     /// are then its bounding box).
-    std::vector<Vec2> polygon;
-    std::string below;  ///< case key fluid[].below: only points with y < this formula of x
+    std::vector<Vec2> polygon{};
+    std::string below{};  ///< case key fluid[].below: only points with y < this formula of x
     /// Case key fluid[].velocity: the initial u and v (m/s) as formulas of x and y ("": 0).
-    std::array<std::string, 2> velocity;
+    std::array<std::string, 2> velocity{};
     /// Case key fluid[].concentration given as a formula of x and y ("": the number).
-    std::string concentrationExpr;
+    std::string concentrationExpr{};
 };
 
 /// Tangential condition of a wall in the viscous operator (density_currents.md §2).
@@ -37,11 +38,27 @@ enum class WallSlip {
 
 /// A wall given as a polyline along its fluid-facing surface; wall and dummy particle layers
 /// are generated behind it at (k + 1/2) d0, k = 0 (wall layer), 1..nd (dummy layers).
+/// A prescribed rigid translation of a wall (issue 17): at `velocity` from `start` to `stop`,
+/// at rest before and after.
+struct WallMotion {
+    Vec2 velocity{0, 0};  ///< m/s; case key wall[].motion.velocity
+    Real start = 0;       ///< s; case key wall[].motion.start
+    Real stop = -1;       ///< s; case key wall[].motion.stop (< 0: never stops)
+    bool Moves() const { return velocity.x() != 0 || velocity.y() != 0; }
+    /// m, the displacement from the case's points at time t (s).
+    Vec2 Displacement(Real t) const {
+        const Real end = stop >= 0 ? stop : t;
+        const Real moving = std::max(Real(0), std::min(t, end) - start);
+        return moving * velocity;
+    }
+};
+
 struct WallPolyline {
     std::string name;                  ///< case key wall[].name
-    std::vector<Vec2> points;          ///< m; case key wall[].points
+    std::vector<Vec2> points;          ///< m; case key wall[].points (at t = 0)
     bool solidOnRight = true;          ///< case key wall[].solid_side (true: "right")
     WallSlip slip = WallSlip::NoSlip;  ///< case key wall[].slip
+    WallMotion motion{};               ///< case keys wall[].motion.*
 };
 
 enum class ProbeKind {

@@ -43,6 +43,7 @@ std::string DescribeStepStatus(StepStatus s) {
 }
 
 Simulation::Simulation(const SimulationSettings& s) : settings(s) {
+    for (const WallPolyline& w : settings.walls) wallPoints0.push_back(w.points);
     const Real d0 = settings.particles.spacing;
     kernel = WendlandKernel(settings.particles.smoothingRatio * d0);
     ref = ComputeLatticeReference(kernel, d0);
@@ -72,6 +73,9 @@ void Simulation::SelectModels() {
 void Simulation::SetSettings(const SimulationSettings& s) {
     const bool hadTurbulence = settings.turbulence.model != TurbulenceModelKind::None;
     settings = s;
+    wallPoints0.clear();
+    for (const WallPolyline& w : settings.walls) wallPoints0.push_back(w.points);
+    PlaceWalls(ctr.time);
     ResolveAutomatic(ref, settings);
     SelectModels();
     // Turbulence switched on for a branch: start from the case's initial k and epsilon.
@@ -82,6 +86,7 @@ const char* Simulation::SettlingModelName() const { return sediment.Model().Name
 
 void Simulation::Restore(const SimulationCounters& c) {
     ctr = c;
+    PlaceWalls(ctr.time);
     BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
     ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
     sediment.Restore(particles);
@@ -151,6 +156,33 @@ void Simulation::BuildStepNeighbours(Real dt) {
     BuildNeighbours(particles, domain, particles.x, kernel.Support() + skin, grid);
 }
 
+void Simulation::PlaceWalls(Real t) {
+    for (std::size_t k = 0; k < settings.walls.size() && k < wallPoints0.size(); ++k) {
+        WallPolyline& w = settings.walls[k];
+        if (!w.motion.Moves()) continue;
+        const Vec2 d = w.motion.Displacement(t);
+        for (std::size_t q = 0; q < w.points.size(); ++q) w.points[q] = wallPoints0[k][q] + d;
+    }
+}
+
+void Simulation::MoveWalls(Real t0, Real dt) {
+    for (std::size_t k = 0; k < settings.walls.size(); ++k) {
+        const WallMotion& m = settings.walls[k].motion;
+        if (!m.Moves()) continue;
+        const Vec2 step = m.Displacement(t0 + dt) - m.Displacement(t0);
+        const Vec2 u = step / dt;
+        const auto wall = static_cast<std::int32_t>(k);
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < particles.Size(); ++i) {
+            if (particles.group[i] != wall) continue;
+            if (!IsWallType(particles.type[i]) && !IsDummyType(particles.type[i])) continue;
+            particles.x[i] += step;
+            particles.u[i] = u;
+        }
+    }
+    PlaceWalls(t0 + dt);
+}
+
 StepStatus Simulation::Step(Real dtCap) {
     timers.begun = Stage::Count;
     nonFiniteStage = Stage::Count;
@@ -165,6 +197,7 @@ StepStatus Simulation::Step(Real dtCap) {
     const bool hadFluid = NumFluid() > 0;
     {
         StageTimer t(timers, Stage::Neighbours);
+        MoveWalls(ctr.time, dt);
         BuildStepNeighbours(dt);
     }
     const StageContext ctx = Context();

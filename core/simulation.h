@@ -124,6 +124,14 @@ class Simulation {
     void SelectModels();
     /// The step's neighbour lists: radius r_e + skin at r^n (m).
     void BuildStepNeighbours(Real dt);
+    /// Moving walls (wall[].motion): their wall and dummy particles translate by the motion's
+    /// displacement from t0 to t0 + dt at the velocity of that step, and the polylines the wall
+    /// guard reads are placed at t0 + dt.
+    void MoveWalls(Real t0, Real dt);
+    /// The polylines of settings.walls at their positions at time t (the case's points plus
+    /// the motion's displacement); wallPoints0 holds the case's points.
+    void PlaceWalls(Real t);
+    std::vector<std::vector<Vec2>> wallPoints0;
     /// Sets ctr.frontPassTime at the first step end where the front reaches the reference.
     void TrackFrontPassage();
     /// Starts the energy budget at the current state (PE0, KE0, since = now, terms zero).

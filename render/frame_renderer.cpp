@@ -8,10 +8,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/fp_guard.h"
 #include "core/neighbour_grid.h"
 #include "core/sediment/grain_classes.h"
 #include "render/colormap.h"
-#include "core/fp_guard.h"
 #include "render/gl_canvas.h"
 #include "render/text.h"
 
@@ -387,9 +387,9 @@ PanelShapes GatherShapes(const ParticleArrays& p, const std::vector<float>& valu
             if (s.graded) {
                 // Its bin of d50 on a log scale between the finest and coarsest class.
                 const double d50 = DepositD50(p, i);
-                double t = std::log(d50 / s.dFine) / std::log(s.dCoarse / s.dFine);
-                if (!std::isfinite(t)) t = 0.5;
-                const int k = std::clamp(static_cast<int>(t * GradedBins), 0, GradedBins - 1);
+                double at = std::log(d50 / s.dFine) / std::log(s.dCoarse / s.dFine);
+                if (!std::isfinite(at)) at = 0.5;
+                const int k = std::clamp(static_cast<int>(at * GradedBins), 0, GradedBins - 1);
                 out.graded.resize(GradedBins);
                 band = &out.graded[static_cast<std::size_t>(k)];
             }

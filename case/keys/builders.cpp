@@ -137,10 +137,10 @@ std::string FormatValue(const KeyValue& v) {
         case KeyType::Formulas2: {
             // A number written as one, a formula as a string.
             const auto item = [](const std::string& t) {
-                double v = 0;
-                const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-                if (ec == std::errc() && end == t.data() + t.size() && std::isfinite(v))
-                    return FormatReal(static_cast<Real>(v));
+                double number = 0;
+                const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), number);
+                if (ec == std::errc() && end == t.data() + t.size() && std::isfinite(number))
+                    return FormatReal(static_cast<Real>(number));
                 return Quote(t);
             };
             const auto& f = std::get<Formulas>(v);

@@ -40,6 +40,7 @@ void FinishTime(const Case& c, const KeyContext& ctx);         ///< min_dt < max
 void FinishSlopeTank(Case& c, const KeyContext& ctx);          ///< builds the geometry
 void FinishFluidBlocks(const Case& c, const KeyContext& ctx);  ///< at least one block
 void FinishProbes(const Case& c, const KeyContext& ctx);       ///< unique names
+void FinishWallMotion(const Case& c, const KeyContext& ctx);   ///< stop after start, in domain
 /// Distribution or classes, fractions, unique names, d50 from the classes.
 void FinishSediment(Case& c, const KeyContext& ctx);
 

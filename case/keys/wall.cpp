@@ -55,6 +55,45 @@ void AddWallBlockKeys(std::vector<KeyDef>& keys) {
         NIGORI_FIELD(c.sim.walls[i].slip));
     slip.outsideState = true;  // the viscous operator only: a branch may switch it
     keys.push_back(slip);
+    keys.push_back(Point("wall[].motion.velocity", "m/s",
+                         "the wall's rigid translation velocity from motion.start to "
+                         "motion.stop (e.g. a gate that lifts); [0, 0]: fixed",
+                         NIGORI_FIELD(c.sim.walls[i].motion.velocity)));
+    keys.push_back(Number("wall[].motion.start", "s", AtLeast(0), "when the wall starts moving",
+                          NIGORI_FIELD(c.sim.walls[i].motion.start)));
+    KeyDef stop = Number("wall[].motion.stop", "s", AtLeast(0),
+                         "when it stops (not given: it moves to the end of the run)",
+                         NIGORI_FIELD(c.sim.walls[i].motion.stop));
+    stop.defaultText = "none (never)";
+    stop.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
+        if (c.sim.walls[i].motion.stop < 0) return std::nullopt;
+        return Some<Real>(c.sim.walls[i].motion.stop);
+    };
+    stop.unsetNote = "none (never)";
+    keys.push_back(stop);
+}
+
+void FinishWallMotion(const Case& c, const KeyContext& ctx) {
+    const Real end = c.sim.time.end;
+    for (std::size_t i = 0; i < c.sim.walls.size(); ++i) {
+        const WallMotion& m = c.sim.walls[i].motion;
+        if (!m.Moves()) continue;
+        if (m.stop >= 0 && m.stop <= m.start)
+            ctx.Fail(ValuePath("wall", true, i, "motion.stop"),
+                     fmt::format("is not after motion.start ({} s)", FormatReal(m.start)));
+        if (c.sim.domain.automatic) continue;  // the automatic domain covers the path
+        const Vec2 d = m.Displacement(end);
+        for (const Vec2& q : c.sim.walls[i].points) {
+            const Vec2 at = q + d;
+            if ((at.array() < c.sim.domain.lower.array()).any() ||
+                (at.array() > c.sim.domain.upper.array()).any())
+                ctx.Fail(ValuePath("wall", true, i, "motion.velocity"),
+                         fmt::format("moves the wall out of the domain: its point {} is at {} "
+                                     "by t = {} s (domain {} to {})",
+                                     Vec2Text(q), Vec2Text(at), FormatReal(end),
+                                     Vec2Text(c.sim.domain.lower), Vec2Text(c.sim.domain.upper)));
+        }
+    }
 }
 
 BlockDef WallBlockDef() {

@@ -102,7 +102,9 @@ TEST(GrainClasses, LognormalDistributionMakesEqualMassClasses) {
     EXPECT_NEAR(std::log(k[0].d / 110e-6), -std::log(k[4].d / 110e-6), 1e-12);
     for (std::size_t i = 0; i < 5; ++i) {
         EXPECT_NEAR(k[i].fraction, 0.2, 1e-15);
-        if (i > 0) EXPECT_GT(k[i].d, k[i - 1].d);
+        if (i > 0) {
+            EXPECT_GT(k[i].d, k[i - 1].d);
+        }
     }
     // Phi(z) = 0.1 for the finest class: z = -1.2815515655.
     EXPECT_NEAR(k[0].d, 110e-6 * std::pow(1.3, -1.2815515655446004), 1e-15);

@@ -48,6 +48,19 @@ SimulationSettings ThreeClasses(SettlingModelKind model) {
     return s;
 }
 
+/// The dam break with a gate that lifts (wall[].motion) at the coarse spacing of these cases:
+/// the restart must place the gate where the uninterrupted run has it.
+SimulationSettings GateDamBreak() {
+    SimulationSettings s = testing::DamBreak(8);
+    WallPolyline gate;
+    gate.name = "gate";
+    gate.points = {Vec2(0.146, 0), Vec2(0.146, 0.35)};
+    gate.motion.velocity = Vec2(0, 1.5);
+    gate.motion.stop = 0.1;
+    s.walls.push_back(gate);
+    return s;
+}
+
 std::vector<RestartCase> RestartCases() {
     return {
         {"DamBreak", testing::DamBreak(8), 12, 36},
@@ -62,6 +75,7 @@ std::vector<RestartCase> RestartCases() {
         {"TurbidModel2", Turbid(SettlingModelKind::Model2), 12, 36},
         {"ThreeClassesModel1", ThreeClasses(SettlingModelKind::Model1), 12, 36},
         {"ThreeClassesModel2", ThreeClasses(SettlingModelKind::Model2), 12, 36},
+        {"MovingGate", GateDamBreak(), 12, 36},
     };
 }
 
