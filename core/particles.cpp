@@ -42,13 +42,13 @@ void ParticleArrays::SetClasses(const std::vector<std::string>& names, const std
 
 void ParticleArrays::SumClasses() {
     if (classNames.empty()) return;
-    const std::size_t n = Size(), K = classNames.size();
+    const std::size_t count = Size(), K = classNames.size();
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < count; ++i) {
         Real sc = 0, sd = 0;
-        for (std::size_t k = 0; k < K; ++k) {
-            sc += cClass[k][i];
-            sd += depositClass[k][i];
+        for (std::size_t j = 0; j < K; ++j) {
+            sc += cClass[j][i];
+            sd += depositClass[j][i];
         }
         c[i] = sc;
         deposit[i] = sd;
@@ -76,9 +76,9 @@ std::vector<FieldInfo> ParticleArrays::Fields() {
         {"nu_t", "m^2/s", FieldKind::Derived, &nut},
         {"shields", "1", FieldKind::Derived, &shields},
     };
-    for (std::size_t k = 0; k < classNames.size(); ++k) {
-        f.push_back({"concentration_" + classNames[k], "1", FieldKind::State, &cClass[k]});
-        f.push_back({"deposit_" + classNames[k], "m^3/m", FieldKind::State, &depositClass[k]});
+    for (std::size_t j = 0; j < classNames.size(); ++j) {
+        f.push_back({"concentration_" + classNames[j], "1", FieldKind::State, &cClass[j]});
+        f.push_back({"deposit_" + classNames[j], "m^3/m", FieldKind::State, &depositClass[j]});
     }
     return f;
 }
