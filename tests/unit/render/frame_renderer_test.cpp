@@ -255,8 +255,9 @@ TEST(FrameRenderer, GradedDepositIsColouredByItsD50) {
     EXPECT_NE(coarse, DepositColour);
     EXPECT_LT(fine.r + fine.g + fine.b + 150, coarse.r + coarse.g + coarse.b);  // darker
     // The legend's swatch is the d50 scale: dark at its left end, light at its right.
-    const auto swatch = std::find_if(g.decorations.begin(), g.decorations.end(),
-                                     [](const Decoration& d) { return d.what == "deposit swatch"; });
+    const auto swatch =
+        std::find_if(g.decorations.begin(), g.decorations.end(),
+                     [](const Decoration& d) { return d.what == "deposit swatch"; });
     ASSERT_NE(swatch, g.decorations.end());
     const int my = (swatch->box.y0 + swatch->box.y1) / 2;
     EXPECT_LT(Distance(img.At(swatch->box.x0 + 1, my), fine), 40);

@@ -422,7 +422,8 @@ TEST(ReplayCheckpointFormatFixture, Version3FixtureStartsTheEnergyBudgetAgain) {
 /// checkpoint of the current version.
 TEST(ReplayCheckpointFormatFixture, Version4FixtureReadsAsOneGrainSize) {
     if (sizeof(Real) != 8) GTEST_SKIP() << "the fixture has 8-byte Real";
-    const std::string path = std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v4.ckpt";
+    const std::string path =
+        std::string(NIGORI_SOURCE_DIR) + "/tests/data/replay/checkpoint_v4.ckpt";
     const Checkpoint c = ReadCheckpointFile(path);
     EXPECT_EQ(c.formatVersion, 4u);
     EXPECT_EQ(c.counters.step, 3);
