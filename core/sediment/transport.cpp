@@ -128,48 +128,44 @@ void UpdateFilteredAcceleration(const StageContext& ctx, const std::vector<Vec2>
     //    filter, clip |a| <= accelClip g. Only a model that reads it updates it (Model-2; a
     //    branch that switches to Model-2 starts from the filter state it finds and relaxes
     //    within a few filter times).
-    {
-        w.acc.resize(n);
+    w.acc.resize(n);
 #pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i)
-            w.acc[i] = IsFluidType(type[i]) ? Vec2((p.u[i] - uOld[i]) / dt) : Vec2(Vec2::Zero());
-        {
-            std::vector<Vec2>& smooth = w.us0;  // reused as scratch before Velocities()
-            smooth.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+        w.acc[i] = IsFluidType(type[i]) ? Vec2((p.u[i] - uOld[i]) / dt) : Vec2(Vec2::Zero());
+    std::vector<Vec2>& smooth = w.us0;  // reused as scratch before Velocities()
+    smooth.resize(n);
 #pragma omp parallel for schedule(static)
-            for (std::size_t i = 0; i < n; ++i) {
-                if (!IsFluidType(type[i])) {
-                    smooth[i].setZero();
-                    continue;
-                }
-                if (!sed.accelShepard) {
-                    smooth[i] = w.acc[i];
-                    continue;
-                }
-                Real sw = kern.W(0);
-                Vec2 sa = sw * w.acc[i];
-                for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
-                    const std::int32_t j = list[q];
-                    if (!IsFluidType(type[j])) continue;
-                    const Real r = (x[j] - x[i]).norm();
-                    if (r >= re) continue;
-                    const Real wj = kern.W(r);
-                    sw += wj;
-                    sa += wj * w.acc[j];
-                }
-                smooth[i] = sa / sw;
-            }
-            const Real alpha = sed.accelFilterTime > 0 ? dt / (sed.accelFilterTime + dt) : Real(1);
-            const Real clip = sed.accelClip * g;
-#pragma omp parallel for schedule(static)
-            for (std::size_t i = 0; i < n; ++i) {
-                if (!IsFluidType(type[i])) continue;
-                Vec2 a = p.accel[i] + alpha * (smooth[i] - p.accel[i]);
-                const Real an = a.norm();
-                if (clip >= 0 && an > clip) a *= clip / an;
-                p.accel[i] = a;
-            }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) {
+            smooth[i].setZero();
+            continue;
         }
+        if (!sed.accelShepard) {
+            smooth[i] = w.acc[i];
+            continue;
+        }
+        Real sw = kern.W(0);
+        Vec2 sa = sw * w.acc[i];
+        for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
+            const std::int32_t j = list[q];
+            if (!IsFluidType(type[j])) continue;
+            const Real r = (x[j] - x[i]).norm();
+            if (r >= re) continue;
+            const Real wj = kern.W(r);
+            sw += wj;
+            sa += wj * w.acc[j];
+        }
+        smooth[i] = sa / sw;
+    }
+    const Real alpha = sed.accelFilterTime > 0 ? dt / (sed.accelFilterTime + dt) : Real(1);
+    const Real clip = sed.accelClip * g;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        Vec2 a = p.accel[i] + alpha * (smooth[i] - p.accel[i]);
+        const Real an = a.norm();
+        if (clip >= 0 && an > clip) a *= clip / an;
+        p.accel[i] = a;
     }
 }
 
