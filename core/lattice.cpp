@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sph_operators.h"
+
 namespace nigori {
 
 LatticeReference ComputeLatticeReference(const WendlandKernel& kernel, Real d0) {
@@ -22,6 +24,8 @@ LatticeReference ComputeLatticeReference(const WendlandKernel& kernel, Real d0) 
             if (c <= 1) lat.nSecondRow += kernel.W(r);  // one row below a flat surface
             if (a == 0 && c == 0) continue;
             lat.n0w += re / r - 1;
+            lat.lapHl += LaplacianWeight(kernel, true, 1, d0 * d0, r) * r * r / 4;
+            lat.lapBrookshaw += LaplacianWeight(kernel, false, 1, d0 * d0, r) * r * r / 4;
             m0 -= d0 * d0 * kernel.dWOverR(r) * rji * rji.transpose();
         }
     }

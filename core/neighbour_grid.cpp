@@ -6,19 +6,46 @@
 
 namespace nigori {
 
+namespace {
+
+/// Cell c of `count` along an axis: wrapped when the axis is periodic, else clamped.
+int Fold(Real c, int count, bool wraps) {
+    if (wraps) {
+        if (!std::isfinite(c)) return 0;
+        const Real m = c - count * std::floor(c / count);
+        return std::clamp(static_cast<int>(m), 0, count - 1);
+    }
+    return std::clamp(static_cast<int>(c), 0, count - 1);
+}
+
+}  // namespace
+
 int NeighbourGrid::CellX(Real px) const {
-    const int c = static_cast<int>(std::floor((px - lower.x()) / cellSize));
-    return std::clamp(c, 0, nx - 1);
+    return Fold(std::floor((px - lower.x()) / cellSide.x()), nx, periodic.period.x() > 0);
 }
 
 int NeighbourGrid::CellY(Real py) const {
-    const int c = static_cast<int>(std::floor((py - lower.y()) / cellSize));
-    return std::clamp(c, 0, ny - 1);
+    return Fold(std::floor((py - lower.y()) / cellSide.y()), ny, periodic.period.y() > 0);
+}
+
+int NeighbourGrid::Around(int c, int reach, int count, bool wraps, int* out) const {
+    int k = 0;
+    if (wraps && 2 * reach + 1 >= count) {
+        for (int cc = 0; cc < count; ++cc) out[k++] = cc;
+        return k;
+    }
+    for (int d = -reach; d <= reach; ++d) {
+        int cc = c + d;
+        if (wraps) cc = (cc + count) % count;
+        if (cc >= 0 && cc < count) out[k++] = cc;
+    }
+    return k;
 }
 
 void NeighbourGrid::Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned,
-                        const Vec2& lo, const Vec2& up, Real cell) {
+                        const Vec2& lo, const Vec2& up, Real cell, const Periodicity& per) {
     const std::size_t n = x.size();
+    periodic = per;
     Vec2 low = lo, high = up;
     // ceil((b - a) / side), at least 1, capped at 1e30, without overflowing for any box.
     const auto count = [](Real a, Real b, Real side) {
@@ -42,13 +69,25 @@ void NeighbourGrid::Bin(const std::vector<Vec2>& x, const std::vector<std::uint8
             low = pmin.cwiseMax(lo);
             high = pmax.cwiseMin(up).cwiseMax(low);
         }
+        // A periodic axis keeps its box: its cells wrap around the period.
+        if (per.period.x() > 0) low.x() = lo.x(), high.x() = up.x();
+        if (per.period.y() > 0) low.y() = lo.y(), high.y() = up.y();
         const double ratio = cells(low, high, cell) / MaxCells(n);
         if (!(ratio <= 1)) cell *= static_cast<Real>(std::sqrt(ratio)) * Real(1.01);
     }
     lower = low;
-    cellSize = cell;
+    cellSide = Vec2(cell, cell);
     nx = static_cast<int>(std::min(count(low.x(), high.x(), cell), MaxCells(n)));
     ny = static_cast<int>(std::min(count(low.y(), high.y(), cell), std::floor(MaxCells(n) / nx)));
+    // Along a periodic axis: whole cells of side >= cell that tile the period exactly.
+    if (per.period.x() > 0) {
+        nx = std::max(1, static_cast<int>(std::floor(per.period.x() / cell)));
+        cellSide.x() = per.period.x() / nx;
+    }
+    if (per.period.y() > 0) {
+        ny = std::max(1, static_cast<int>(std::floor(per.period.y() / cell)));
+        cellSide.y() = per.period.y() / ny;
+    }
     cellOf.resize(n);
     cellStart.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
 #pragma omp parallel for schedule(static)
@@ -72,20 +111,20 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
     const std::size_t n = x.size();
     const Real r2 = radius * radius;
     offset.assign(n + 1, 0);
+    const bool wrapX = periodic.period.x() > 0, wrapY = periodic.period.y() > 0;
     auto scan = [&](std::size_t i, auto&& emit) {
         const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
         const Vec2 xi = x[i];
-        for (int dy = -1; dy <= 1; ++dy) {
-            const int yy = cy + dy;
-            if (yy < 0 || yy >= ny) continue;
-            for (int dx = -1; dx <= 1; ++dx) {
-                const int xx = cx + dx;
-                if (xx < 0 || xx >= nx) continue;
-                const int c = yy * nx + xx;
+        int rows[3], cols[3];
+        const int nr = Around(cy, 1, ny, wrapY, rows);
+        const int nc = Around(cx, 1, nx, wrapX, cols);
+        for (int a = 0; a < nr; ++a) {
+            for (int b = 0; b < nc; ++b) {
+                const int c = rows[a] * nx + cols[b];
                 for (std::int32_t k = cellStart[c]; k < cellStart[c + 1]; ++k) {
                     const std::int32_t j = sorted[k];
                     if (static_cast<std::size_t>(j) == i) continue;
-                    if ((x[j] - xi).squaredNorm() < r2) emit(j);
+                    if (periodic.Separation(x[j], xi).squaredNorm() < r2) emit(j);
                 }
             }
         }
@@ -111,13 +150,19 @@ void NeighbourGrid::Query(const std::vector<Vec2>& x, const Vec2& y, Real radius
                           std::vector<std::int32_t>& out) const {
     out.clear();
     const int cx = CellX(y.x()), cy = CellY(y.y());
-    const int reach = std::max(1, static_cast<int>(std::ceil(radius / cellSize)));
-    for (int yy = std::max(0, cy - reach); yy <= std::min(ny - 1, cy + reach); ++yy) {
-        for (int xx = std::max(0, cx - reach); xx <= std::min(nx - 1, cx + reach); ++xx) {
-            const int c = yy * nx + xx;
+    const int reachX = std::max(1, static_cast<int>(std::ceil(radius / cellSide.x())));
+    const int reachY = std::max(1, static_cast<int>(std::ceil(radius / cellSide.y())));
+    const bool wrapX = periodic.period.x() > 0, wrapY = periodic.period.y() > 0;
+    std::vector<int> rows(static_cast<std::size_t>(2 * reachY + 1));
+    std::vector<int> cols(static_cast<std::size_t>(2 * reachX + 1));
+    const int nr = Around(cy, reachY, ny, wrapY, rows.data());
+    const int nc = Around(cx, reachX, nx, wrapX, cols.data());
+    for (int a = 0; a < nr; ++a) {
+        for (int b = 0; b < nc; ++b) {
+            const int c = rows[static_cast<std::size_t>(a)] * nx + cols[static_cast<std::size_t>(b)];
             for (std::int32_t k = cellStart[c]; k < cellStart[c + 1]; ++k) {
                 const std::int32_t j = sorted[k];
-                if ((x[j] - y).squaredNorm() < radius * radius) out.push_back(j);
+                if (periodic.Separation(x[j], y).squaredNorm() < radius * radius) out.push_back(j);
             }
         }
     }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "base.h"
+#include "periodic.h"
 
 namespace nigori {
 
@@ -19,9 +20,12 @@ class NeighbourGrid {
     /// [lower, upper]; positions outside are clamped into the border cells. Particles not
     /// binned are never anyone's neighbour. A box of more than MaxCells(n) cells (a domain of
     /// +-1e300 m) is clipped to the binned particles' bounding box, with larger cells if that
-    /// too is too big, so that the search stays linear (issue 15 item 8).
+    /// too is too big, so that the search stays linear (issue 15 item 8). Along a periodic
+    /// axis the box is [lower, upper) with period upper - lower (periodic.period must equal
+    /// it): cells wrap around, positions outside are binned at their image inside, and pairs
+    /// are found at their nearest image.
     void Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned, const Vec2& lower,
-             const Vec2& upper, Real cell);
+             const Vec2& upper, Real cell, const Periodicity& periodic = {});
 
     /// Build the neighbour lists (excluding self) of the particles i with centre[i] != 0,
     /// containing every particle j with |x_i - x_j| < radius (radius <= cell of Bin()).
@@ -38,6 +42,11 @@ class NeighbourGrid {
     /// The most cells Bin() makes for n particles.
     static double MaxCells(std::size_t n) { return std::max(4194304.0, 16.0 * n); }
 
+    /// The periodicity of the last Bin(): pairs of the lists are at their nearest image.
+    const Periodicity& Periodic() const { return periodic; }
+    /// Positions x viewed with this grid's periodicity (what the pair operators read).
+    Points View(const std::vector<Vec2>& x) const { return Points{x.data(), periodic}; }
+
     /// Every particle j within radius of point y (any type), in deterministic order.
     void Query(const std::vector<Vec2>& x, const Vec2& y, Real radius,
                std::vector<std::int32_t>& out) const;
@@ -45,10 +54,14 @@ class NeighbourGrid {
   private:
     int CellX(Real px) const;
     int CellY(Real py) const;
+    /// The distinct columns (rows) within `reach` cells of column (row) c, in increasing
+    /// offset order, wrapped along a periodic axis; returns how many (at most 2 reach + 1).
+    int Around(int c, int reach, int count, bool wraps, int* out) const;
 
     Vec2 lower{0, 0};
-    Real cellSize = 1;
+    Vec2 cellSide{1, 1};  ///< m; square (the bin size) except along a periodic axis
     int nx = 1, ny = 1;
+    Periodicity periodic;
     std::vector<std::int32_t> cellStart;  ///< size nx*ny+1
     std::vector<std::int32_t> sorted;     ///< particle indices ordered by cell
     std::vector<std::int32_t> cellOf;     ///< cell index of each particle

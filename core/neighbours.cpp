@@ -8,7 +8,13 @@
 namespace nigori {
 
 DomainBox ResolveDomain(const SimulationSettings& s, const ParticleArrays& p, Real re) {
-    if (!s.domain.automatic) return DomainBox{s.domain.lower, s.domain.upper};
+    if (!s.domain.automatic) {
+        DomainBox box{s.domain.lower, s.domain.upper, {}};
+        const Vec2 size = s.domain.upper - s.domain.lower;
+        if (s.domain.periodicX) box.periodic.period.x() = size.x();
+        if (s.domain.periodicY) box.periodic.period.y() = size.y();
+        return box;
+    }
     Vec2 lo = Vec2::Constant(std::numeric_limits<Real>::max());
     Vec2 hi = Vec2::Constant(std::numeric_limits<Real>::lowest());
     for (const Vec2& x : p.x) {
@@ -26,7 +32,7 @@ DomainBox ResolveDomain(const SimulationSettings& s, const ParticleArrays& p, Re
     }
     // Splashes rise and fall back: leave the height of the geometry free above it.
     const Vec2 margin = Vec2::Constant(Real(0.1) * (hi - lo).maxCoeff() + 4 * re);
-    return DomainBox{lo - margin, hi + margin + Vec2(0, hi.y() - lo.y())};
+    return DomainBox{lo - margin, hi + margin + Vec2(0, hi.y() - lo.y()), {}};
 }
 
 Real NeighbourSkin(const SimulationSettings& s, Real d0, Real dt) {
@@ -40,7 +46,7 @@ void BuildNeighbours(const ParticleArrays& p, const DomainBox& domain, const std
     std::vector<std::uint8_t> binned(n);
     for (std::size_t i = 0; i < n; ++i)
         binned[i] = p.type[i] != static_cast<std::uint8_t>(ParticleType::Retired);
-    g.Bin(pos, binned, domain.lower, domain.upper, radius);
+    g.Bin(pos, binned, domain.lower, domain.upper, radius, domain.periodic);
     g.BuildLists(pos, binned, radius);
 }
 
@@ -53,7 +59,7 @@ void ComputeNumberDensity(const WendlandKernel& kernel, const NeighbourGrid& g,
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) continue;
-        out[i] = NumberDensityAt(kernel, pos.data(), i, list + g.Begin(i), list + g.End(i),
+        out[i] = NumberDensityAt(kernel, g.View(pos), i, list + g.Begin(i), list + g.End(i),
                                  [](std::int32_t) { return true; });
     }
 }
@@ -68,7 +74,7 @@ void ComputeRate(const WendlandKernel& kernel, const NeighbourGrid& g, const Par
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) continue;
         out[i] = NumberDensityRateAt(
-            kernel, pos.data(), vel.data(), i, list + g.Begin(i), list + g.End(i),
+            kernel, g.View(pos), vel.data(), i, list + g.Begin(i), list + g.End(i),
             [&](std::int32_t j) { return !fluidOnly || IsFluidType(type[j]); });
     }
 }

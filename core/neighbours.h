@@ -1,21 +1,41 @@
 #pragma once
 /// The step's neighbour lists and the number-density sums over them (isph.md §2.3, §5.3):
 /// helpers shared by the stages, writing only particle i's own entries.
+#include <cmath>
 #include <vector>
 
 #include "kernel.h"
 #include "neighbour_grid.h"
+#include "periodic.h"
 #include "particles.h"
 #include "settings.h"
 
 namespace nigori {
 
-/// The computational domain (m): fluid particles that leave it are retired.
+/// The computational domain (m): fluid particles that leave it are retired, except along a
+/// periodic axis, where they come back at their image inside [lower, upper).
 struct DomainBox {
     Vec2 lower{0, 0};
     Vec2 upper{0, 0};
+    Periodicity periodic;  ///< period = upper - lower along a periodic axis
     bool Contains(const Vec2& x) const {
-        return !((x.array() < lower.array()).any() || (x.array() > upper.array()).any());
+        const bool px = periodic.period.x() > 0, py = periodic.period.y() > 0;
+        return !((!px && (x.x() < lower.x() || x.x() > upper.x())) ||
+                 (!py && (x.y() < lower.y() || x.y() > upper.y())));
+    }
+    /// x at its image inside [lower, upper) along the periodic axes; the shift applied (m).
+    Vec2 Wrap(Vec2& x) const {
+        Vec2 shift{0, 0};
+        for (int a = 0; a < 2; ++a) {
+            const Real L = periodic.period[a];
+            if (!(L > 0) || !std::isfinite(x[a])) continue;
+            const Real k = std::floor((x[a] - lower[a]) / L);
+            if (k == 0) continue;
+            shift[a] = -k * L;
+            x[a] += shift[a];
+            if (x[a] >= upper[a]) x[a] = lower[a];  // round-off at the upper side
+        }
+        return shift;
     }
 };
 

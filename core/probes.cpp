@@ -29,7 +29,8 @@ void MeasureFluid(const ProbeContext& ctx, const ParticleArrays& p, const Neighb
         bool interior = true;
         for (auto k = g.Begin(i); k < g.End(i) && interior; ++k) {
             const std::int32_t j = g.Data()[k];
-            if (IsSolvedType(p.type[j]) && p.n[j] < limit && (p.x[j] - p.x[i]).norm() < re)
+            if (IsSolvedType(p.type[j]) && p.n[j] < limit &&
+                g.Periodic().Separation(p.x[j], p.x[i]).norm() < re)
                 interior = IsWallType(p.type[j]);  // dry wall above the water is fine
         }
         if (interior) d.maxDensityError = std::max(d.maxDensityError, std::abs(p.n[i] - n0) / n0);
@@ -148,7 +149,7 @@ Real CurrentFrontX(const ProbeContext& ctx, const ProbeSettings& pr, const Parti
         for (auto k = g.Begin(i); k < g.End(i); ++k) {
             const std::int32_t j = g.Data()[k];
             if (!IsFluidType(p.type[j]) || j == static_cast<std::int32_t>(i)) continue;
-            const Real r = (p.x[j] - p.x[i]).norm();
+            const Real r = g.Periodic().Separation(p.x[j], p.x[i]).norm();
             if (r >= re) continue;
             const Real w = kernel.W(r);
             sw += w;
@@ -186,7 +187,7 @@ Real ProbeValue(const ProbeContext& ctx, const ProbeSettings& pr, const Particle
         Real sw = 0, sp = 0;
         for (std::int32_t j : near) {
             if (!IsSolvedType(p.type[j])) continue;
-            const Real w = ctx.kernel.W((p.x[j] - pr.position).norm());
+            const Real w = ctx.kernel.W(g.Periodic().Separation(p.x[j], pr.position).norm());
             sw += w;
             sp += w * p.p[j];
         }
@@ -235,7 +236,7 @@ Diagnostics Measure(const ProbeContext& ctx, Real sedimentInitial, ParticleArray
     BuildNeighbours(p, ctx.domain, p.x, ctx.kernel.Support(), g);
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(p.type[i])) continue;
-        p.n[i] = NumberDensityAt(ctx.kernel, p.x.data(), i, g.Data() + g.Begin(i),
+        p.n[i] = NumberDensityAt(ctx.kernel, g.View(p.x), i, g.Data() + g.Begin(i),
                                  g.Data() + g.End(i), [](std::int32_t) { return true; });
     }
     MeasureFluid(ctx, p, g, d);

@@ -26,7 +26,7 @@ void Projection::Predict(const StageContext& ctx, const LatticeReference& lat, P
     uStar.resize(n);
     nStar.resize(n);
     rhoMix.resize(n);
-    PredictVelocity(ctx, p, dt);
+    PredictVelocity(ctx, lat, p, dt);
     if (turbulent) AddTurbulentStress(ctx, p, dt);
     UpdateWallDensity(ctx, p);
     DetectFreeSurface(ctx, lat, p);
@@ -59,7 +59,7 @@ void Projection::BuildViscousPartners(const StageContext& ctx, const ParticleArr
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
             if (!IsFluidType(type[j])) continue;
-            const Real w = ctx.kernel.W((p.x[j] - p.x[i]).norm());
+            const Real w = ctx.kernel.W(ctx.Sep(p.x[j], p.x[i]).norm());
             sw += w;
             su += w * p.u[j];
         }
@@ -67,7 +67,8 @@ void Projection::BuildViscousPartners(const StageContext& ctx, const ParticleArr
     }
 }
 
-void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& p, Real dt) {
+void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference& lat,
+                                 const ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
     const NeighbourGrid& grid = ctx.grid;
@@ -79,8 +80,29 @@ void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& 
     const Vec2 g = settings.fluid.gravity;
     const auto& x = p.x;
     const auto& u = p.u;
+    // scheme.viscous_scale: lattice divides nu by the lattice's Laplacian of |r|^2/4; local
+    // scales each pair by 2 / (lambda_i + lambda_j), lambda the particle's own such sum (over
+    // its viscous partners), at least the lattice's (a truncated support near a free surface
+    // is not amplified); walls and dummies take the lattice's.
+    const ViscousScale scale = settings.scheme.viscousScale;
+    const Real lambdaLattice = hl ? kappa * lat.lapHl : lat.lapBrookshaw;
+    const Real nuScaled = scale == ViscousScale::Lattice ? nu / lambdaLattice : nu;
     if (nu > 0) BuildViscousPartners(ctx, p);
     const std::uint8_t* partner = viscousPartner.data();
+    const auto usePartner = [&](std::int32_t j) { return partner[j] != 0; };
+    const bool local = scale == ViscousScale::Local && nu > 0;
+    if (local) {
+        lambda.resize(n);
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            lambda[i] = lambdaLattice;
+            if (!IsFluidType(type[i])) continue;
+            lambda[i] = std::max(lambdaLattice,
+                                 LaplacianScaleAt(ctx.kernel, hl, kappa, v0, grid.View(x), i,
+                                                  list + grid.Begin(i), list + grid.End(i),
+                                                  usePartner));
+        }
+    }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) {
@@ -88,11 +110,16 @@ void Projection::PredictVelocity(const StageContext& ctx, const ParticleArrays& 
             uStar[i] = u[i];
             continue;
         }
-        const Vec2 lap = nu > 0 ? LaplacianAt(ctx.kernel, hl, kappa, v0, x.data(), uViscous.data(),
-                                              i, list + grid.Begin(i), list + grid.End(i),
-                                              [&](std::int32_t j) { return partner[j] != 0; })
-                                : Vec2(Vec2::Zero());
-        uStar[i] = u[i] + dt * (g + nu * lap);
+        Vec2 lap = Vec2::Zero();
+        if (local) {
+            lap = LaplacianAt(ctx.kernel, hl, kappa, v0, grid.View(x), uViscous.data(), i,
+                              list + grid.Begin(i), list + grid.End(i), usePartner,
+                              [&](std::int32_t j) { return 2 / (lambda[i] + lambda[j]); });
+        } else if (nu > 0) {
+            lap = LaplacianAt(ctx.kernel, hl, kappa, v0, grid.View(x), uViscous.data(), i,
+                              list + grid.Begin(i), list + grid.End(i), usePartner);
+        }
+        uStar[i] = u[i] + dt * (g + nuScaled * lap);
         xStar[i] = x[i] + dt * uStar[i];
     }
 }
@@ -120,7 +147,7 @@ void Projection::AddTurbulentStress(const StageContext& ctx, const ParticleArray
             const std::int32_t j = list[k];
             const bool wall = IsWallType(type[j]);
             if (!IsFluidType(type[j]) && !wall) continue;
-            const Vec2 rij = x[i] - x[j];
+            const Vec2 rij = ctx.Sep(x[i], x[j]);
             const Real r = rij.norm();
             if (r >= re) continue;
             const Real pair = !wall           ? nut[i] + nut[j]
@@ -149,7 +176,7 @@ void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays
             for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
                 const std::int32_t j = list[k];
                 if (!IsFluidType(type[j])) continue;
-                const Real w = ctx.kernel.W((xStar[j] - xStar[i]).norm());
+                const Real w = ctx.kernel.W(ctx.Sep(xStar[j], xStar[i]).norm());
                 sw += w;
                 srho += w * p.rho[j];
             }
@@ -182,7 +209,7 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
         int count = 0;
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
-            const Real r = (xStar[j] - xStar[i]).norm();
+            const Real r = ctx.Sep(xStar[j], xStar[i]).norm();
             sum += kernel.W(r);
             if (IsSolvedType(type[j]) && r < re) ++count;
         }
@@ -213,7 +240,7 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
         // (1/rho) grad p with the pair density 2 / (rho_i + rho_j) of the PPE (isph.md §7.3),
         // so a layered fluid at rest is balanced across a density jump.
         const Vec2 gradOverRho = GradientAt(
-            ctx.kernel, v0, xStar.data(), pres.data(), i, list + grid.Begin(i), list + grid.End(i),
+            ctx.kernel, v0, grid.View(xStar), pres.data(), i, list + grid.Begin(i), list + grid.End(i),
             [&](std::int32_t j) {
                 return IsSolvedType(type[j]) || (withDummies && IsDummyType(type[j]));
             },

@@ -76,11 +76,12 @@ class Projection {
         bool hl, extrapolate, hs, ecs;
     };
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);
-    void PredictVelocity(const StageContext& ctx, const ParticleArrays& p, Real dt);
+    void PredictVelocity(const StageContext& ctx, const LatticeReference& lat,
+                         const ParticleArrays& p, Real dt);
     void AddTurbulentStress(const StageContext& ctx, const ParticleArrays& p, Real dt);
     void UpdateWallDensity(const StageContext& ctx, const ParticleArrays& p);
     void DetectFreeSurface(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p);
-    void NumberRows(bool extrapolate, ParticleArrays& p);
+    void NumberRows(bool extrapolate, bool meanFree, ParticleArrays& p);
     void BuildBoundaryExtrapolation(const StageContext& ctx, const ParticleArrays& p, Real dt);
     /// Matrix row r (sorted, repeated columns merged) and its right-hand side.
     void AssembleRow(const StageContext& ctx, const PpeConstants& k, const ParticleArrays& p,
@@ -95,9 +96,13 @@ class Projection {
     std::vector<Real> rhoMix;                  ///< kg/m^3, PPE pair density
     std::vector<Real> nuWall;                  ///< m^2/s, see WallViscosity()
     std::vector<Vec2> uViscous;                ///< m/s, velocities of the viscous term
+    std::vector<Real> lambda;                  ///< 1, scheme.viscous_scale = "local"
     std::vector<std::uint8_t> viscousPartner;  ///< 1: takes part in the viscous term
     std::vector<int> unknownIndex;             ///< PPE row of each particle or -1
     std::vector<std::int32_t> rowParticle;     ///< particle of each PPE row
+    /// Rows of the solver: rowParticle's size, less the held particle of a closed flow, whose
+    /// row is assembled last (for the source's mean) but not solved.
+    int solvedRows = 0;
     std::vector<std::vector<std::pair<int, Real>>> rowEntries;
     std::vector<Real> rowRhs;
     std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)

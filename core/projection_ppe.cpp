@@ -47,13 +47,23 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     // pressures, so fluid rows count fluid neighbours only.
     rateStar.resize(p.Size());
     ComputeRate(ctx.kernel, ctx.grid, p, xStar, uStar, rateStar, k.extrapolate);
-    NumberRows(k.extrapolate, p);
+    const bool meanFree =
+        settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;
+    NumberRows(k.extrapolate, meanFree, p);
     if (k.extrapolate) BuildBoundaryExtrapolation(ctx, p, dt);
     const int rows = static_cast<int>(rowParticle.size());
     rowEntries.resize(static_cast<std::size_t>(rows));
     rowRhs.resize(static_cast<std::size_t>(rows));
 #pragma omp parallel for schedule(static)
     for (int r = 0; r < rows; ++r) AssembleRow(ctx, k, p, dt, r);
+    if (solvedRows < rows) {
+        // Closed flow: the rows' sum of A p is zero for every p (the held row included), so
+        // the source must sum to zero too; remove its mean (serial, in row order).
+        double sum = 0;
+        for (int r = 0; r < rows; ++r) sum += rowRhs[static_cast<std::size_t>(r)];
+        const Real mean = static_cast<Real>(sum / rows);
+        for (int r = 0; r < rows; ++r) rowRhs[static_cast<std::size_t>(r)] -= mean;
+    }
     FillSolver(p);
 }
 
@@ -65,9 +75,10 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
 /// at p = 0, which fixes the constant as a one-particle free surface would. Still water stays
 /// at rest so (Hydrostatic.ClosedBoxWithoutFreeSurfaceStaysAtRest); in a flow the small excess
 /// of the discrete source, which a closed PPE cannot balance, passes through that particle
-/// (docs/research/b8-lock-exchange: the lock exchange under a lid stops at t = 1.3 s at 1 cm).
-/// Periodic and closed flows need a compatible source first (issue 17).
-void Projection::NumberRows(bool extrapolate, ParticleArrays& p) {
+/// (docs/research/b8-lock-exchange: the lock exchange under a lid stops at t = 1.3 s at 1 cm),
+/// unless (meanFree, pressure.closed_source = "mean_free") the held particle's row is
+/// assembled too, after the solved rows, for the source's mean (Assemble).
+void Projection::NumberRows(bool extrapolate, bool meanFree, ParticleArrays& p) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
     unknownIndex.assign(n, -1);
@@ -89,6 +100,8 @@ void Projection::NumberRows(bool extrapolate, ParticleArrays& p) {
             p.p[i] = 0;
         }
     }
+    solvedRows = static_cast<int>(rowParticle.size());
+    if (meanFree && pinned < n) rowParticle.push_back(static_cast<std::int32_t>(pinned));
 }
 
 void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
@@ -105,7 +118,7 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
         const std::int32_t j = list[q];
         const bool boundary = IsWallType(type[j]) || IsDummyType(type[j]);
         if (!(IsFluidType(type[j]) || (k.extrapolate ? boundary : IsWallType(type[j])))) continue;
-        const Real rr = (xStar[j] - xStar[i]).norm();
+        const Real rr = ctx.Sep(xStar[j], xStar[i]).norm();
         if (rr >= k.re) continue;
         const Real a =
             LaplacianWeight(ctx.kernel, k.hl, k.kappa, k.v0, rr) * 2 / (rhoMix[i] + rhoMix[j]);
@@ -142,7 +155,7 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
 /// Copy the rows into the solver's CSR arrays, the source into b and the warm start p^n
 /// into x.
 void Projection::FillSolver(const ParticleArrays& p) {
-    const int rows = static_cast<int>(rowParticle.size());
+    const int rows = solvedRows;
     std::vector<int> counts(static_cast<std::size_t>(rows));
     for (int r = 0; r < rows; ++r)
         counts[static_cast<std::size_t>(r)] =
@@ -167,7 +180,7 @@ void Projection::FillSolver(const ParticleArrays& p) {
 PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p) {
     const bool extrapolate = s.pressure.wall == WallPressure::Extrapolated;
     const PressureSolver::Result res = solver->Solve(s.pressure, !extrapolate);
-    const int rows = static_cast<int>(rowParticle.size());
+    const int rows = solvedRows;
     const bool clamp = s.pressure.clampNegative;
     for (int r = 0; r < rows; ++r) {
         Real pv = solver->x[r];
@@ -228,7 +241,7 @@ void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const Parti
         for (auto k = grid.Begin(j); k < grid.End(j); ++k) {
             const std::int32_t f = list[k];
             if (!IsFluidType(type[f])) continue;
-            const Vec2 rbf = xStar[j] - xStar[f];
+            const Vec2 rbf = ctx.Sep(xStar[j], xStar[f]);
             const Real w = ctx.kernel.W(rbf.norm());
             // Wall-normal part from the prediction (no penetration), tangential part from
             // gravity (hydrostatics along side walls).

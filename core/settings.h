@@ -123,6 +123,20 @@ enum class DsZone {
     FreeSurface  ///< only near the free surface (flagged particles and two rings below)
 };
 
+/// Scale of the laminar viscous Laplacian (isph.md §7.3).
+enum class ViscousScale {
+    /// Divided by its value for |r|^2/4 on the square lattice (1 if the lattice sums were
+    /// exact; 0.960 for HL with kappa = 1/2 at h = 1.2 d0), as MPS divides by its lambda: the
+    /// lattice sums at a fixed h/d0 do not converge with d0, so without it a body-force-driven
+    /// channel runs 4 % fast at every spacing.
+    Lattice,
+    /// Each pair scaled by 2 / (lambda_i + lambda_j), lambda_i the particle's own Laplacian of
+    /// |r|^2/4 (at least the lattice's): the lattice's value on a lattice, about 1.006 once
+    /// shifting has disordered it (Taylor-Green vortices), so both keep the viscosity.
+    Local,
+    None  ///< the kernel's continuous normalisation only
+};
+
 /// Velocity the wall and dummy particles of a no-slip wall carry in the viscous term.
 enum class WallVelocity {
     /// Adami et al. (2012): u_g = 2 u_w - <u_f>, the Shepard average of the fluid around the
@@ -149,6 +163,14 @@ enum class ShiftingSurface {
     Tangential  ///< shifted along the surface (Lind et al. 2012), the normal part removed
 };
 
+/// The speed U in the shifting diffusivity D = A h U dt.
+enum class ShiftingSpeed {
+    Local,  ///< |u_i| (Skillen et al. 2013): no shift where the fluid is at rest
+    /// max |u| of the fluid (Xu, Stansby & Laurence 2009): a stagnation point inside a flow
+    /// (Taylor-Green vortices) is shifted too, where |u_i| -> 0 leaves its lattice to tear
+    Max
+};
+
 /// What shifting does to the concentration C.
 enum class ShiftingConcentration {
     Taylor,  ///< C_i += dr_i . grad C_i, rescaled so that sum C is unchanged
@@ -168,10 +190,12 @@ struct SchemeSettings {
     Real dsThreshold = 0;                   ///< 1; case key scheme.ds_threshold (§10.2)
     DsZone dsZone = DsZone::Everywhere;     ///< case key scheme.ds_zone
     WallVelocity wallVelocity = WallVelocity::Ghost;  ///< case key scheme.wall_velocity
+    ViscousScale viscousScale = ViscousScale::None;  ///< case key scheme.viscous_scale
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum
     /// C = sum V W, with velocities Taylor-corrected to the new position.
     bool shifting = true;
     Real shiftingCoefficient = 2;  ///< 1; case key scheme.shifting_coefficient
+    ShiftingSpeed shiftingSpeed = ShiftingSpeed::Local;  ///< case key scheme.shifting_speed
     /// Case key scheme.shifting_interface: keep (Full) or remove (Tangential) the part of a
     /// shift along grad rho where the density interface is sharp (density_currents.md §4).
     ShiftingInterface shiftingInterface = ShiftingInterface::Full;
@@ -226,6 +250,12 @@ struct PressureSettings {
         Normal,  ///< its wall-normal part plus the tangential part of g
         Gravity  ///< g - a_w (Adami et al. 2012; a_w = 0 for a fixed wall)
     } wallAcceleration = WallAcceleration::Normal;
+    /// Fluid without a free surface (closed or periodic): the PPE is singular, solvable only
+    /// for a source of zero sum; case key pressure.closed_source.
+    enum class ClosedSource {
+        MeanFree,  ///< the mean of the source is removed (the solvable system nearest to it)
+        Pinned     ///< as assembled: its excess passes through the one pinned particle
+    } closedSource = ClosedSource::MeanFree;
 };
 
 /// Bounds of the computational domain; fluid particles that leave it are retired.
@@ -233,6 +263,10 @@ struct DomainSettings {
     bool automatic = true;  ///< derive from the geometry (bounding box + margin)
     Vec2 lower{0, 0};       ///< m; case key domain.lower
     Vec2 upper{0, 0};       ///< m; case key domain.upper
+    /// Periodic along x (y): the period is upper - lower, particles leaving through one side
+    /// come back through the other and pairs are taken at their nearest image (issue 17).
+    bool periodicX = false;  ///< case key domain.periodic_x
+    bool periodicY = false;  ///< case key domain.periodic_y
 };
 
 /// Settling model (turbidity.md §1, §3): how the grains' velocity relative to the fluid is

@@ -183,6 +183,24 @@ void Simulation::MoveWalls(Real t0, Real dt) {
     PlaceWalls(t0 + dt);
 }
 
+void Simulation::WrapPeriodic(MechanicalEnergy& before) {
+    const double v0 = double(ref.d0) * double(ref.d0), rho0 = settings.fluid.rho0;
+    const Vec2 g = settings.fluid.gravity;
+    double dPe = 0, dBuoyant = 0;
+    for (std::size_t i = 0; i < particles.Size(); ++i) {
+        if (!IsFluidType(particles.type[i])) continue;
+        const Vec2 shift = domain.Wrap(particles.x[i]);
+        if (shift.isZero(0)) continue;
+        const double gs = double(g.x()) * double(shift.x()) + double(g.y()) * double(shift.y());
+        dPe -= v0 * double(particles.rho[i]) * gs;
+        dBuoyant -= v0 * (double(particles.rho[i]) - rho0) * gs;
+    }
+    ctr.energy.potential0 += static_cast<Real>(dPe);
+    ctr.energy.buoyant0 += static_cast<Real>(dBuoyant);
+    before.potential += dPe;
+    before.buoyant += dBuoyant;
+}
+
 StepStatus Simulation::Step(Real dtCap) {
     timers.begun = Stage::Count;
     nonFiniteStage = Stage::Count;
@@ -264,6 +282,7 @@ StepStatus Simulation::Step(Real dtCap) {
                             });
     }
     watch(before.Total(), Stage::Stabilise);
+    if (domain.periodic.Any()) WrapPeriodic(before);
     if (sediment.Active()) {
         StageTimer t(timers, Stage::Sediment);
         sediment.Advance(ctx, particles, dt);

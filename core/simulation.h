@@ -128,6 +128,10 @@ class Simulation {
     /// displacement from t0 to t0 + dt at the velocity of that step, and the polylines the wall
     /// guard reads are placed at t0 + dt.
     void MoveWalls(Real t0, Real dt);
+    /// Fluid particles that left through a periodic side come back through the other; the
+    /// budget's PE0 and buoyant PE0 (and `before`, the stage's reference) move with them, so
+    /// that the released PE of a body-force-driven periodic flow stays continuous.
+    void WrapPeriodic(MechanicalEnergy& before);
     /// The polylines of settings.walls at their positions at time t (the case's points plus
     /// the motion's displacement); wallPoints0 holds the case's points.
     void PlaceWalls(Real t);

@@ -1,33 +1,35 @@
 #pragma once
 /// SPH operators at one particle, over a neighbour range (isph.md §2, §5, §7, §9). Each
 /// takes the neighbour indices [begin, end) and a predicate `use(j)` selecting which
-/// neighbours take part; pairs at or beyond the kernel support are skipped.
+/// neighbours take part; pairs at or beyond the kernel support are skipped. Positions come
+/// as Points, whose pairs are at their nearest periodic image (periodic.h).
 #include <cmath>
 #include <cstdint>
 #include <utility>
 
 #include "kernel.h"
+#include "periodic.h"
 
 namespace nigori {
 
 /// n_i = sum_j W(r_ij) including the self term W(0) (isph.md §2.3), 1/m^2.
 template <class Use>
-Real NumberDensityAt(const WendlandKernel& k, const Vec2* x, std::size_t i,
+Real NumberDensityAt(const WendlandKernel& k, const Points& x, std::size_t i,
                      const std::int32_t* begin, const std::int32_t* end, Use use) {
     Real sum = k.W(0);
     for (const std::int32_t* p = begin; p != end; ++p)
-        if (use(*p)) sum += k.W((x[*p] - x[i]).norm());
+        if (use(*p)) sum += k.W(x.Distance(*p, i));
     return sum;
 }
 
 /// HS rate (Dn/Dt)_i = sum_j W'(r_ij) r_ji . u_ji / r_ij (isph.md §5.3), 1/(m^2 s).
 template <class Use>
-Real NumberDensityRateAt(const WendlandKernel& k, const Vec2* x, const Vec2* u, std::size_t i,
+Real NumberDensityRateAt(const WendlandKernel& k, const Points& x, const Vec2* u, std::size_t i,
                          const std::int32_t* begin, const std::int32_t* end, Use use) {
     Real sum = 0;
     for (const std::int32_t* p = begin; p != end; ++p) {
         if (!use(*p)) continue;
-        const Vec2 rji = x[*p] - x[i];
+        const Vec2 rji = x.Rji(*p, i);
         sum += k.dWOverR(rji.norm()) * rji.dot(u[*p] - u[i]);
     }
     return sum;
@@ -41,17 +43,42 @@ inline Real LaplacianWeight(const WendlandKernel& k, bool hl, Real kappa, Real v
     return 2 * v0 * (-k.dWOverR(r)) * r * r / (r * r + eta2);
 }
 
-/// <lap phi>_i = sum_j a_ij (phi_j - phi_i) for a scalar or vector field phi.
-template <class T, class Use>
-T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Vec2* x, const T* phi,
-              std::size_t i, const std::int32_t* begin, const std::int32_t* end, Use use) {
+/// <lap phi>_i = sum_j s_ij a_ij (phi_j - phi_i) for a scalar or vector field phi, with the
+/// pair scale s_ij = pairScale(j).
+template <class T, class Use, class Scale>
+T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Points& x, const T* phi,
+              std::size_t i, const std::int32_t* begin, const std::int32_t* end, Use use,
+              Scale pairScale) {
     T sum = phi[i] * Real(0);
     const Real re = k.Support();
     for (const std::int32_t* p = begin; p != end; ++p) {
         if (!use(*p)) continue;
-        const Real r = (x[*p] - x[i]).norm();
+        const Real r = x.Distance(*p, i);
         if (r >= re) continue;
-        sum += LaplacianWeight(k, hl, kappa, v0, r) * (phi[*p] - phi[i]);
+        sum += pairScale(*p) * LaplacianWeight(k, hl, kappa, v0, r) * (phi[*p] - phi[i]);
+    }
+    return sum;
+}
+
+/// <lap phi>_i = sum_j a_ij (phi_j - phi_i).
+template <class T, class Use>
+T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Points& x, const T* phi,
+              std::size_t i, const std::int32_t* begin, const std::int32_t* end, Use use) {
+    return LaplacianAt(k, hl, kappa, v0, x, phi, i, begin, end, use,
+                       [](std::int32_t) { return Real(1); });
+}
+
+/// The Laplacian's own sum for f = |r|^2/4 (exact Laplacian 1): sum_j a_ij |r_ij|^2 / 4.
+template <class Use>
+Real LaplacianScaleAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Points& x,
+                      std::size_t i, const std::int32_t* begin, const std::int32_t* end, Use use) {
+    Real sum = 0;
+    const Real re = k.Support();
+    for (const std::int32_t* p = begin; p != end; ++p) {
+        if (!use(*p)) continue;
+        const Real r = x.Distance(*p, i);
+        if (r >= re) continue;
+        sum += LaplacianWeight(k, hl, kappa, v0, r) * r * r / 4;
     }
     return sum;
 }
@@ -61,7 +88,7 @@ T LaplacianAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, const Vec2*
 /// Returns whether to premultiply by L_i = M_i^{-1} (into l): gc is set and M_i is well
 /// conditioned (det M_i > detLimit) with at least 6 neighbours (isph.md §9.3, §9.5).
 template <class Use, class Visit>
-bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Vec2* x, std::size_t i,
+bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Points& x, std::size_t i,
                     const std::int32_t* begin, const std::int32_t* end, Use use, bool gc,
                     Real detLimit, Visit visit, Mat2& l) {
     Mat2 m = Mat2::Zero();
@@ -69,7 +96,7 @@ bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Vec2* x, std::size_t
     const Real re = k.Support();
     for (const std::int32_t* p = begin; p != end; ++p) {
         if (!use(*p)) continue;
-        const Vec2 rji = x[*p] - x[i];
+        const Vec2 rji = x.Rji(*p, i);
         const Real r = rji.norm();
         if (r >= re) continue;
         const Real w = k.dWOverR(r);
@@ -86,7 +113,7 @@ bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Vec2* x, std::size_t
 /// when gc is set and M_i is well conditioned (GcNeighbourSum; the plain sum otherwise).
 /// s_ij = pairScale(j) (e.g. 2 / (rho_i + rho_j)); 1 for a plain gradient.
 template <class Use, class Scale>
-Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
+Vec2 GradientAt(const WendlandKernel& k, Real v0, const Points& x, const Real* f, std::size_t i,
                 const std::int32_t* begin, const std::int32_t* end, Use use, bool gc, Real detLimit,
                 Scale pairScale) {
     Vec2 grad = Vec2::Zero();
@@ -101,7 +128,7 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, 
 /// Gradients of both components of a vector field u at i in one pass (GradientAt of u_x and of
 /// u_y with the same neighbours, bit for bit): {grad u_x, grad u_y}.
 template <class Use>
-std::pair<Vec2, Vec2> VectorGradientAt(const WendlandKernel& k, Real v0, const Vec2* x,
+std::pair<Vec2, Vec2> VectorGradientAt(const WendlandKernel& k, Real v0, const Points& x,
                                        const Vec2* u, std::size_t i, const std::int32_t* begin,
                                        const std::int32_t* end, Use use, bool gc, Real detLimit) {
     Vec2 gx = Vec2::Zero(), gy = Vec2::Zero();
@@ -116,7 +143,7 @@ std::pair<Vec2, Vec2> VectorGradientAt(const WendlandKernel& k, Real v0, const V
 
 /// Plain (unscaled) gradient.
 template <class Use>
-Vec2 GradientAt(const WendlandKernel& k, Real v0, const Vec2* x, const Real* f, std::size_t i,
+Vec2 GradientAt(const WendlandKernel& k, Real v0, const Points& x, const Real* f, std::size_t i,
                 const std::int32_t* begin, const std::int32_t* end, Use use, bool gc,
                 Real detLimit) {
     return GradientAt(k, v0, x, f, i, begin, end, use, gc, detLimit,
@@ -132,7 +159,7 @@ struct ShiftingGradients {
 /// grad C_i of the kernel sum C_i = sum_j V0 W_ij, plain and with Lind's anti-clumping
 /// factor 1 + R (W_ij / W(d0))^n (R = 0.2, n = 4), which gives close pairs extra weight.
 template <class Use>
-ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, const Vec2* x,
+ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, const Points& x,
                                      std::size_t i, const std::int32_t* begin,
                                      const std::int32_t* end, Use use, Real tensileR = 0.2,
                                      int tensileN = 4) {
@@ -141,7 +168,7 @@ ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, 
     const Real wd0 = k.W(d0);
     for (const std::int32_t* p = begin; p != end; ++p) {
         if (!use(*p)) continue;
-        const Vec2 rji = x[*p] - x[i];
+        const Vec2 rji = x.Rji(*p, i);
         const Real r = rji.norm();
         if (r >= re) continue;
         const Vec2 gradW = -k.dWOverR(r) * rji;  // grad_i W = W'(r) r_ij / r

@@ -27,7 +27,7 @@ void NearSurface(const StageContext& ctx, const ParticleArrays& p, int rings,
             if (!IsFluidType(type[i]) || mark[i]) continue;
             for (auto k = grid.Begin(i); k < grid.End(i) && !next[i]; ++k) {
                 const std::int32_t j = list[k];
-                if (mark[j] && (x[j] - x[i]).norm() < re) next[i] = 1;
+                if (mark[j] && ctx.Sep(x[j], x[i]).norm() < re) next[i] = 1;
             }
         }
         mark.swap(next);
@@ -74,10 +74,10 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
             if (!IsSolvedType(type[j])) continue;
-            const Vec2 rji = x[j] - x[i];
+            const Vec2 rji = ctx.Sep(x[j], x[i]);
             const Real r2 = rji.squaredNorm();
             if (r2 >= dds * dds) continue;
-            Vec2 e = xPre[j] - xPre[i];
+            Vec2 e = ctx.Sep(xPre[j], xPre[i]);
             const Real el = e.norm();
             if (el <= 0) continue;
             e /= el;
@@ -129,6 +129,13 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
     const std::vector<std::uint8_t>& near = zone;
+    Real uMax = 0;  // scheme.shifting_speed = "max" (serial: any thread count gives the same)
+    if (scheme.shiftingSpeed == ShiftingSpeed::Max) {
+        for (std::size_t i = 0; i < n; ++i)
+            if (IsFluidType(type[i])) uMax = std::max(uMax, u[i].squaredNorm());
+        uMax = std::sqrt(uMax);
+    }
+    const bool localSpeed = scheme.shiftingSpeed == ShiftingSpeed::Local;
     gradShift.assign(n, Vec2::Zero());
     gradC.assign(n, Vec2::Zero());
     dr.assign(n, Vec2::Zero());
@@ -146,7 +153,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         const ShiftingGradients g = ShiftingGradientAt(
-            kernel, v0, d0, x.data(), i, list + grid.Begin(i), list + grid.End(i), present);
+            kernel, v0, d0, grid.View(x), i, list + grid.Begin(i), list + grid.End(i), present);
         gradShift[i] = g.tensile;
         gradC[i] = g.plain;
     }
@@ -158,10 +165,10 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         for (auto k = grid.Begin(i); k < grid.End(i) && nearSurface; ++k) {
             const std::int32_t j = list[k];
             if (!IsFluidType(type[j])) continue;
-            const Real r = (x[j] - x[i]).norm();
+            const Real r = ctx.Sep(x[j], x[i]).norm();
             if (r < re) nsum += kernel.W(r) * gradC[j];
         }
-        const Real diffusion = a * u[i].norm();
+        const Real diffusion = a * (localSpeed ? u[i].norm() : uMax);
         Vec2 d = Vec2::Zero();
         if (!nearSurface) {
             d = ShiftDisplacement(gradShift[i], diffusion, cap);
@@ -174,7 +181,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         if (interfaceTangential) {
             // A sharp density interface keeps its particles on their side, as a free surface
             // does: no shift along grad rho (density_currents.md §4).
-            const Vec2 gr = GradientAt(kernel, v0, x.data(), p.rho.data(), i, list + grid.Begin(i),
+            const Vec2 gr = GradientAt(kernel, v0, grid.View(x), p.rho.data(), i, list + grid.Begin(i),
                                        list + grid.End(i), fluid, false, detLimit);
             const Real grn = gr.norm();
             if (grn * kernel.H() > sharp) {
@@ -184,19 +191,19 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         }
         const auto use = [&](std::int32_t j) { return IsSolvedType(type[j]); };
         const auto [gx, gy] =
-            VectorGradientAt(kernel, v0, x.data(), u.data(), i, list + grid.Begin(i),
+            VectorGradientAt(kernel, v0, grid.View(x), u.data(), i, list + grid.Begin(i),
                              list + grid.End(i), use, true, detLimit);
         dr[i] = d;
         du[i] = Vec2(gx.dot(d), gy.dot(d));
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
             const auto taylor = [&](const std::vector<Real>& c) {
-                const Vec2 gc = GradientAt(kernel, v0, x.data(), c.data(), i, list + grid.Begin(i),
+                const Vec2 gc = GradientAt(kernel, v0, grid.View(x), c.data(), i, list + grid.Begin(i),
                                            list + grid.End(i), fluid, true, detLimit);
                 Real lo = c[i], hi = c[i];
                 for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
                     const std::int32_t j = list[k];
-                    if (!IsFluidType(type[j]) || (x[j] - x[i]).norm() >= re) continue;
+                    if (!IsFluidType(type[j]) || ctx.Sep(x[j], x[i]).norm() >= re) continue;
                     lo = std::min(lo, c[j]);
                     hi = std::max(hi, c[j]);
                 }

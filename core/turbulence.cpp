@@ -67,7 +67,7 @@ class KEpsilon final : public TurbulenceModel {
                 const std::int32_t j = list[q];
                 const bool fluid = IsFluidType(type[j]), wall = IsWallType(type[j]);
                 if (!fluid && !wall) continue;
-                const Vec2 rji = x[j] - x[i];
+                const Vec2 rji = ctx.Sep(x[j], x[i]);
                 const Real r = rji.norm();
                 if (r >= re) continue;
                 const Real w = kern.dWOverR(r);  // grad_i W = -w r_ji
@@ -80,7 +80,7 @@ class KEpsilon final : public TurbulenceModel {
                     diffK += (gki + gkj) * (p.k[i] - p.k[j]) * f;
                     diffE += (gei + gej) * (p.eps[i] - p.eps[j]) * f;
                 } else {
-                    const Real y = (x[i] - x[j]).dot(p.normal[j]) - Real(0.5) * ctx.d0;
+                    const Real y = ctx.Sep(x[i], x[j]).dot(p.normal[j]) - Real(0.5) * ctx.d0;
                     if (y > 0 && y < yWall) {
                         yWall = y;
                         nWall = p.normal[j];

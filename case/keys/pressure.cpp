@@ -40,6 +40,15 @@ void AddPressureKeys(std::vector<KeyDef>& keys) {
          {"normal", PressureSettings::WallAcceleration::Normal},
          {"gravity", PressureSettings::WallAcceleration::Gravity}},
         NIGORI_FIELD(c.sim.pressure.wallAcceleration)));
+    keys.push_back(Choice<PressureSettings::ClosedSource>(
+        "pressure.closed_source",
+        "fluid without a free surface (closed or periodic), whose pressure is fixed by holding "
+        "its highest particle at 0: mean_free removes the source's mean so that the singular "
+        "PPE is solvable (every particle's row then holds, the held one's too); pinned keeps "
+        "the source as assembled, so its sum passes through the held particle",
+        {{"mean_free", PressureSettings::ClosedSource::MeanFree},
+         {"pinned", PressureSettings::ClosedSource::Pinned}},
+        NIGORI_FIELD(c.sim.pressure.closedSource)));
 }
 
 }  // namespace nigori::casekeys

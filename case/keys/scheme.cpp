@@ -38,6 +38,19 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "at_rest (the wall layer at the wall's velocity, dummies left out)",
         {{"ghost", WallVelocity::Ghost}, {"at_rest", WallVelocity::AtRest}},
         NIGORI_FIELD(c.sim.scheme.wallVelocity)));
+    keys.push_back(Choice<ViscousScale>(
+        "scheme.viscous_scale",
+        "scale of the laminar viscous Laplacian: none (the kernel's continuous normalisation, "
+        "4 % weak on the lattice at every spacing at h = 1.2 d0), local (each pair by 2 / "
+        "(lambda_i + "
+        "lambda_j), lambda_i the particle's own Laplacian of |r|^2/4, at least the lattice's: "
+        "exact for quadratic profiles on the lattice and once shifting has disordered it), "
+        "lattice (divided by the square lattice's lambda, 0.960 for HL at h = 1.2 d0, as MPS "
+        "does)",
+        {{"none", ViscousScale::None},
+         {"local", ViscousScale::Local},
+         {"lattice", ViscousScale::Lattice}},
+        NIGORI_FIELD(c.sim.scheme.viscousScale)));
     keys.push_back(Flag("scheme.shifting",
                         "Fickian particle shifting after the projection (Lind et al. 2012), "
                         "alongside or instead of DS",
@@ -45,6 +58,13 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.shifting_coefficient", "", AtLeast(0),
                           "A of the shifting diffusivity D = A h |u| dt (Skillen et al. 2013)",
                           NIGORI_FIELD(c.sim.scheme.shiftingCoefficient)));
+    keys.push_back(Choice<ShiftingSpeed>(
+        "scheme.shifting_speed",
+        "U of the shifting diffusivity D = A h U dt: local (|u_i|, Skillen et al. 2013; fluid "
+        "at rest is not shifted) or max (the fluid's max |u|, Xu et al. 2009; stagnation "
+        "points inside a flow are shifted too)",
+        {{"local", ShiftingSpeed::Local}, {"max", ShiftingSpeed::Max}},
+        NIGORI_FIELD(c.sim.scheme.shiftingSpeed)));
     keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
                           "cap on a particle's shift per step, as a fraction of d0",
                           NIGORI_FIELD(c.sim.scheme.shiftingMax)));

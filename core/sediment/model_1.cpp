@@ -26,9 +26,9 @@ class Model1 final : public PairFluxModel<Model1> {
     }
     /// Kristof's branch (eq. 3) with the pair mean u_s: b lies up-settling of a
     /// (u_s . x_ab > 0) -> b donates, F_ab = C_b u_s; else F_ab = C_a u_s.
-    auto MakeFlux(const StageContext&, const ParticleArrays& p, const SedimentWork&) const {
-        return [&p](std::size_t a, std::size_t b) -> Vec2 {
-            const Vec2 xab = p.x[a] - p.x[b];
+    auto MakeFlux(const StageContext& ctx, const ParticleArrays& p, const SedimentWork&) const {
+        return [&p, per = ctx.grid.Periodic()](std::size_t a, std::size_t b) -> Vec2 {
+            const Vec2 xab = per.Separation(p.x[a], p.x[b]);
             const Vec2 ubar = Real(0.5) * (p.us[a] + p.us[b]);
             return ubar.dot(xab) > 0 ? Vec2(p.c[b] * ubar) : Vec2(p.c[a] * ubar);
         };

@@ -54,13 +54,13 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
         for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
             const auto j = static_cast<std::size_t>(list[q]);
             Real t = 0;
-            const Real r = (x[j] - x[i]).norm();
+            const Real r = ctx.Sep(x[j], x[i]).norm();
             if (r < re) {
                 if (IsFluidType(type[j])) {
                     const std::size_t a = std::min(i, j), b = std::max(i, j);
                     Real ta = 0;  // into a
                     if (settling) {
-                        const Vec2 gradA = kern.dWOverR(r) * (x[a] - x[b]);
+                        const Vec2 gradA = kern.dWOverR(r) * ctx.Sep(x[a], x[b]);
                         ta = pairCoef * pairFlux(a, b).dot(gradA);
                         // Acceptance blocked at saturation.
                         if ((ta > 0 && cSat[a] >= cMax) || (ta < 0 && cSat[b] >= cMax)) ta = 0;
@@ -72,7 +72,7 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
                     }
                     t = i == a ? ta : -ta;
                 } else if (settling && (IsWallType(type[j]) || IsDummyType(type[j]))) {
-                    const Vec2 gradI = kern.dWOverR(r) * (x[i] - x[j]);
+                    const Vec2 gradI = kern.dWOverR(r) * ctx.Sep(x[i], x[j]);
                     gsum += gradI;
                     pos += std::max(Real(0), -pairCoef * fi.dot(gradI));
                 }

@@ -93,7 +93,8 @@ std::vector<std::int32_t> DepositOwners(const ParticleArrays& p, const Neighbour
             for (std::int32_t j : near) {
                 if (!IsWallType(T(p, j)) || p.group[static_cast<std::size_t>(j)] != p.group[i])
                     continue;
-                const Real d = (p.x[static_cast<std::size_t>(j)] - p.x[i]).squaredNorm();
+                const Real d =
+                    grid.Periodic().Separation(p.x[static_cast<std::size_t>(j)], p.x[i]).squaredNorm();
                 if (d < best) {
                     best = d;
                     owner[i] = j;
@@ -149,7 +150,7 @@ void UpdateFilteredAcceleration(const StageContext& ctx, const std::vector<Vec2>
         for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
             const std::int32_t j = list[q];
             if (!IsFluidType(type[j])) continue;
-            const Real r = (x[j] - x[i]).norm();
+            const Real r = ctx.Sep(x[j], x[i]).norm();
             if (r >= re) continue;
             const Real wj = kern.W(r);
             sw += wj;
@@ -228,9 +229,9 @@ void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
                 sum += t > 0 ? w.scale[j] * t : w.scale[i] * t;
             } else if (IsFluidType(type[j]) && w.wallT[j] < 0) {
                 // This bed particle's share of fluid j's deposition.
-                const Real r = (x[j] - x[i]).norm();
+                const Real r = ctx.Sep(x[j], x[i]).norm();
                 if (r >= re) continue;
-                const Vec2 gradJ = kern.dWOverR(r) * (x[j] - x[i]);
+                const Vec2 gradJ = kern.dWOverR(r) * ctx.Sep(x[j], x[i]);
                 const Real part = std::max(Real(0), -pairCoef * (p.c[j] * p.us[j]).dot(gradJ));
                 sum -= w.scale[j] * w.wallT[j] * (part / w.wallPos[j]);
             }
@@ -264,13 +265,13 @@ void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
             for (auto q = ctx.grid.Begin(b); q < ctx.grid.End(b); ++q) {
                 const auto j = static_cast<std::size_t>(list[q]);
                 if (!IsFluidType(type[j])) continue;
-                const Real r = (x[j] - x[b]).norm();
+                const Real r = ctx.Sep(x[j], x[b]).norm();
                 if (r >= re) continue;
                 const Real wj = kern.W(r);
                 const Vec2 ut = p.u[j] - p.u[j].dot(nb) * nb;
                 sw += wj;
                 su += wj * ut.norm();
-                sy += wj * ((x[j] - x[b]).dot(nb) - Real(0.5) * ctx.d0);
+                sy += wj * (ctx.Sep(x[j], x[b]).dot(nb) - Real(0.5) * ctx.d0);
             }
             w.sumW[b] = sw;
             if (sw <= 0) {
@@ -295,7 +296,7 @@ void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
             for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
                 const auto b = static_cast<std::size_t>(list[q]);
                 if (!IsWallType(type[b]) || w.pick[b] <= 0) continue;
-                const Real r = (x[b] - x[i]).norm();
+                const Real r = ctx.Sep(x[b], x[i]).norm();
                 if (r >= re) continue;
                 gain += w.pick[b] * kern.W(r) / w.sumW[b];
             }

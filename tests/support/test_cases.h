@@ -35,4 +35,22 @@ inline SimulationSettings DamBreakClosed(int columnsAcrossL, Real L = 0.146) {
     return s;
 }
 
+/// A turbid layer 5 cm deep flowing at 0.5 m/s over a bed, periodic along x (period 10 cm):
+/// particles leave through x = 0.1 m and come back at x = 0 within a few steps.
+inline SimulationSettings PeriodicTurbidChannel(Real d0 = 0.005) {
+    SimulationSettings s;
+    s.particles.spacing = d0;
+    s.domain.automatic = false;
+    s.domain.lower = Vec2(0, -0.05);
+    s.domain.upper = Vec2(0.1, 0.15);
+    s.domain.periodicX = true;
+    FluidBlock layer{"layer", Vec2(0, 0), Vec2(0.1, 0.05), 1000.0};
+    layer.concentration = 0.05;
+    layer.velocity = {"0.5", "0"};
+    s.fluidBlocks.push_back(layer);
+    s.walls.push_back({"bed", {Vec2(0, 0), Vec2(0.1, 0)}, true});
+    s.sediment.model = SettlingModelKind::Model2;
+    return s;
+}
+
 }  // namespace nigori::testing

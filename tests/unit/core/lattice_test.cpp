@@ -34,7 +34,7 @@ TEST(Lattice, NumberDensityEqualsTheSumOnTheLattice) {
         std::size_t centre = 0;
         ParticleArrays p = Lattice(d0, 8, centre);
         NeighbourGrid g;
-        const DomainBox box{Vec2(-0.1, -0.1), Vec2(0.1, 0.1)};
+        const DomainBox box{Vec2(-0.1, -0.1), Vec2(0.1, 0.1), {}};
         BuildNeighbours(p, box, p.x, k.Support(), g);
         ComputeNumberDensity(k, g, p, p.x, p.n);
         EXPECT_NEAR(p.n[centre] / lat.n0, 1.0, 1e-13) << "h/d0 = " << ratio;

@@ -21,7 +21,7 @@ struct Bed {
     WendlandKernel kernel{1.2 * kD0};
     LatticeReference lattice = ComputeLatticeReference(kernel, kD0);
     ParticleArrays p;
-    DomainBox domain{Vec2(-0.2, -0.2), Vec2(1.2, 0.5)};
+    DomainBox domain{Vec2(-0.2, -0.2), Vec2(1.2, 0.5), {}};
     NeighbourGrid grid;
 
     Bed(Real xEnd, int rows) {

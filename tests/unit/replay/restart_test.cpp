@@ -76,6 +76,7 @@ std::vector<RestartCase> RestartCases() {
         {"ThreeClassesModel1", ThreeClasses(SettlingModelKind::Model1), 12, 36},
         {"ThreeClassesModel2", ThreeClasses(SettlingModelKind::Model2), 12, 36},
         {"MovingGate", GateDamBreak(), 12, 36},
+        {"PeriodicTurbidChannel", testing::PeriodicTurbidChannel(), 12, 36},
     };
 }
 

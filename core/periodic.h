@@ -1,0 +1,41 @@
+#pragma once
+/// Periodic boundaries (issue 17 item 3): the minimum-image separation of two points, and the
+/// positions view every pair operator reads.
+#include <cmath>
+#include <cstddef>
+
+#include "base.h"
+
+namespace nigori {
+
+/// The periods of a domain (m): 0 along an axis that is not periodic.
+struct Periodicity {
+    Vec2 period{0, 0};
+
+    bool Any() const { return period.x() > 0 || period.y() > 0; }
+
+    /// a - b, with each periodic component taken to its nearest image (|d| <= period / 2).
+    /// Along an axis that is not periodic this is the plain difference, bit for bit.
+    Vec2 Separation(const Vec2& a, const Vec2& b) const {
+        Vec2 d = a - b;
+        if (period.x() > 0) d.x() -= period.x() * std::nearbyint(d.x() / period.x());
+        if (period.y() > 0) d.y() -= period.y() * std::nearbyint(d.y() / period.y());
+        return d;
+    }
+};
+
+/// Positions (m) and the periodicity their pairs are measured with.
+struct Points {
+    const Vec2* x = nullptr;
+    Periodicity periodic;
+
+    const Vec2& operator[](std::size_t i) const { return x[i]; }
+    /// r_ji = x_j - x_i (nearest image).
+    Vec2 Rji(std::size_t j, std::size_t i) const { return periodic.Separation(x[j], x[i]); }
+    /// |x_j - x_i| (nearest image).
+    Real Distance(std::size_t j, std::size_t i) const { return Rji(j, i).norm(); }
+    /// y - x_i (nearest image) for a point y.
+    Vec2 From(std::size_t i, const Vec2& y) const { return periodic.Separation(y, x[i]); }
+};
+
+}  // namespace nigori

@@ -1,0 +1,110 @@
+// Periodic boundaries (issue 17 item 3): Taylor-Green vortices against the analytic decay,
+// plane Poiseuille flow against its steady profile, and a turbid channel whose particles cross
+// the period (budget, volume, energy and determinism).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "case/case_loader.h"
+#include "core/probes.h"
+#include "core/simulation.h"
+#include "tests/support/periodic_flows.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+// Re = 100 at 50 x 50 particles: the decay within 5 % at t = 0.5 s and 8 % at 1 s (-3.3 % and
+// -5.8 % measured). The slow suite refines to 100 x 100 (TaylorGreenSlow).
+TEST(TaylorGreen, DecayFollowsTheAnalyticRate) {
+    const testing::TaylorGreenErrors e = testing::RunTaylorGreen(0.02);
+    EXPECT_LT(std::abs(e.amplitude[0]), 0.05);
+    EXPECT_LT(std::abs(e.amplitude[1]), 0.08);
+    EXPECT_LT(std::abs(e.maxSpeed[0]), 0.08);
+    EXPECT_LT(std::abs(e.maxSpeed[1]), 0.12);
+}
+
+// Within 2 % of u_max at H/20 (1.05 % measured), converging from H/10 (2.76 %); H/40 (0.44 %)
+// in the slow suite.
+TEST(Poiseuille, SteadyProfileWithinTwoPercent) {
+    const Real coarse = testing::PoiseuilleError(10);
+    const Real fine = testing::PoiseuilleError(20);
+    EXPECT_LT(fine, 0.02);
+    EXPECT_LT(fine, 0.6 * coarse) << "the error should shrink under refinement";
+}
+
+/// The turbid channel of PeriodicTurbidChannel, run `steps` steps with `threads` threads.
+struct ChannelRun {
+    std::uint64_t hash = 0;
+    int crossed = 0;  ///< fluid particles that came back through x = 0
+    Real maxMassError = 0;
+    int fluid0 = 0, fluid = 0;
+    Real minX = 1, maxX = -1;
+};
+
+ChannelRun RunChannel(int threads, int steps) {
+    const int previous = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    ChannelRun r;
+    Simulation sim(testing::PeriodicTurbidChannel());
+    const ParticleArrays& p = sim.Particles();
+    std::vector<Real> x0;
+    for (std::size_t i = 0; i < p.Size(); ++i) x0.push_back(p.x[i].x());
+    r.fluid0 = sim.NumFluid();
+    for (int s = 0; s < steps; ++s) {
+        const StepStatus st = sim.Step();
+        EXPECT_EQ(st, StepOk) << DescribeStepStatus(st);
+        r.maxMassError = std::max(r.maxMassError, sim.Diagnose().sedimentMassError);
+    }
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        if (p.x[i].x() < x0[i] - 0.05) ++r.crossed;
+        r.minX = std::min(r.minX, p.x[i].x());
+        r.maxX = std::max(r.maxX, p.x[i].x());
+    }
+    r.fluid = sim.NumFluid();
+    r.hash = sim.StateHash();
+    omp_set_num_threads(previous);
+    return r;
+}
+
+// Particles leave through x = 0.1 m and come back at x = 0: none is lost, all stay inside
+// [0, 0.1), the sediment budget holds to round-off, and 1 and 2 threads agree bit for bit.
+TEST(Periodic, TurbidChannelCrossesThePeriodExactly) {
+    const ChannelRun one = RunChannel(1, 60);
+    const ChannelRun two = RunChannel(2, 60);
+    EXPECT_GT(one.crossed, 20) << "the flow should carry particles across the period";
+    EXPECT_EQ(one.fluid, one.fluid0);
+    EXPECT_GE(one.minX, 0);
+    EXPECT_LT(one.maxX, 0.1);
+    EXPECT_LT(one.maxMassError, 1e-12);
+    EXPECT_EQ(one.hash, two.hash);
+}
+
+// Still water at rest in a periodic channel with a free surface stays at rest: the images
+// complete every kernel sum across x = 0 and x = L, so no particle near the boundary feels a
+// gap.
+TEST(Periodic, StillWaterAcrossThePeriodStaysAtRest) {
+    SimulationSettings s = testing::PeriodicTurbidChannel();
+    s.fluidBlocks[0].velocity = {"", ""};
+    s.fluidBlocks[0].concentration = 0;
+    s.sediment.model = SettlingModelKind::None;
+    Simulation sim(s);
+    const Diagnostics d0 = sim.Diagnose();
+    EXPECT_LT(d0.maxDensityError, 1e-12);
+    testing::RunTo(sim, 0.2);
+    const ParticleArrays& p = sim.Particles();
+    Real umax = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Fluid) umax = std::max(umax, p.u[i].norm());
+    const Real scale = std::sqrt(9.81 * 0.05);
+    EXPECT_LT(umax, 1e-3 * scale) << "max |u| = " << umax << " m/s";
+}
+
+}  // namespace
+}  // namespace nigori
