@@ -15,11 +15,16 @@ struct Periodicity {
     bool Any() const { return period.x() > 0 || period.y() > 0; }
 
     /// a - b, with each periodic component taken to its nearest image (|d| <= period / 2).
-    /// Along an axis that is not periodic this is the plain difference, bit for bit.
+    /// Along an axis that is not periodic this is the plain difference, bit for bit. One
+    /// period at most is taken off: the points of a step lie within half a period of
+    /// [lower, upper) (fluid is wrapped every step), so |a - b| < 1.5 period. A compare and a
+    /// subtraction, not a division: the pair loops run it for every pair.
     Vec2 Separation(const Vec2& a, const Vec2& b) const {
         Vec2 d = a - b;
-        if (period.x() > 0) d.x() -= period.x() * std::nearbyint(d.x() / period.x());
-        if (period.y() > 0) d.y() -= period.y() * std::nearbyint(d.y() / period.y());
+        if (period.x() > 0 && std::abs(d.x()) > Real(0.5) * period.x())
+            d.x() -= std::copysign(period.x(), d.x());
+        if (period.y() > 0 && std::abs(d.y()) > Real(0.5) * period.y())
+            d.y() -= std::copysign(period.y(), d.y());
         return d;
     }
 };

@@ -61,9 +61,30 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
                                    DepositedClassVolume(particles, k));
     TrackFrontPassage();
     StartEnergyBudget();
+    const bool started = std::any_of(settings.fluidBlocks.begin(), settings.fluidBlocks.end(),
+                                     [](const FluidBlock& b) {
+                                         return !b.velocity[0].empty() || !b.velocity[1].empty();
+                                     });
+    if (started) SolveInitialPressure();
 }
 
 Simulation::~Simulation() = default;
+
+void Simulation::SolveInitialPressure() {
+    const std::vector<Vec2> x0 = particles.x, u0 = particles.u;
+    const Real dt = StableTimeStep();
+    const bool turbulent = settings.turbulence.model != TurbulenceModelKind::None;
+    BuildStepNeighbours(dt);
+    const StageContext ctx = Context();
+    projection.MeasureLevelN(ctx, particles);
+    projection.Predict(ctx, ref, particles, dt, turbulent);
+    projection.Assemble(ctx, ref, particles, dt);
+    projection.Solve(settings, particles);
+    particles.x = x0;
+    particles.u = u0;
+    BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
+    ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
+}
 
 void Simulation::SelectModels() {
     sediment.SelectModel(settings.sediment.model);

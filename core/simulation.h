@@ -128,6 +128,12 @@ class Simulation {
     /// displacement from t0 to t0 + dt at the velocity of that step, and the polylines the wall
     /// guard reads are placed at t0 + dt.
     void MoveWalls(Real t0, Real dt);
+    /// A flow started with a velocity field (fluid[].velocity): the pressure of a trial
+    /// projection over one stable step from the initial state, which holds the advective part
+    /// (the carried field's divergence at the moved positions) that keeps the field solenoidal,
+    /// so the first step starts from the flow's own pressure, not from p = 0. Positions and
+    /// velocities are left as they were.
+    void SolveInitialPressure();
     /// Fluid particles that left through a periodic side come back through the other; the
     /// budget's PE0 and buoyant PE0 (and `before`, the stage's reference) move with them, so
     /// that the released PE of a body-force-driven periodic flow stays continuous.

@@ -19,8 +19,9 @@
 namespace nigori {
 namespace {
 
-// Re = 100 at 50 x 50 particles: the decay within 5 % at t = 0.5 s and 8 % at 1 s (-3.3 % and
-// -5.8 % measured). The slow suite refines to 100 x 100 (TaylorGreenSlow).
+// Re = 100 at 50 x 50 particles: the decay within 5 % at t = 0.5 s and 8 % at 1 s (amplitude
+// -2.98 % and -5.12 %, max |u| -0.98 % and -4.21 % measured). The slow suite refines to
+// 100 x 100 (TaylorGreenSlow).
 TEST(TaylorGreen, DecayFollowsTheAnalyticRate) {
     const testing::TaylorGreenErrors e = testing::RunTaylorGreen(0.02);
     EXPECT_LT(std::abs(e.amplitude[0]), 0.05);
@@ -36,6 +37,39 @@ TEST(Poiseuille, SteadyProfileWithinTwoPercent) {
     const Real fine = testing::PoiseuilleError(20);
     EXPECT_LT(fine, 0.02);
     EXPECT_LT(fine, 0.6 * coarse) << "the error should shrink under refinement";
+}
+
+// The initial pressure is solved (issue 17 item 2): a trial projection from the initial
+// velocity gives the Taylor-Green pressure (rho / 4) (cos 4 pi x + cos 4 pi y) within 8 % rms
+// (5.2 % measured at 50 x 50, 4.2 % at 25 x 25, 5.5 % at 100 x 100: the PPE's HL lattice sums,
+// 0.960 of the Laplacian at h = 1.2 d0, put the pressure 4 % high at every spacing), and the
+// particles and velocities are those of the case.
+TEST(TaylorGreen, InitialPressureIsTheFlowsOwn) {
+    const Case c = LoadCaseFile(testing::CasePath("taylor_green.toml"), {});
+    const Simulation sim(c.sim);
+    const ParticleArrays& p = sim.Particles();
+    double sp = 0, sa = 0, n = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        sp += p.p[i];
+        sa += 250 * (std::cos(4 * Pi * p.x[i].x()) + std::cos(4 * Pi * p.x[i].y()));
+        n += 1;
+    }
+    double err = 0, norm = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        const double exact =
+            250 * (std::cos(4 * Pi * p.x[i].x()) + std::cos(4 * Pi * p.x[i].y())) - sa / n;
+        err += (p.p[i] - sp / n - exact) * (p.p[i] - sp / n - exact);
+        norm += exact * exact;
+        // Still on the lattice, at the case's velocity.
+        const Real ux = std::sin(2 * Pi * p.x[i].x()) * std::cos(2 * Pi * p.x[i].y());
+        EXPECT_NEAR(p.u[i].x(), ux, 1e-12);
+    }
+    const double rms = std::sqrt(err / norm);
+    std::printf("  taylor_green initial pressure: rms error %.2f %% of the analytic field\n",
+                100 * rms);
+    EXPECT_LT(rms, 0.08);
 }
 
 /// The turbid channel of PeriodicTurbidChannel, run `steps` steps with `threads` threads.
