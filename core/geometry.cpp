@@ -60,16 +60,19 @@ namespace {
 /// Segment s of w as a candidate for the nearest point to p: takes it if it is nearer than
 /// best (< 0: none yet), as NearestOnWall's scan in segment order.
 inline void ConsiderSegment(const WallPolyline& w, std::size_t s, bool closed, const Vec2& p,
-                            Real& best, Vec2& nearest, Vec2& normal) {
+                            Real& best, Vec2& nearest, Vec2& normal, bool* beyondEnd = nullptr) {
     const std::size_t ns = w.points.size() - 1;
     const Vec2 a = w.points[s], b = w.points[s + 1];
     const Vec2 ab = b - a;
-    const Real t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), Real(0), Real(1));
+    const Real tRaw = (p - a).dot(ab) / ab.squaredNorm();
+    const Real t = std::clamp(tRaw, Real(0), Real(1));
     const Vec2 q = a + t * ab;
     const Real d2 = (p - q).squaredNorm();
     if (best >= 0 && d2 >= best) return;
     best = d2;
     nearest = q;
+    if (beyondEnd)
+        *beyondEnd = !closed && ((tRaw < 0 && s == 0) || (tRaw > 1 && s + 1 == ns));
     normal = FluidNormal(w, a, b);
     // At an interior vertex (or the joint of a closed polyline) use the pseudo-normal of
     // the two segments meeting there.
@@ -136,11 +139,14 @@ class SegmentIndex {
 
 }  // namespace
 
-void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& normal) {
+void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& normal,
+                   bool* beyondOpenEnd) {
     Real best = -1;
     const bool closed = IsClosed(w);
     const std::size_t ns = w.points.size() - 1;
-    for (std::size_t s = 0; s < ns; ++s) ConsiderSegment(w, s, closed, p, best, nearest, normal);
+    if (beyondOpenEnd) *beyondOpenEnd = false;
+    for (std::size_t s = 0; s < ns; ++s)
+        ConsiderSegment(w, s, closed, p, best, nearest, normal, beyondOpenEnd);
 }
 
 Real SignedDistance(const WallPolyline& w, const Vec2& p) {

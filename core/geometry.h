@@ -26,8 +26,11 @@ bool IsClosed(const WallPolyline& wall);
 /// Beyond an open end the point counts as fluid side.
 Real SignedDistance(const WallPolyline& wall, const Vec2& p);
 
-/// Nearest point of the polyline to p and the outward (fluid-side) unit normal there.
-void NearestOnWall(const WallPolyline& wall, const Vec2& p, Vec2& nearest, Vec2& normal);
+/// Nearest point of the polyline to p and the outward (fluid-side) unit normal there; with
+/// beyondOpenEnd, whether that point is an open end of the polyline with p beyond it (past the
+/// end along the segment, where no side of the wall is solid).
+void NearestOnWall(const WallPolyline& wall, const Vec2& p, Vec2& nearest, Vec2& normal,
+                   bool* beyondOpenEnd = nullptr);
 
 /// Number of dummy layers needed behind the wall layer for support radius re (m).
 int DummyLayers(Real re, Real d0);

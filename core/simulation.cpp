@@ -61,10 +61,9 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
                                    DepositedClassVolume(particles, k));
     TrackFrontPassage();
     StartEnergyBudget();
-    const bool started = std::any_of(settings.fluidBlocks.begin(), settings.fluidBlocks.end(),
-                                     [](const FluidBlock& b) {
-                                         return !b.velocity[0].empty() || !b.velocity[1].empty();
-                                     });
+    bool started = false;  // a fluid particle that starts moving (fluid[].velocity)
+    for (std::size_t i = 0; i < particles.Size() && !started; ++i)
+        started = IsFluidType(particles.type[i]) && !particles.u[i].isZero(0);
     if (started) SolveInitialPressure();
 }
 
@@ -73,11 +72,11 @@ Simulation::~Simulation() = default;
 void Simulation::SolveInitialPressure() {
     const std::vector<Vec2> x0 = particles.x, u0 = particles.u;
     const Real dt = StableTimeStep();
-    const bool turbulent = settings.turbulence.model != TurbulenceModelKind::None;
     BuildStepNeighbours(dt);
     const StageContext ctx = Context();
     projection.MeasureLevelN(ctx, particles);
-    projection.Predict(ctx, ref, particles, dt, turbulent);
+    // Laminar: the eddy stress needs the turbulence stage's wall viscosity of a step.
+    projection.Predict(ctx, ref, particles, dt, false);
     projection.Assemble(ctx, ref, particles, dt);
     projection.Solve(settings, particles);
     particles.x = x0;

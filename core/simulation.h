@@ -132,7 +132,7 @@ class Simulation {
     /// projection over one stable step from the initial state, which holds the advective part
     /// (the carried field's divergence at the moved positions) that keeps the field solenoidal,
     /// so the first step starts from the flow's own pressure, not from p = 0. Positions and
-    /// velocities are left as they were.
+    /// velocities are left as they were; the eddy stress of k-epsilon is left out.
     void SolveInitialPressure();
     /// Fluid particles that left through a periodic side come back through the other; the
     /// budget's PE0 and buoyant PE0 (and `before`, the stage's reference) move with them, so

@@ -275,7 +275,10 @@ void Stabilisation::GuardWalls(const StageContext& ctx, const DomainBox& domain,
         if (!IsFluidType(p.type[i])) continue;
         for (const WallPolyline& w : walls) {
             Vec2 q, nrm;
-            NearestOnWall(w, x[i], q, nrm);
+            bool beyondEnd = false;
+            NearestOnWall(w, x[i], q, nrm, &beyondEnd);
+            // Past an open end (under a lifting gate, over a wall's top) no side is solid.
+            if (beyondEnd) continue;
             const Vec2 dq = x[i] - q;
             const Real dist = dq.norm();
             if (dist > band || dq.dot(nrm) >= 0) continue;

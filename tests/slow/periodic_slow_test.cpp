@@ -10,8 +10,8 @@
 namespace nigori {
 namespace {
 
-// 100 x 100 particles: within 2 % at t = 0.5 and 1 s (+0.0 % and -0.9 % measured before the
-// local viscous scale), and closer than at 50 x 50.
+// 100 x 100 particles: within 2 % at t = 0.5 and 1 s (-0.77 % and -1.56 % measured), and closer
+// than at 50 x 50 (-0.93 % and -2.32 %).
 TEST(TaylorGreenSlow, DecayConvergesUnderRefinement) {
     const testing::TaylorGreenErrors coarse = testing::RunTaylorGreen(0.02);
     const testing::TaylorGreenErrors fine = testing::RunTaylorGreen(0.01);

@@ -19,15 +19,15 @@
 namespace nigori {
 namespace {
 
-// Re = 100 at 50 x 50 particles: the decay within 5 % at t = 0.5 s and 8 % at 1 s (amplitude
-// -2.98 % and -5.12 %, max |u| -0.98 % and -4.21 % measured). The slow suite refines to
-// 100 x 100 (TaylorGreenSlow).
+// Re = 100 at 50 x 50 particles: the decay within 2 % at t = 0.5 s and 4 % at 1 s (amplitude
+// -0.93 % and -2.32 %, max |u| -0.77 % and -1.89 % measured). The slow suite refines to
+// 100 x 100 (TaylorGreenSlow: -0.77 % and -1.56 %).
 TEST(TaylorGreen, DecayFollowsTheAnalyticRate) {
     const testing::TaylorGreenErrors e = testing::RunTaylorGreen(0.02);
-    EXPECT_LT(std::abs(e.amplitude[0]), 0.05);
-    EXPECT_LT(std::abs(e.amplitude[1]), 0.08);
-    EXPECT_LT(std::abs(e.maxSpeed[0]), 0.08);
-    EXPECT_LT(std::abs(e.maxSpeed[1]), 0.12);
+    EXPECT_LT(std::abs(e.amplitude[0]), 0.02);
+    EXPECT_LT(std::abs(e.amplitude[1]), 0.04);
+    EXPECT_LT(std::abs(e.maxSpeed[0]), 0.02);
+    EXPECT_LT(std::abs(e.maxSpeed[1]), 0.04);
 }
 
 // Within 2 % of u_max at H/20 (1.05 % measured), converging from H/10 (2.76 %); H/40 (0.44 %)

@@ -108,6 +108,27 @@ TEST(Stabilisation, GuardsPutBackAndRetire) {
     EXPECT_EQ(p.p[b], 0);
 }
 
+// Past the open end of a polyline no side is solid: fluid that flows under a lifted gate (a
+// vertical wall whose lower end is above the floor) is not put back in front of it. Beside the
+// gate's face, behind it, it still is.
+TEST(Stabilisation, GuardLetsFluidPastAnOpenEnd) {
+    SimulationSettings s;
+    s.particles.spacing = kD0;
+    s.fluidBlocks.push_back({"water", Vec2(0, 0), Vec2(0.1, 0.1), 1000.0});
+    s.walls.push_back({"tank", {Vec2(0, 0.2), Vec2(0, 0), Vec2(0.3, 0), Vec2(0.3, 0.2)}, true});
+    // Upwards: the solid lies on the right (x > 0.1), its open lower end 2 cm above the floor.
+    s.walls.push_back({"gate", {Vec2(0.1, 0.02), Vec2(0.1, 0.2)}, true});
+    testing::StageSetup setup(s);
+    ParticleArrays& p = setup.p;
+    const std::size_t under = setup.FluidNearest(Vec2(0.095, 0.015));
+    const std::size_t behind = setup.FluidNearest(Vec2(0.095, 0.055));
+    p.x[under] = Vec2(0.102, 0.015);   // under the gate's end, on its solid side's line
+    p.x[behind] = Vec2(0.102, 0.055);  // beside the face, behind it
+    Stabilisation::GuardWalls(setup.Context(), setup.domain, p);
+    EXPECT_EQ(p.x[under], Vec2(0.102, 0.015));
+    EXPECT_NEAR(p.x[behind].x(), 0.1 - 0.25 * kD0, 1e-12);
+}
+
 TEST(Stabilisation, NearSurfaceRings) {
     testing::StageSetup setup = FilledBox(false, false);
     ParticleArrays& p = setup.p;
