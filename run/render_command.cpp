@@ -195,7 +195,13 @@ void ShareRangeAndDepositScale(render::FrameOptions& frame, const std::vector<Sn
 void ShareFrameSettings(render::FrameOptions& frame, const ParticleArrays& first,
                         const std::vector<SnapshotRef>& all, const std::vector<std::size_t>& pick) {
     if (!(frame.spacing > 0)) frame.spacing = render::EstimateSpacing(first);
-    if (!frame.view) frame.view = render::FrameRenderer::DefaultView(first, frame.spacing);
+    if (!frame.view) {
+        frame.view = render::FrameRenderer::DefaultView(first, frame.spacing);
+        // Along a periodic axis the view is the period (the images only fill its sides).
+        const PeriodicImages& im = all[pick.front()].images;
+        if (im.x) frame.view->x0 = im.lower.x(), frame.view->x1 = im.upper.x();
+        if (im.y) frame.view->y0 = im.lower.y(), frame.view->y1 = im.upper.y();
+    }
     ShareRangeAndDepositScale(frame, all, pick);
 }
 

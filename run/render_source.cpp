@@ -79,6 +79,11 @@ void ReadCase(const fs::path& runDir, RenderSource& s) {
         const Case c = LoadCaseFile(resolved.string());
         s.spacing = static_cast<double>(c.sim.particles.spacing);
         s.smoothingRatio = static_cast<double>(c.sim.particles.smoothingRatio);
+        const DomainSettings& d = c.sim.domain;
+        if (!d.automatic && (d.periodicX || d.periodicY)) {
+            s.images = {d.periodicX, d.periodicY, d.lower, d.upper,
+                        (2 * s.smoothingRatio + 1) * s.spacing};
+        }
     } catch (const std::exception& e) {
         spdlog::warn("cannot read {} ({}); the particle spacing is estimated from the particles",
                      resolved.string(), e.what());
@@ -140,17 +145,54 @@ RenderSource OpenRenderSource(const std::string& src) {
     }
     std::stable_sort(s.snapshots.begin(), s.snapshots.end(),
                      [](const SnapshotRef& a, const SnapshotRef& b) { return a.time < b.time; });
+    for (SnapshotRef& r : s.snapshots) r.images = s.images;
     return s;
 }
 
+void AddPeriodicImages(const PeriodicImages& images, ParticleArrays& p) {
+    if (!images.Any()) return;
+    const Vec2 period = images.upper - images.lower;
+    const auto fields = p.Fields();
+    const std::size_t n = p.Size();
+    // -1, 0 or +1 periods along an axis: towards the far side for a particle near one side.
+    const auto side = [&](int a, const Vec2& x) {
+        if (!(a == 0 ? images.x : images.y)) return 0;
+        if (x[a] - images.lower[a] < images.margin) return 1;
+        if (images.upper[a] - x[a] < images.margin) return -1;
+        return 0;
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        const int sx = side(0, p.x[i]), sy = side(1, p.x[i]);
+        const auto copy = [&](int kx, int ky) {
+            for (const FieldInfo& f : fields) {
+                std::visit(
+                    [&](auto* v) {
+                        const auto value = (*v)[i];
+                        v->push_back(value);
+                    },
+                    f.data);
+            }
+            p.x.back() += Vec2(kx * period.x(), ky * period.y());
+        };
+        if (sx != 0) copy(sx, 0);
+        if (sy != 0) copy(0, sy);
+        if (sx != 0 && sy != 0) copy(sx, sy);
+    }
+}
+
 ParticleArrays LoadSnapshot(const SnapshotRef& s, const std::vector<std::string>& only) {
+    ParticleArrays p;
     switch (s.kind) {
         case SnapshotKind::FieldFile:
-            return ReadFieldFile(s.path, only);
+            p = ReadFieldFile(s.path, only);
+            break;
         case SnapshotKind::Checkpoint:
-            return LoadCheckpoint(s.path);
+            p = LoadCheckpoint(s.path);
+            break;
     }
-    throw std::logic_error("unknown snapshot kind");
+    AddPeriodicImages(s.images, p);
+    return p;
 }
 
 }  // namespace nigori

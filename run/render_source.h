@@ -15,18 +15,33 @@ enum class SnapshotKind {
     Checkpoint  ///< a checkpoint (replay/): the state of its case, restored (run/start.h)
 };
 
+/// The periodic axes of the run's case (`[domain] periodic_x`, `periodic_y`): the images a
+/// loaded snapshot gets, so that splats and interpolation near a periodic side see the other.
+struct PeriodicImages {
+    bool x = false, y = false;
+    Vec2 lower{0, 0}, upper{0, 0};  ///< m, the domain
+    double margin = 0;              ///< m, images of the particles this close to a side
+    bool Any() const { return x || y; }
+};
+
 struct SnapshotRef {
     SnapshotKind kind = SnapshotKind::FieldFile;
     std::string path;
     double time = 0;  ///< s
     std::int64_t step = 0;
+    PeriodicImages images{};  ///< from the run's case
 };
+
+/// Appends to p a copy of every fluid particle within images.margin of a periodic side,
+/// shifted by the period to the other side (and across a corner where both axes are periodic).
+void AddPeriodicImages(const PeriodicImages& images, ParticleArrays& p);
 
 struct RenderSource {
     std::string description;             ///< for messages, e.g. "run directory runs/dam"
     std::vector<SnapshotRef> snapshots;  ///< in time order, at least one
     double spacing = 0;                  ///< m, particles.spacing of the run's case; 0: unknown
     double smoothingRatio = 0;           ///< h / d0 of the run's case; 0: unknown
+    PeriodicImages images{};             ///< the case's periodic axes (every snapshot's)
 };
 
 /// Resolve SRC: a run directory (OUT of `nigori run`: its fields/fields_*.h5, and the spacing
@@ -36,8 +51,9 @@ struct RenderSource {
 /// std::runtime_error saying what SRC is and what is missing.
 RenderSource OpenRenderSource(const std::string& src);
 
-/// The particles of a snapshot; only: the registry fields needed (position and type are
-/// always read), empty for all. Throws std::runtime_error.
+/// The particles of a snapshot, with their periodic images (AddPeriodicImages); only: the
+/// registry fields needed (position and type are always read), empty for all. Throws
+/// std::runtime_error.
 ParticleArrays LoadSnapshot(const SnapshotRef& s, const std::vector<std::string>& only = {});
 
 }  // namespace nigori
