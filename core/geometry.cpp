@@ -71,8 +71,7 @@ inline void ConsiderSegment(const WallPolyline& w, std::size_t s, bool closed, c
     if (best >= 0 && d2 >= best) return;
     best = d2;
     nearest = q;
-    if (beyondEnd)
-        *beyondEnd = !closed && ((tRaw < 0 && s == 0) || (tRaw > 1 && s + 1 == ns));
+    if (beyondEnd) *beyondEnd = !closed && ((tRaw < 0 && s == 0) || (tRaw > 1 && s + 1 == ns));
     normal = FluidNormal(w, a, b);
     // At an interior vertex (or the joint of a closed polyline) use the pseudo-normal of
     // the two segments meeting there.

@@ -159,7 +159,8 @@ void NeighbourGrid::Query(const std::vector<Vec2>& x, const Vec2& y, Real radius
     const int nc = Around(cx, reachX, nx, wrapX, cols.data());
     for (int a = 0; a < nr; ++a) {
         for (int b = 0; b < nc; ++b) {
-            const int c = rows[static_cast<std::size_t>(a)] * nx + cols[static_cast<std::size_t>(b)];
+            const int c =
+                rows[static_cast<std::size_t>(a)] * nx + cols[static_cast<std::size_t>(b)];
             for (std::int32_t k = cellStart[c]; k < cellStart[c + 1]; ++k) {
                 const std::int32_t j = sorted[k];
                 if (periodic.Separation(x[j], y).squaredNorm() < radius * radius) out.push_back(j);

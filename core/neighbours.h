@@ -6,8 +6,8 @@
 
 #include "kernel.h"
 #include "neighbour_grid.h"
-#include "periodic.h"
 #include "particles.h"
+#include "periodic.h"
 #include "settings.h"
 
 namespace nigori {

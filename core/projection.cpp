@@ -97,10 +97,10 @@ void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference
         for (std::size_t i = 0; i < n; ++i) {
             lambda[i] = lambdaLattice;
             if (!IsFluidType(type[i])) continue;
-            lambda[i] = std::max(lambdaLattice,
-                                 LaplacianScaleAt(ctx.kernel, hl, kappa, v0, grid.View(x), i,
-                                                  list + grid.Begin(i), list + grid.End(i),
-                                                  usePartner));
+            lambda[i] =
+                std::max(lambdaLattice,
+                         LaplacianScaleAt(ctx.kernel, hl, kappa, v0, grid.View(x), i,
+                                          list + grid.Begin(i), list + grid.End(i), usePartner));
         }
     }
 #pragma omp parallel for schedule(static)
@@ -240,7 +240,8 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
         // (1/rho) grad p with the pair density 2 / (rho_i + rho_j) of the PPE (isph.md §7.3),
         // so a layered fluid at rest is balanced across a density jump.
         const Vec2 gradOverRho = GradientAt(
-            ctx.kernel, v0, grid.View(xStar), pres.data(), i, list + grid.Begin(i), list + grid.End(i),
+            ctx.kernel, v0, grid.View(xStar), pres.data(), i, list + grid.Begin(i),
+            list + grid.End(i),
             [&](std::int32_t j) {
                 return IsSolvedType(type[j]) || (withDummies && IsDummyType(type[j]));
             },

@@ -190,7 +190,7 @@ struct SchemeSettings {
     Real dsThreshold = 0;                   ///< 1; case key scheme.ds_threshold (§10.2)
     DsZone dsZone = DsZone::Everywhere;     ///< case key scheme.ds_zone
     WallVelocity wallVelocity = WallVelocity::Ghost;  ///< case key scheme.wall_velocity
-    ViscousScale viscousScale = ViscousScale::None;  ///< case key scheme.viscous_scale
+    ViscousScale viscousScale = ViscousScale::None;   ///< case key scheme.viscous_scale
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum
     /// C = sum V W, with velocities Taylor-corrected to the new position.
     bool shifting = true;

@@ -181,8 +181,9 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         if (interfaceTangential) {
             // A sharp density interface keeps its particles on their side, as a free surface
             // does: no shift along grad rho (density_currents.md §4).
-            const Vec2 gr = GradientAt(kernel, v0, grid.View(x), p.rho.data(), i, list + grid.Begin(i),
-                                       list + grid.End(i), fluid, false, detLimit);
+            const Vec2 gr =
+                GradientAt(kernel, v0, grid.View(x), p.rho.data(), i, list + grid.Begin(i),
+                           list + grid.End(i), fluid, false, detLimit);
             const Real grn = gr.norm();
             if (grn * kernel.H() > sharp) {
                 const Vec2 e = gr / grn;
@@ -198,8 +199,9 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
             const auto taylor = [&](const std::vector<Real>& c) {
-                const Vec2 gc = GradientAt(kernel, v0, grid.View(x), c.data(), i, list + grid.Begin(i),
-                                           list + grid.End(i), fluid, true, detLimit);
+                const Vec2 gc =
+                    GradientAt(kernel, v0, grid.View(x), c.data(), i, list + grid.Begin(i),
+                               list + grid.End(i), fluid, true, detLimit);
                 Real lo = c[i], hi = c[i];
                 for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
                     const std::int32_t j = list[k];

@@ -38,17 +38,19 @@ void AddDomainKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Corner(true));
     keys.push_back(Corner(false));
     for (const bool x : {true, false}) {
-        KeyDef d = Flag(x ? "domain.periodic_x" : "domain.periodic_y",
-                        fmt::format("periodic along {0}: the period is domain.upper.{0} - "
-                                    "domain.lower.{0}; fluid leaving one side comes back "
-                                    "through the other and every pair is taken at its nearest "
-                                    "image",
-                                    x ? "x" : "y"),
-                        [x](auto& c, std::size_t) -> auto& {
-                            return x ? c.sim.domain.periodicX : c.sim.domain.periodicY;
-                        });
-        d.allowedText = "needs domain.lower and domain.upper; walls and fluid blocks inside "
-                        "the period; a period of at least 3 kernel supports";
+        KeyDef d = Flag(
+            x ? "domain.periodic_x" : "domain.periodic_y",
+            fmt::format("periodic along {0}: the period is domain.upper.{0} - "
+                        "domain.lower.{0}; fluid leaving one side comes back "
+                        "through the other and every pair is taken at its nearest "
+                        "image",
+                        x ? "x" : "y"),
+            [x](auto& c, std::size_t) -> auto& {
+                return x ? c.sim.domain.periodicX : c.sim.domain.periodicY;
+            });
+        d.allowedText =
+            "needs domain.lower and domain.upper; walls and fluid blocks inside "
+            "the period; a period of at least 3 kernel supports";
         keys.push_back(d);
     }
 }
@@ -73,8 +75,9 @@ void FinishDomain(const Case& c, const KeyContext& ctx) {
         const char* axis = a == 0 ? "x" : "y";
         const std::string key = fmt::format("domain.periodic_{}", axis);
         if (!lower)
-            ctx.Fail(key, "a periodic domain needs domain.lower and domain.upper (the period is "
-                          "their difference)");
+            ctx.Fail(key,
+                     "a periodic domain needs domain.lower and domain.upper (the period is "
+                     "their difference)");
         const Real lo = dom.lower[a], hi = dom.upper[a], period = hi - lo;
         const Real re = 2 * c.sim.particles.smoothingRatio * c.sim.particles.spacing;
         if (period < 3 * re)

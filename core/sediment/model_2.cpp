@@ -79,8 +79,8 @@ class Model2 final : public PairFluxModel<Model2> {
         // of one size.
         const bool classes = !w.classHind.empty();
         const bool godunov = ctx.settings.sediment.flux == SettlingFlux::Godunov && !classes;
-        return [&p, &w, cpk, hp, godunov, classes, per = ctx.grid.Periodic()](std::size_t a,
-                                                                              std::size_t b) -> Vec2 {
+        return [&p, &w, cpk, hp, godunov, classes, per = ctx.grid.Periodic()](
+                   std::size_t a, std::size_t b) -> Vec2 {
             const Vec2 xab = per.Separation(p.x[a], p.x[b]);
             const Vec2 u0 = Real(0.5) * (w.us0[a] + w.us0[b]);
             const Vec2 uh = classes ? Vec2(Real(0.5) * (p.us[a] + p.us[b])) : u0;

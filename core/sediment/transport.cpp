@@ -93,8 +93,9 @@ std::vector<std::int32_t> DepositOwners(const ParticleArrays& p, const Neighbour
             for (std::int32_t j : near) {
                 if (!IsWallType(T(p, j)) || p.group[static_cast<std::size_t>(j)] != p.group[i])
                     continue;
-                const Real d =
-                    grid.Periodic().Separation(p.x[static_cast<std::size_t>(j)], p.x[i]).squaredNorm();
+                const Real d = grid.Periodic()
+                                   .Separation(p.x[static_cast<std::size_t>(j)], p.x[i])
+                                   .squaredNorm();
                 if (d < best) {
                     best = d;
                     owner[i] = j;

@@ -46,8 +46,9 @@ inline TaylorGreenErrors RunTaylorGreen(Real d0) {
             if (p.Type(i) == ParticleType::Fluid) umax = std::max(umax, p.u[i].norm());
         e.amplitude[k] = std::sqrt(sim.Energy().now.kinetic / ke0) / exact - 1;
         e.maxSpeed[k] = umax / exact - 1;
-        std::printf("  taylor_green d0 = %.4f m, t = %.1f s: amplitude %+.2f %%, max |u| %+.2f %%\n",
-                    d0, times[k], 100 * e.amplitude[k], 100 * e.maxSpeed[k]);
+        std::printf(
+            "  taylor_green d0 = %.4f m, t = %.1f s: amplitude %+.2f %%, max |u| %+.2f %%\n", d0,
+            times[k], 100 * e.amplitude[k], 100 * e.maxSpeed[k]);
     }
     return e;
 }

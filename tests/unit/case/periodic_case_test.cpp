@@ -20,9 +20,7 @@ std::string Channel(const std::string& domain, const std::string& wall) {
 const std::string Bed = "[[0.0, 0.0], [0.5, 0.0]]";
 const std::string Box = "lower = [0.0, -0.1]\nupper = [0.5, 0.3]\n";
 
-std::string ErrorOf(const std::string& text) {
-    return testing::CaseErrorOf(text, "periodic.toml");
-}
+std::string ErrorOf(const std::string& text) { return testing::CaseErrorOf(text, "periodic.toml"); }
 
 TEST(PeriodicCase, ReadsAndWritesBack) {
     const Case c = LoadCaseString(Channel(Box + "periodic_x = true", Bed), "periodic.toml");
@@ -49,8 +47,9 @@ TEST(PeriodicCase, BadPeriodicInputIsRefusedNamingTheKey) {
     EXPECT_TRUE(Contains(e, "fluid[0].box")) << e;
     EXPECT_TRUE(Contains(e, "outside the period")) << e;
     // A period shorter than 3 kernel supports (3 x 2.4 cm).
-    e = ErrorOf("schema_version = 1\n[particles]\nspacing = 0.01\n[domain]\nlower = [0.0, 0.0]\n"
-                "upper = [0.06, 0.3]\nperiodic_x = true\n[[fluid]]\nbox = [0.0, 0.0, 0.06, 0.1]\n");
+    e = ErrorOf(
+        "schema_version = 1\n[particles]\nspacing = 0.01\n[domain]\nlower = [0.0, 0.0]\n"
+        "upper = [0.06, 0.3]\nperiodic_x = true\n[[fluid]]\nbox = [0.0, 0.0, 0.06, 0.1]\n");
     EXPECT_TRUE(Contains(e, "periodic.toml:7")) << e;
     EXPECT_TRUE(Contains(e, "domain.periodic_x")) << e;
     EXPECT_TRUE(Contains(e, "shorter than 3 kernel supports")) << e;

@@ -41,8 +41,8 @@ TEST(SphOperators, GcGradientExactForLinearFields) {
         const Vec2 grad(3.5, -9810.0);
         std::vector<Real> f(patch.x.size());
         for (std::size_t j = 0; j < f.size(); ++j) f[j] = 100.0 + grad.dot(patch.x[j]);
-        const Vec2 g = GradientAt(k, patch.d0 * patch.d0, Points{patch.x.data(), {}}, f.data(), patch.centre,
-                                  patch.Begin(), patch.End(), All, true, 0);
+        const Vec2 g = GradientAt(k, patch.d0 * patch.d0, Points{patch.x.data(), {}}, f.data(),
+                                  patch.centre, patch.Begin(), patch.End(), All, true, 0);
         EXPECT_LT((g - grad).norm() / grad.norm(), 1e-10) << "jitter " << jitter;
     }
 }
@@ -52,8 +52,8 @@ TEST(SphOperators, UncorrectedGradientLatticeFactor) {
     const WendlandKernel k(1.2 * patch.d0);
     std::vector<Real> f(patch.x.size());
     for (std::size_t j = 0; j < f.size(); ++j) f[j] = patch.x[j].x();
-    const Vec2 g = GradientAt(k, patch.d0 * patch.d0, Points{patch.x.data(), {}}, f.data(), patch.centre,
-                              patch.Begin(), patch.End(), All, false, 0);
+    const Vec2 g = GradientAt(k, patch.d0 * patch.d0, Points{patch.x.data(), {}}, f.data(),
+                              patch.centre, patch.Begin(), patch.End(), All, false, 0);
     EXPECT_NEAR(g.x(), 0.964, 1e-3);  // isph.md §2.2 table
     EXPECT_NEAR(g.y(), 0.0, 1e-12);
 }
@@ -68,15 +68,15 @@ TEST(SphOperators, HlLaplacianOfRSquaredNearFour) {
     for (std::size_t j = 0; j < f.size(); ++j) f[j] = patch.x[j].squaredNorm();
     for (const auto& row : rows) {
         const WendlandKernel k(row.ratio * patch.d0);
-        const Real lap = LaplacianAt(k, true, 0.5, patch.d0 * patch.d0, Points{patch.x.data(), {}}, f.data(),
-                                     patch.centre, patch.Begin(), patch.End(), All);
+        const Real lap = LaplacianAt(k, true, 0.5, patch.d0 * patch.d0, Points{patch.x.data(), {}},
+                                     f.data(), patch.centre, patch.Begin(), patch.End(), All);
         EXPECT_NEAR(lap, row.value, 2e-3) << "h/d0 = " << row.ratio;
         EXPECT_NEAR(lap, 4.0, 0.2);  // within 5 % of the exact 4
     }
     // Brookshaw (HL off) at h = 1.2 d0: 3.855 without eta (§2.2 table), 3.814 with eta = 0.1 h.
     const WendlandKernel k(1.2 * patch.d0);
-    const Real lapB = LaplacianAt(k, false, 0.5, patch.d0 * patch.d0, Points{patch.x.data(), {}}, f.data(),
-                                  patch.centre, patch.Begin(), patch.End(), All);
+    const Real lapB = LaplacianAt(k, false, 0.5, patch.d0 * patch.d0, Points{patch.x.data(), {}},
+                                  f.data(), patch.centre, patch.Begin(), patch.End(), All);
     EXPECT_NEAR(lapB, 3.814, 1e-3);
 }
 
@@ -93,10 +93,10 @@ TEST(SphOperators, HsRateZeroForTranslationAndLatticeDivergence) {
     const WendlandKernel k(1.2 * patch.d0);
     std::vector<Vec2> u(patch.x.size());
     for (std::size_t j = 0; j < u.size(); ++j) u[j] = Vec2(patch.x[j].x(), 0);
-    const Real rate = NumberDensityRateAt(k, Points{patch.x.data(), {}}, u.data(), patch.centre, patch.Begin(),
-                                          patch.End(), All);
-    const Real n0 =
-        NumberDensityAt(k, Points{patch.x.data(), {}}, patch.centre, patch.Begin(), patch.End(), All);
+    const Real rate = NumberDensityRateAt(k, Points{patch.x.data(), {}}, u.data(), patch.centre,
+                                          patch.Begin(), patch.End(), All);
+    const Real n0 = NumberDensityAt(k, Points{patch.x.data(), {}}, patch.centre, patch.Begin(),
+                                    patch.End(), All);
     EXPECT_NEAR(-patch.d0 * patch.d0 * rate, 0.964, 1e-3);  // = SPH divergence (§15.1)
     EXPECT_NEAR(-rate / n0, 0.947, 1e-3);
     EXPECT_NEAR(n0 * patch.d0 * patch.d0, 1.0180, 1e-4);
@@ -107,8 +107,9 @@ TEST(SphOperators, HsRateZeroForTranslationAndLatticeDivergence) {
 TEST(SphOperators, ShiftingLeavesUniformLatticeUnchanged) {
     const Patch patch(0.0);
     const WendlandKernel k(1.2 * patch.d0);
-    const ShiftingGradients g = ShiftingGradientAt(k, patch.d0 * patch.d0, patch.d0, Points{patch.x.data(), {}},
-                                                   patch.centre, patch.Begin(), patch.End(), All);
+    const ShiftingGradients g =
+        ShiftingGradientAt(k, patch.d0 * patch.d0, patch.d0, Points{patch.x.data(), {}},
+                           patch.centre, patch.Begin(), patch.End(), All);
     // Scale: one pair term V0 |grad W| ~ d0^2 / h^3 ~ 1e2 1/m.
     EXPECT_LT(g.plain.norm(), 1e-10);
     EXPECT_LT(g.tensile.norm(), 1e-10);
@@ -125,8 +126,8 @@ TEST(SphOperators, ShiftingMovesPerturbedParticlesTowardUniformity) {
     for (const Vec2& offset : {Vec2(0.1, 0.05), Vec2(-0.2, 0.0), Vec2(0.03, -0.15)}) {
         Patch patch(0.0);
         patch.x[patch.centre] = d0 * offset;
-        const ShiftingGradients g = ShiftingGradientAt(k, v0, d0, Points{patch.x.data(), {}}, patch.centre,
-                                                       patch.Begin(), patch.End(), All);
+        const ShiftingGradients g = ShiftingGradientAt(
+            k, v0, d0, Points{patch.x.data(), {}}, patch.centre, patch.Begin(), patch.End(), All);
         const Vec2 dr = ShiftDisplacement(g.tensile, diffusion, 0.1 * d0);
         EXPECT_LT(dr.dot(offset), 0) << offset.transpose();
         const Vec2 moved = patch.x[patch.centre] + dr;
@@ -144,7 +145,8 @@ TEST(SphOperators, ShiftingMovesPerturbedParticlesTowardUniformity) {
             std::vector<std::int32_t> nb;
             for (std::int32_t j : all)
                 if (static_cast<std::size_t>(j) != i) nb.push_back(j);
-            c.push_back(NumberDensityAt(k, Points{x.data(), {}}, i, nb.data(), nb.data() + nb.size(), All));
+            c.push_back(
+                NumberDensityAt(k, Points{x.data(), {}}, i, nb.data(), nb.data() + nb.size(), All));
         }
         Real mean = 0, var = 0;
         for (Real v : c) mean += v / c.size();
@@ -160,8 +162,8 @@ TEST(SphOperators, ShiftingMovesPerturbedParticlesTowardUniformity) {
             std::vector<std::int32_t> nb;
             for (std::int32_t j : all)
                 if (static_cast<std::size_t>(j) != i) nb.push_back(j);
-            const ShiftingGradients g =
-                ShiftingGradientAt(k, v0, d0, Points{x.data(), {}}, i, nb.data(), nb.data() + nb.size(), All);
+            const ShiftingGradients g = ShiftingGradientAt(k, v0, d0, Points{x.data(), {}}, i,
+                                                           nb.data(), nb.data() + nb.size(), All);
             dr[i] = ShiftDisplacement(g.tensile, diffusion, 0.1 * d0);
         }
         for (std::size_t i = 0; i < x.size(); ++i) x[i] += dr[i];
@@ -185,8 +187,8 @@ TEST(SphOperators, ShiftingIsTangentialAtAFreeSurface) {
     x[centre] = Vec2(0.2 * d0, 0);
     for (std::size_t j = 0; j < x.size(); ++j)
         if (j != centre) others.push_back(static_cast<std::int32_t>(j));
-    const ShiftingGradients g = ShiftingGradientAt(k, v0, d0, Points{x.data(), {}}, centre, others.data(),
-                                                   others.data() + others.size(), All);
+    const ShiftingGradients g = ShiftingGradientAt(
+        k, v0, d0, Points{x.data(), {}}, centre, others.data(), others.data() + others.size(), All);
     // Without the surface treatment the shift would push the particle out of the fluid.
     const Vec2 free = ShiftDisplacement(g.tensile, 1e-5, 0.1 * d0);
     EXPECT_GT(free.y(), 0);
