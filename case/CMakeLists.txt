@@ -23,7 +23,8 @@ add_library(nigori_case STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/keys/slope_tank.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/keys/fluid.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/keys/wall.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/keys/probe.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/keys/probe.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/keys/outlet.cpp)
 target_include_directories(nigori_case PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nigori_case PUBLIC nigori_core tomlplusplus::tomlplusplus fmt::fmt
                                   PRIVATE nigori_warnings)

@@ -42,6 +42,7 @@ const std::vector<KeyDef>& Keys() {
         AddWallBlockKeys(all);
         AddProbeBlockKeys(all);
         AddSedimentClassBlockKeys(all);
+        AddOutletBlockKeys(all);
         const auto& state = StateTables();
         for (KeyDef& d : all) {
             // A key of another table may be flagged where it is defined.
@@ -56,7 +57,7 @@ const std::vector<KeyDef>& Keys() {
 
 const std::vector<BlockDef>& Blocks() {
     static const std::vector<BlockDef> blocks = {FluidBlockDef(), WallBlockDef(), ProbeBlockDef(),
-                                                 SedimentClassBlockDef()};
+                                                 SedimentClassBlockDef(), OutletBlockDef()};
     return blocks;
 }
 

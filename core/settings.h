@@ -5,6 +5,7 @@
 /// holds its description.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,25 @@ enum class ProbeKind {
     Pressure,      ///< point pressure (Shepard average)
     CurrentFront,  ///< furthest bed position where the near-bed concentration > threshold
     Deposit        ///< sediment mass deposited on the walls with x in a range (kg/m)
+};
+
+/// An outlet ([[outlet]]): a segment from a to b with the fluid on its left (walking from a to
+/// b, as walls are walked); fluid that passes it to the right, within its span, is removed, and
+/// the sediment it carries is booked as carried out (issue 17 item 4).
+struct OutletSettings {
+    std::string name;  ///< case key outlet[].name
+    Vec2 a{0, 0};      ///< m; case key outlet[].points (first)
+    Vec2 b{0, 0};      ///< m; case key outlet[].points (second)
+    /// Whether x lies behind the segment (the right side of a -> b), within its span and less
+    /// than `band` (m) from its line.
+    bool Passed(const Vec2& x, Real band) const {
+        const Vec2 e = b - a;
+        const Real len2 = e.squaredNorm();
+        const Real along = (x - a).dot(e);
+        if (!(len2 > 0) || along < 0 || along > len2) return false;
+        const Real left = (e.x() * (x.y() - a.y()) - e.y() * (x.x() - a.x())) / std::sqrt(len2);
+        return left < 0 && left > -band;
+    }
 };
 
 /// A point or line measurement written as one column of diagnostics.csv ([[probe]]).
@@ -393,6 +413,7 @@ struct SimulationSettings {
     std::vector<FluidBlock> fluidBlocks;
     std::vector<WallPolyline> walls;
     std::vector<ProbeSettings> probes;
+    std::vector<OutletSettings> outlets;  ///< [[outlet]]
     DiagnosticsSettings diagnostics;
 };
 

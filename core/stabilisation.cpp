@@ -288,7 +288,9 @@ void Stabilisation::GuardWalls(const StageContext& ctx, const DomainBox& domain,
             const Real un = u[i].dot(nrm);
             if (un < 0) u[i] -= un * nrm;
         }
-        if (!domain.Contains(x[i])) {
+        bool out = !domain.Contains(x[i]);
+        for (const OutletSettings& o : ctx.settings.outlets) out = out || o.Passed(x[i], 2 * d0);
+        if (out) {
             p.type[i] = static_cast<std::uint8_t>(ParticleType::Retired);
             u[i].setZero();
             p.p[i] = 0;

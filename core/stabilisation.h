@@ -39,7 +39,8 @@ class Stabilisation {
     /// u_i (GC gradient), C likewise with the sediment total kept.
     void Shift(const StageContext& ctx, ParticleArrays& p, Real dt);
     /// A fluid particle that crossed a wall surface is put back d0/4 in front of it with its
-    /// wall-normal velocity removed; one that left the domain is retired.
+    /// wall-normal velocity removed; one that left the domain or passed an outlet ([[outlet]]) is
+    /// retired.
     static void GuardWalls(const StageContext& ctx, const DomainBox& domain, ParticleArrays& p);
 
   private:

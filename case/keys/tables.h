@@ -29,10 +29,12 @@ void AddFluidBlockKeys(std::vector<KeyDef>& keys);          ///< [[fluid]]
 void AddWallBlockKeys(std::vector<KeyDef>& keys);           ///< [[wall]]
 void AddProbeBlockKeys(std::vector<KeyDef>& keys);          ///< [[probe]]
 void AddSedimentClassBlockKeys(std::vector<KeyDef>& keys);  ///< [[sediment.class]]
+void AddOutletBlockKeys(std::vector<KeyDef>& keys);         ///< [[outlet]]
 BlockDef FluidBlockDef();
 BlockDef WallBlockDef();
 BlockDef ProbeBlockDef();
 BlockDef SedimentClassBlockDef();
+BlockDef OutletBlockDef();
 
 // Rules across a table's keys (or with other tables), applied by FinishCase in this order.
 void FinishDomain(const Case& c, const KeyContext& ctx);       ///< lower and upper together
