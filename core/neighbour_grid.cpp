@@ -28,20 +28,6 @@ int NeighbourGrid::CellY(Real py) const {
     return Fold(std::floor((py - lower.y()) / cellSide.y()), ny, periodic.period.y() > 0);
 }
 
-int NeighbourGrid::Around(int c, int reach, int count, bool wraps, int* out) const {
-    int k = 0;
-    if (wraps && 2 * reach + 1 >= count) {
-        for (int cc = 0; cc < count; ++cc) out[k++] = cc;
-        return k;
-    }
-    for (int d = -reach; d <= reach; ++d) {
-        int cc = c + d;
-        if (wraps) cc = (cc + count) % count;
-        if (cc >= 0 && cc < count) out[k++] = cc;
-    }
-    return k;
-}
-
 void NeighbourGrid::Bin(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& binned,
                         const Vec2& lo, const Vec2& up, Real cell, const Periodicity& per) {
     const std::size_t n = x.size();
@@ -115,19 +101,16 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
     auto scan = [&](std::size_t i, auto&& emit) {
         const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
         const Vec2 xi = x[i];
-        int rows[3], cols[3];
-        const int nr = Around(cy, 1, ny, wrapY, rows);
-        const int nc = Around(cx, 1, nx, wrapX, cols);
-        for (int a = 0; a < nr; ++a) {
-            for (int b = 0; b < nc; ++b) {
-                const int c = rows[a] * nx + cols[b];
+        ForAround(cy, 1, ny, wrapY, [&](int yy) {
+            ForAround(cx, 1, nx, wrapX, [&](int xx) {
+                const int c = yy * nx + xx;
                 for (std::int32_t k = cellStart[c]; k < cellStart[c + 1]; ++k) {
                     const std::int32_t j = sorted[k];
                     if (static_cast<std::size_t>(j) == i) continue;
                     if (periodic.Separation(x[j], xi).squaredNorm() < r2) emit(j);
                 }
-            }
-        }
+            });
+        });
     };
 #pragma omp parallel for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
@@ -153,20 +136,15 @@ void NeighbourGrid::Query(const std::vector<Vec2>& x, const Vec2& y, Real radius
     const int reachX = std::max(1, static_cast<int>(std::ceil(radius / cellSide.x())));
     const int reachY = std::max(1, static_cast<int>(std::ceil(radius / cellSide.y())));
     const bool wrapX = periodic.period.x() > 0, wrapY = periodic.period.y() > 0;
-    std::vector<int> rows(static_cast<std::size_t>(2 * reachY + 1));
-    std::vector<int> cols(static_cast<std::size_t>(2 * reachX + 1));
-    const int nr = Around(cy, reachY, ny, wrapY, rows.data());
-    const int nc = Around(cx, reachX, nx, wrapX, cols.data());
-    for (int a = 0; a < nr; ++a) {
-        for (int b = 0; b < nc; ++b) {
-            const int c =
-                rows[static_cast<std::size_t>(a)] * nx + cols[static_cast<std::size_t>(b)];
+    ForAround(cy, reachY, ny, wrapY, [&](int yy) {
+        ForAround(cx, reachX, nx, wrapX, [&](int xx) {
+            const int c = yy * nx + xx;
             for (std::int32_t k = cellStart[c]; k < cellStart[c + 1]; ++k) {
                 const std::int32_t j = sorted[k];
                 if (periodic.Separation(x[j], y).squaredNorm() < radius * radius) out.push_back(j);
             }
-        }
-    }
+        });
+    });
     std::sort(out.begin(), out.end());
 }
 

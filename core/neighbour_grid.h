@@ -54,9 +54,19 @@ class NeighbourGrid {
   private:
     int CellX(Real px) const;
     int CellY(Real py) const;
-    /// The distinct columns (rows) within `reach` cells of column (row) c, in increasing
-    /// offset order, wrapped along a periodic axis; returns how many (at most 2 reach + 1).
-    int Around(int c, int reach, int count, bool wraps, int* out) const;
+    /// visit(cc) for the distinct columns (rows) cc within `reach` cells of column (row) c of
+    /// `count`, in increasing offset order; wrapped along a periodic axis, else clipped.
+    template <class Visit>
+    static void ForAround(int c, int reach, int count, bool wraps, Visit&& visit) {
+        if (wraps && 2 * reach + 1 >= count) {
+            for (int cc = 0; cc < count; ++cc) visit(cc);
+            return;
+        }
+        for (int d = -reach; d <= reach; ++d) {
+            const int cc = wraps ? (c + d + count) % count : c + d;
+            if (cc >= 0 && cc < count) visit(cc);
+        }
+    }
 
     Vec2 lower{0, 0};
     Vec2 cellSide{1, 1};  ///< m; square (the bin size) except along a periodic axis

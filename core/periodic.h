@@ -34,13 +34,10 @@ struct Points {
     const Vec2* x = nullptr;
     Periodicity periodic;
 
-    const Vec2& operator[](std::size_t i) const { return x[i]; }
     /// r_ji = x_j - x_i (nearest image).
     Vec2 Rji(std::size_t j, std::size_t i) const { return periodic.Separation(x[j], x[i]); }
     /// |x_j - x_i| (nearest image).
     Real Distance(std::size_t j, std::size_t i) const { return Rji(j, i).norm(); }
-    /// y - x_i (nearest image) for a point y.
-    Vec2 From(std::size_t i, const Vec2& y) const { return periodic.Separation(y, x[i]); }
 };
 
 }  // namespace nigori

@@ -111,13 +111,11 @@ void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference
             continue;
         }
         Vec2 lap = Vec2::Zero();
-        if (local) {
-            lap = LaplacianAt(ctx.kernel, hl, kappa, v0, grid.View(x), uViscous.data(), i,
-                              list + grid.Begin(i), list + grid.End(i), usePartner,
-                              [&](std::int32_t j) { return 2 / (lambda[i] + lambda[j]); });
-        } else if (nu > 0) {
-            lap = LaplacianAt(ctx.kernel, hl, kappa, v0, grid.View(x), uViscous.data(), i,
-                              list + grid.Begin(i), list + grid.End(i), usePartner);
+        if (nu > 0) {
+            lap = LaplacianAt(
+                ctx.kernel, hl, kappa, v0, grid.View(x), uViscous.data(), i, list + grid.Begin(i),
+                list + grid.End(i), usePartner,
+                [&](std::int32_t j) { return local ? 2 / (lambda[i] + lambda[j]) : Real(1); });
         }
         uStar[i] = u[i] + dt * (g + nuScaled * lap);
         xStar[i] = x[i] + dt * uStar[i];

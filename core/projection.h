@@ -66,8 +66,6 @@ class Projection {
     const std::vector<Real>& PredictedNumberDensity() const { return nStar; }
     /// kg/m^3, the PPE's density: fluid rho, walls and dummies the Shepard average of theirs.
     const std::vector<Real>& MixtureDensity() const { return rhoMix; }
-    /// Number of PPE rows of the last Assemble; particle of each row.
-    const std::vector<std::int32_t>& RowParticles() const { return rowParticle; }
 
   private:
     /// Constants of one assembly.

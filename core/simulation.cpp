@@ -52,8 +52,7 @@ Simulation::Simulation(const SimulationSettings& s) : settings(s) {
     domain = ResolveDomain(settings, particles, kernel.Support());
     SelectModels();
     turbulence->Initialise(settings, particles);
-    BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
-    ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
+    BuildLevelNeighbours();
     sediment.Initialise(settings, kernel, d0, particles, grid);
     ctr.sedimentInitial = SuspendedVolume() + DepositedVolume();
     for (std::size_t k = 0; k < particles.Classes(); ++k)
@@ -81,8 +80,7 @@ void Simulation::SolveInitialPressure() {
     projection.Solve(settings, particles);
     particles.x = x0;
     particles.u = u0;
-    BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
-    ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
+    BuildLevelNeighbours();
 }
 
 void Simulation::SelectModels() {
@@ -107,8 +105,7 @@ const char* Simulation::SettlingModelName() const { return sediment.Model().Name
 void Simulation::Restore(const SimulationCounters& c) {
     ctr = c;
     PlaceWalls(ctr.time);
-    BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
-    ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
+    BuildLevelNeighbours();
     sediment.Restore(particles);
     if (ctr.energy.since < 0) StartEnergyBudget();
 }
@@ -169,6 +166,11 @@ Real Simulation::StableTimeStep() const {
     dt = std::min(dt, DiffusionTimeStep(t, kernel, settings.fluid.nu + nutMax));
     dt = std::min(dt, sediment.TimeStepLimit(settings, kernel, nutMax));
     return dt;
+}
+
+void Simulation::BuildLevelNeighbours() {
+    BuildNeighbours(particles, domain, particles.x, kernel.Support(), grid);
+    ComputeNumberDensity(kernel, grid, particles, particles.x, particles.n);
 }
 
 void Simulation::BuildStepNeighbours(Real dt) {

@@ -124,6 +124,9 @@ class Simulation {
     void SelectModels();
     /// The step's neighbour lists: radius r_e + skin at r^n (m).
     void BuildStepNeighbours(Real dt);
+    /// The lists at r^n with radius r_e (no skin) and the number density over them: the state
+    /// between steps (construction, restore, after the trial projection).
+    void BuildLevelNeighbours();
     /// Moving walls (wall[].motion): their wall and dummy particles translate by the motion's
     /// displacement from t0 to t0 + dt at the velocity of that step, and the polylines the wall
     /// guard reads are placed at t0 + dt.
