@@ -32,7 +32,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 add_subdirectory(core)
 add_subdirectory(replay)
-foreach(module render case io run shell tools)
+foreach(module render case io run shell serve tools)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

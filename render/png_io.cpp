@@ -4,7 +4,9 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
@@ -63,6 +65,24 @@ void WritePngTo(std::FILE* file, const Image& img, const std::string& path, int 
 }
 
 }  // namespace
+
+std::string EncodePng(const Image& img, int zlibLevel) {
+    char* data = nullptr;
+    std::size_t size = 0;
+    std::FILE* file = open_memstream(&data, &size);
+    if (file == nullptr) throw std::runtime_error("cannot encode a PNG: out of memory");
+    try {
+        WritePngTo(file, img, "a PNG in memory", zlibLevel);
+    } catch (...) {
+        std::fclose(file);
+        std::free(data);
+        throw;
+    }
+    std::fclose(file);  // sets data and size
+    std::string bytes(data, size);
+    std::free(data);
+    return bytes;
+}
 
 void WritePng(const Image& img, const std::string& path, int zlibLevel) {
     // Written under a temporary name and renamed: a frame that was there stays whole until its

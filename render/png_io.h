@@ -14,6 +14,10 @@ constexpr int DefaultPngLevel = 1;
 /// Throws std::runtime_error naming the file if it cannot be written.
 void WritePng(const Image& img, const std::string& path, int zlibLevel = DefaultPngLevel);
 
+/// img as the bytes of an 8-bit RGB PNG file (for a server), as WritePng writes it. Throws
+/// std::runtime_error if there is not the memory.
+std::string EncodePng(const Image& img, int zlibLevel = DefaultPngLevel);
+
 /// Read any PNG as 8-bit RGBA. Throws std::runtime_error if it cannot be read.
 Image ReadPng(const std::string& path);
 

@@ -109,6 +109,33 @@ std::vector<std::string> Session::BranchNames() const {
     return names;
 }
 
+std::vector<BranchView> Session::BranchViews() const {
+    std::vector<BranchView> views;
+    for (const auto& [name, b] : branches) {
+        BranchView v;
+        v.name = name;
+        v.origin = b->origin;
+        v.fromBranch = b->fromBranch;
+        v.fromCheckpoint = b->fromCheckpoint;
+        v.changes = b->changes;
+        v.current = name == current;
+        v.c = &b->c;
+        v.sim = b->sim.get();
+        v.rows = &b->rows;
+        views.push_back(std::move(v));
+    }
+    return views;
+}
+
+std::vector<CheckpointView> Session::CheckpointViews() const {
+    std::vector<CheckpointView> views;
+    for (const auto& [name, s] : stored) {
+        views.push_back({name, s->branch, s->file, static_cast<double>(s->ck.counters.time),
+                         s->ck.counters.step, s->ck.stateHash});
+    }
+    return views;
+}
+
 Session::Branch& Session::Current() {
     if (current.empty()) {
         throw CommandError(
@@ -237,6 +264,7 @@ void Session::Load(const Args& a) {
         b->c = ChangedCase(base, ckPath, overrides, "load", changes);
         b->sim = RestoreSimulation(b->c, ck, ckPath);
         b->parent = ParentRecord(ck, fs::absolute(ckPath).lexically_normal().string(), changes);
+        b->changes = changes;
         b->origin = fmt::format("checkpoint {}", ckPath);
     }
     for (const std::string& o : overrides) b->origin += " " + o;
@@ -269,6 +297,7 @@ Session::RunResult Session::Advance(double tEnd, std::int64_t maxSteps, bool sho
     static_cast<DriveResult&>(r) =
         Drive(run, schedule, outputs, limits, [&](const Simulation& s, StepStatus) {
             if (bar) bar->Update(s);
+            if (opt.stepped) opt.stepped(*this);
         });
     if (bar) bar->Finish(sim);
     r.wall = Since(started);
@@ -371,6 +400,12 @@ void Session::Set(const Args& a) {
     b.c = c;
     for (const KeyChange& k : changes) {
         Print("{}: {} -> {}\n", k.path, ValueText(k.before), ValueText(k.after));
+        // The branch's changes against its source: a key set twice keeps its first before.
+        KeyChange change = k;
+        for (const KeyChange& e : b.changes)
+            if (e.path == k.path) change.before = e.before;
+        std::erase_if(b.changes, [&](const KeyChange& e) { return e.path == k.path; });
+        if (change.before != change.after) b.changes.push_back(change);
         b.log.push_back(fmt::format("{} set {}: {} -> {} at t = {} s, step {}", UtcNow(), k.path,
                                     ValueText(k.before), ValueText(k.after), b.sim->Time(),
                                     b.sim->StepCount()));
@@ -490,6 +525,9 @@ void Session::BranchCommand(const Args& a) {
     b->sim = RestoreSimulation(b->c, ck, fromText);
     b->parent = ParentRecord(ck, fromText, changes);
     b->origin = fromText;
+    b->fromBranch = from.empty() ? src.name : stored.at(from)->branch;
+    b->fromCheckpoint = from;
+    b->changes = changes;
     b->log.push_back(fmt::format("{} branch {} from {}", UtcNow(), name, fromText));
     for (const KeyChange& k : changes)
         b->log.push_back(

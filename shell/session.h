@@ -24,6 +24,7 @@
 #include "case/case_loader.h"
 #include "core/simulation.h"
 #include "replay/checkpoint.h"
+#include "run/outputs.h"
 
 namespace nigori {
 namespace render {
@@ -63,12 +64,42 @@ std::string FullHelp();
 /// Throws CommandError for an unterminated quote.
 std::vector<std::string> SplitWords(const std::string& line);
 
+class Session;
+
 struct SessionOptions {
     std::FILE* out = stdout;  ///< command output
     int threads = 0;          ///< OpenMP threads; 0 keeps the default
     bool progress = false;    ///< draw a progress bar during run (out is a terminal)
     /// Polled between steps: true stops a run (Ctrl-C). May be empty.
     std::function<bool()> interrupted;
+    /// Called after every step of run and step, on the thread that runs the command (nigori
+    /// serve publishes the state from here). May be empty.
+    std::function<void(const Session&)> stepped;
+};
+
+/// A read-only look at one branch, for front ends other than the console (nigori serve). The
+/// pointers stay valid until the next command; read them only on the thread that runs the
+/// commands, or inside SessionOptions::stepped.
+struct BranchView {
+    std::string name;
+    std::string origin;          ///< where it came from (a case, a checkpoint file, a branch)
+    std::string fromBranch;      ///< the branch it was made from; "" for a loaded one
+    std::string fromCheckpoint;  ///< the in-session checkpoint it was made from; "" if none
+    std::vector<KeyChange> changes;  ///< settings changed against its source
+    bool current = false;
+    const Case* c = nullptr;
+    const Simulation* sim = nullptr;
+    const std::vector<RecordedRow>* rows = nullptr;  ///< diagnostics at output times
+};
+
+/// One in-memory checkpoint of the session.
+struct CheckpointView {
+    std::string name;
+    std::string branch;  ///< the branch it was taken of
+    std::string file;    ///< also written there ("" if only in memory)
+    double time = 0;     ///< s
+    std::int64_t step = 0;
+    std::uint64_t stateHash = 0;
 };
 
 class Session {
@@ -87,6 +118,10 @@ class Session {
     /// Name of the current branch, "" before anything is loaded.
     std::string CurrentBranch() const;
     std::vector<std::string> BranchNames() const;
+    /// Every branch, by name (see BranchView for when its pointers are valid).
+    std::vector<BranchView> BranchViews() const;
+    /// Every in-memory checkpoint, by name.
+    std::vector<CheckpointView> CheckpointViews() const;
 
   private:
     struct Branch;

@@ -23,6 +23,9 @@ struct Session::Branch {
     Case c;
     std::unique_ptr<Simulation> sim;
     std::string origin;  ///< where it came from, for branches and run.log
+    std::string fromBranch;          ///< the branch it was made from ("" for a load)
+    std::string fromCheckpoint;      ///< the in-session checkpoint it was made from
+    std::vector<KeyChange> changes;  ///< settings changed against its source
     /// Recorded in its checkpoints and in lineage.toml by save: the checkpoint file it was
     /// loaded from, or the in-session state it was branched from.
     std::optional<CheckpointParent> parent;

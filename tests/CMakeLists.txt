@@ -49,3 +49,18 @@ unset(NIGORI_TEST_PROPERTIES)
 if(TARGET nigori_shell_tests)
   add_dependencies(nigori_shell_tests nigori)  # the tests run bin/nigori
 endif()
+set(NIGORI_TEST_LIBS nigori_serve nigori_shell nigori_replay nigori_run nigori_io nigori_render)
+set(NIGORI_TEST_PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+nigori_test_binary(nigori_serve_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/serve/*.cpp)
+unset(NIGORI_TEST_PROPERTIES)
+if(TARGET nigori_serve_tests)
+  add_dependencies(nigori_serve_tests nigori)  # the tests run bin/nigori
+endif()
+
+# The page of nigori serve in headless Chromium (tests/browser/serve_page.py; Debian chromium
+# and python3-websocket, which tools/test installs).
+add_test(NAME ServePage.BranchFromThePageEqualsNigoriBranch
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/serve_page.py
+                 --nigori $<TARGET_FILE:nigori> --workdir ${CMAKE_CURRENT_BINARY_DIR}/serve_page)
+set_tests_properties(ServePage.BranchFromThePageEqualsNigoriBranch PROPERTIES
+                     LABELS unit TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "bench_render.h"
+#include "bench_serve.h"
 #include "case/case_loader.h"
 #include "core/sediment/grain_classes.h"
 #include "core/simulation.h"
@@ -94,6 +95,16 @@ int main(int argc, char** argv) {
                    "--render: fluid particles of the synthetic frame");
     app.add_option("--repeat", repeat, "--render: timed frames per mode");
     bool contended = false;
+    bool serveBench = false;
+    double phase = 20, fps = 5;
+    int rounds = 2;
+    app.add_flag("--serve", serveBench,
+                 "cost of nigori serve's live view: steps per second without a client and with "
+                 "one asking for 1280x720 frames at --fps (one --columns, default 224: ~100 k "
+                 "fluid particles)");
+    app.add_option("--phase", phase, "--serve: seconds of each phase");
+    app.add_option("--rounds", rounds, "--serve: phases with and without a client, each");
+    app.add_option("--fps", fps, "--serve: frames per second asked for");
     app.add_flag("--contended", contended,
                  "Time each size with 1 thread and with --threads (default: one per core) while "
                  "one CPU-bound process competes, threads governed as in nigori run "
@@ -120,6 +131,11 @@ int main(int argc, char** argv) {
         return RenderBench(r);
     }
 
+    if (serveBench) {
+        const int c = app.count("--columns") > 0 ? columns.front() : 224;
+        return nigori::bench::ServeBenchmark(casePath, sets, c, phase, rounds, 1280, 720, fps,
+                                             threads);
+    }
     if (contended) return Contended(casePath, sets, columns, warmup, steps, threads);
     fmt::print("{:>7} {:>8} {:>9} {:>12} {:>8} | {}\n", "fluid", "total", "ms/step",
                "fluid-steps/s", "ppe-it", "stage seconds (share)");

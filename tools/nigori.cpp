@@ -25,6 +25,7 @@
 #include "run/run.h"
 #include "run/start.h"
 #include "run/threads.h"
+#include "serve_cli.h"
 #include "shell_cli.h"
 #include "tune_malloc.h"
 
@@ -491,6 +492,7 @@ struct Commands {
     nigori::cli::RenderArgs renderArgs;
     nigori::cli::ReportArgs reportArgs;
     nigori::shell::ConsoleOptions shellOptions;
+    nigori::cli::ServeArgs serveArgs;
     CLI::App* run = nullptr;
     CLI::App* resume = nullptr;
     CLI::App* branch = nullptr;
@@ -499,6 +501,7 @@ struct Commands {
     CLI::App* render = nullptr;
     CLI::App* report = nullptr;
     CLI::App* shell = nullptr;
+    CLI::App* serve = nullptr;
 };
 
 /// Adds every subcommand to app, in the order of the help, binding their options to c.
@@ -512,6 +515,7 @@ void AddCommands(CLI::App& app, Commands& c) {
     c.report = nigori::cli::AddReportCommand(app, c.reportArgs);
     c.shellOptions.history = "default";
     c.shell = nigori::cli::AddShellCommand(app, c.shellOptions);
+    c.serve = nigori::cli::AddServeCommand(app, c.serveArgs);
 }
 
 /// Runs the parsed subcommand; returns its exit status.
@@ -524,6 +528,7 @@ int Dispatch(const Commands& c) {
     if (c.render->parsed()) return nigori::cli::RunRenderCommand(c.renderArgs);
     if (c.report->parsed()) return nigori::cli::RunReportCommand(c.reportArgs);
     if (c.shell->parsed()) return nigori::cli::RunShellCommand(c.shellOptions);
+    if (c.serve->parsed()) return nigori::cli::RunServeCommand(c.serveArgs);
     return 1;
 }
 

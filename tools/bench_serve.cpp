@@ -1,0 +1,123 @@
+#include "bench_serve.h"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "serve/live_session.h"
+#include "serve/server.h"
+// After Eigen (through the headers above): httplib.h brings resolv.h, whose _res macro breaks
+// Eigen's products.
+#include <httplib.h>
+
+namespace nigori::bench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using json = nlohmann::json;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
+
+struct Progress {
+    std::int64_t step = 0;
+    double copyMs = 0;  ///< the last copy of the particles for a frame
+    int fluid = 0;
+};
+
+Progress Now(serve::LiveSession& live) {
+    std::uint64_t v = 0;
+    const json s = json::parse(live.State(v));
+    Progress p;
+    for (const json& b : s["branches"]) {
+        if (!b["current"].get<bool>()) continue;
+        p.step = b["step"].get<std::int64_t>();
+        p.fluid = b["fluid"].get<int>();
+    }
+    p.copyMs = s.value("momentCopyMs", 0.0);
+    return p;
+}
+
+}  // namespace
+
+int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& sets, int columns,
+                   double phaseSeconds, int rounds, int width, int height, double fps,
+                   int threads) {
+    serve::LiveOptions lo;
+    lo.source = casePath;
+    lo.overrides = sets;
+    lo.overrides.push_back(fmt::format("particles.spacing={:.17g}", 0.146 / columns));
+    lo.threads = threads;
+    fmt::print("loading {} at {} columns ...\n", casePath, columns);
+    serve::LiveSession live(lo);
+    serve::ServerOptions so;
+    so.port = 0;
+    serve::Server server(live, so);
+    std::thread serving([&] { server.Serve(); });
+    live.Submit("run until 1e6");
+    // Warm up: the first steps (the initial pressure, the neighbour lists).
+    while (Now(live).step < 3) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    fmt::print("{} fluid particles; phases of {} s, frames {}x{} at {} per second\n",
+               Now(live).fluid, phaseSeconds, width, height, fps);
+    fmt::print("{:>6} {:>8} {:>10} {:>8} {:>10} {:>10} {:>10}\n", "phase", "client", "steps/s",
+               "frames", "draw ms", "copy ms", "trip ms");
+    double rate[2] = {0, 0};
+    int phases[2] = {0, 0};
+    for (int r = 0; r < 2 * rounds; ++r) {
+        const bool client = r % 2 == 1;
+        std::atomic<bool> done{false};
+        int frames = 0;
+        double drawMs = 0, tripMs = 0;
+        std::thread viewer;
+        if (client) {
+            viewer = std::thread([&] {
+                httplib::Client c("127.0.0.1", server.Port());
+                c.set_read_timeout(60, 0);
+                const std::string path =
+                    fmt::format("/api/frame.png?w={}&h={}&field=velocity", width, height);
+                auto next = Clock::now();
+                while (!done) {
+                    const auto t0 = Clock::now();
+                    const auto res = c.Get(path.c_str());
+                    const auto t1 = Clock::now();
+                    if (res && res->status == 200) {
+                        ++frames;
+                        drawMs += 1e3 * std::stod(res->get_header_value("X-Nigori-Seconds"));
+                        tripMs += 1e3 * Seconds(t0, t1);
+                    }
+                    next += std::chrono::microseconds(static_cast<long>(1e6 / fps));
+                    std::this_thread::sleep_until(next);
+                }
+            });
+        }
+        const Progress p0 = Now(live);
+        const auto t0 = Clock::now();
+        std::this_thread::sleep_for(std::chrono::duration<double>(phaseSeconds));
+        const Progress p1 = Now(live);
+        const auto t1 = Clock::now();
+        done = true;
+        if (viewer.joinable()) viewer.join();
+        const double stepsPerSecond = static_cast<double>(p1.step - p0.step) / Seconds(t0, t1);
+        rate[client] += stepsPerSecond;
+        ++phases[client];
+        fmt::print("{:>6} {:>8} {:>10.3f} {:>8} {:>10.1f} {:>10.2f} {:>10.1f}\n", r + 1,
+                   client ? "frames" : "none", stepsPerSecond, frames,
+                   frames ? drawMs / frames : 0.0, client ? p1.copyMs : 0.0,
+                   frames ? tripMs / frames : 0.0);
+    }
+    live.Pause();
+    server.Stop();
+    serving.join();
+    const double without = rate[0] / phases[0], with = rate[1] / phases[1];
+    fmt::print("steps/s without a client {:.3f}, with frames {:.3f}: the view costs {:.1f} % of "
+               "the stepping rate\n",
+               without, with, 100 * (1 - with / without));
+    return 0;
+}
+
+}  // namespace nigori::bench
