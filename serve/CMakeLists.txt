@@ -12,7 +12,8 @@ foreach(asset index.html app.js style.css)
 endforeach()
 configure_file(serve_assets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/serve_assets.h @ONLY)
 
-add_library(nigori_serve STATIC live_session.cpp watch_source.cpp frame_service.cpp server.cpp)
+add_library(nigori_serve STATIC live_session.cpp watch_source.cpp frame_service.cpp recorder.cpp
+                               server.cpp)
 target_include_directories(nigori_serve PUBLIC ${PROJECT_SOURCE_DIR}
                                         PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(nigori_serve PUBLIC nigori_shell nigori_run nigori_io nigori_case nigori_render

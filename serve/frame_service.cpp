@@ -3,9 +3,29 @@
 #include <chrono>
 #include <future>
 
+#include <fmt/format.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "render/png_io.h"
 
 namespace nigori::serve {
+
+namespace {
+
+/// Every option of a frame, as text: equal for equal frames.
+std::string Key(const render::FrameOptions& o) {
+    return fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", o.width, o.height, o.field,
+                       static_cast<int>(o.style), o.colormap,
+                       o.view ? fmt::format("{},{},{},{}", o.view->x0, o.view->x1, o.view->y0,
+                                            o.view->y1)
+                              : "",
+                       o.range ? fmt::format("{},{}", o.range->lo, o.range->hi) : "", o.spacing,
+                       o.smoothingRatio, o.depositScale, o.porosity, o.timeDecimals);
+}
+
+}  // namespace
 
 FrameService::FrameService(std::size_t maxWaiting_) : maxWaiting(maxWaiting_) {
     worker = std::thread([this] { Work(); });
@@ -21,6 +41,8 @@ FrameService::~FrameService() {
 }
 
 void FrameService::Work() {
+    // Below the simulation's threads; llvmpipe's threads, started from here, inherit it.
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
     std::unique_ptr<render::FrameRenderer> renderer;
     try {
         renderer = std::make_unique<render::FrameRenderer>();
@@ -52,15 +74,27 @@ RenderedFrame FrameService::Render(const std::shared_ptr<const Moment>& moment,
         jobs.push_back([&, moment](render::FrameRenderer* r) {
             try {
                 if (r == nullptr) throw std::runtime_error("cannot draw frames: " + failure);
-                const auto t0 = std::chrono::steady_clock::now();
+                const std::string key = Key(options);
+                if (moment == lastMoment && key == lastKey) {
+                    RenderedFrame f = last;
+                    f.cached = true;
+                    done.set_value(std::move(f));
+                    return;
+                }
+                using Clock = std::chrono::steady_clock;
+                const auto t0 = Clock::now();
                 const render::Image img = r->Render(moment->particles, moment->time, options);
+                const auto t1 = Clock::now();
                 RenderedFrame f;
                 f.png = render::EncodePng(img);
                 f.geometry = r->Geometry();
                 f.width = img.width;
                 f.height = img.height;
-                f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                                .count();
+                f.drawSeconds = std::chrono::duration<double>(t1 - t0).count();
+                f.pngSeconds = std::chrono::duration<double>(Clock::now() - t1).count();
+                lastMoment = moment;
+                lastKey = key;
+                last = f;
                 done.set_value(std::move(f));
             } catch (...) {
                 done.set_exception(std::current_exception());

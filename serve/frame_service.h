@@ -1,6 +1,9 @@
 #pragma once
 /// Frames for `nigori serve`: one thread owns the OSMesa renderer (an OpenGL context belongs to
 /// one thread) and draws the requests of every client in turn, while the simulation steps on.
+/// The thread (and llvmpipe's threads, which it starts) runs at nice 10, so on a machine whose
+/// cores the simulation keeps busy the frames take the time it leaves rather than the time of
+/// its steps. A request for the moment and options of the last frame gets that frame again.
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -18,7 +21,9 @@ struct RenderedFrame {
     std::string png;                 ///< the PNG file's bytes
     render::FrameGeometry geometry;  ///< where the plot, view and colour bar are
     int width = 0, height = 0;       ///< px
-    double seconds = 0;              ///< drawing and encoding
+    double drawSeconds = 0;          ///< drawing (OSMesa) and reading back
+    double pngSeconds = 0;           ///< encoding the PNG
+    bool cached = false;             ///< the last frame again: the same moment and options
 };
 
 class FrameService {
@@ -43,6 +48,9 @@ class FrameService {
     std::deque<std::function<void(render::FrameRenderer*)>> jobs;
     bool stop = false;
     std::string failure;  ///< why the renderer could not start (its thread only)
+    std::shared_ptr<const Moment> lastMoment;  ///< its thread only: the last frame's moment,
+    std::string lastKey;                       ///< options,
+    RenderedFrame last;                        ///< and the frame
     std::thread worker;
 };
 

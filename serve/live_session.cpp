@@ -9,6 +9,7 @@
 #include "case/case_loader.h"
 #include "io/diagnostics_writer.h"
 #include "replay/checkpoint.h"
+#include "serve/recorder.h"
 #include "render/colormap.h"
 #include "render/field_values.h"
 #include "shell/session.h"
@@ -170,6 +171,7 @@ void LiveSession::Work() {
             error = e.what();
         }
         std::fflush(out);
+        RecordFrames(true);
         Publish(true, ok ? CommandOutcome::State::Done : CommandOutcome::State::Failed, error);
         lock.lock();
     }
@@ -186,24 +188,49 @@ void LiveSession::Stepped() {
         due = Clock::now() - lastPublish >= PublishPeriod;
     }
     if (want) TakeMoment();
+    RecordFrames(false);
     if (due) Publish(false);
+}
+
+namespace {
+
+/// A copy of a branch's particles and what a frame needs besides.
+std::shared_ptr<Moment> MomentOf(const shell::BranchView& b) {
+    auto mo = std::make_shared<Moment>();
+    mo->particles = b.sim->Particles();
+    mo->branch = b.name;
+    mo->time = b.sim->Time();
+    mo->step = b.sim->StepCount();
+    mo->spacing = static_cast<double>(b.c->sim.particles.spacing);
+    mo->smoothingRatio = static_cast<double>(b.c->sim.particles.smoothingRatio);
+    mo->rhoS = static_cast<double>(b.c->sim.sediment.rhoS);
+    mo->gravity = b.c->sim.fluid.gravity;
+    return mo;
+}
+
+}  // namespace
+
+void LiveSession::RecordFrames(bool all) {
+    if (opt.recorder == nullptr) return;
+    for (const shell::BranchView& b : session->BranchViews()) {
+        if (!all && !b.current) continue;
+        const double every = FrameInterval(*b.c);
+        if (!(every > 0)) continue;
+        const double t = b.sim->Time();
+        const double x = t / every;
+        if (std::abs(x - std::round(x)) > 1e-6) continue;  // not at a frame time
+        const auto seen = recorded.find(b.name);
+        if (seen != recorded.end() && seen->second == t) continue;
+        opt.recorder->Add(*b.c, MomentOf(b));
+        recorded[b.name] = t;
+    }
 }
 
 void LiveSession::TakeMoment() {
     const auto t0 = Clock::now();
     std::shared_ptr<Moment> mo;
-    for (const shell::BranchView& b : session->BranchViews()) {
-        if (!b.current) continue;
-        mo = std::make_shared<Moment>();
-        mo->particles = b.sim->Particles();
-        mo->branch = b.name;
-        mo->time = b.sim->Time();
-        mo->step = b.sim->StepCount();
-        mo->spacing = static_cast<double>(b.c->sim.particles.spacing);
-        mo->smoothingRatio = static_cast<double>(b.c->sim.particles.smoothingRatio);
-        mo->rhoS = static_cast<double>(b.c->sim.sediment.rhoS);
-        mo->gravity = b.c->sim.fluid.gravity;
-    }
+    for (const shell::BranchView& b : session->BranchViews())
+        if (b.current) mo = MomentOf(b);
     {
         std::lock_guard lock(m);
         if (mo) moment = mo;
@@ -440,6 +467,17 @@ void LiveSession::Pause() {
         ++version;
     }
     changed.notify_all();
+}
+
+std::string LiveSession::Movie(const std::string& branch, double fps) {
+    if (opt.recorder == nullptr) throw Refused(404, "this session draws no movie frames");
+    std::string name = branch;
+    {
+        std::lock_guard lock(m);
+        if (name.empty()) name = currentBranch;
+        if (rows.count(name) == 0) throw Refused(404, fmt::format("no branch '{}'", name));
+    }
+    return opt.recorder->Movie(name, fps);
 }
 
 CommandOutcome LiveSession::Wait(std::uint64_t id, std::chrono::milliseconds timeout) {

@@ -25,12 +25,16 @@ class Session;
 
 namespace nigori::serve {
 
+class FrameRecorder;
+
 struct LiveOptions {
     std::string source;                  ///< case, checkpoint or run directory (load SRC)
     std::vector<std::string> overrides;  ///< KEY=VALUE of load
     int threads = 0;                     ///< OpenMP threads of the session; 0: the default
     bool readOnly = false;               ///< refuse every command (--read-only)
     std::size_t maxQueued = 32;          ///< commands waiting at most (Submit: 429 beyond)
+    /// Where the branches' frames are drawn for their movies (recorder.h); none: no movies.
+    FrameRecorder* recorder = nullptr;
 };
 
 class LiveSession final : public Source {
@@ -51,6 +55,7 @@ class LiveSession final : public Source {
     std::string Keys() override;
     std::uint64_t Submit(const std::string& line) override;
     void Pause() override;
+    std::string Movie(const std::string& branch, double fps) override;
 
     CommandOutcome Wait(std::uint64_t id, std::chrono::milliseconds timeout) override;
 
@@ -64,6 +69,9 @@ class LiveSession final : public Source {
     void Work();             ///< the session's thread
     void Stepped();          ///< after every step of a run (SessionOptions::stepped)
     void TakeMoment();       ///< copies the current branch's particles (session thread)
+    /// Hands the branches (all, or the current one) that stand at a frame time to the
+    /// recorder (session thread).
+    void RecordFrames(bool all);
     /// Builds the state (session thread); all: hashes and every branch's rows. A finished
     /// state other than Running ends the running command with it (and error, if it failed).
     void Publish(bool all, CommandOutcome::State finished = CommandOutcome::State::Running,
@@ -96,6 +104,7 @@ class LiveSession final : public Source {
     double momentCopyMs = 0;  ///< the last copy's wall time
     std::chrono::steady_clock::time_point lastPublish{};
     std::map<std::string, std::string> hashes;  ///< session thread: after the last command
+    std::map<std::string, double> recorded;     ///< session thread: the last frame's time
     std::thread worker;
 };
 

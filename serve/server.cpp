@@ -303,7 +303,10 @@ void Server::Routes() {
         res.set_header("X-Nigori-Time", fmt::format("{}", mo->time));
         res.set_header("X-Nigori-Step", fmt::format("{}", mo->step));
         res.set_header("X-Nigori-Branch", mo->branch);
-        res.set_header("X-Nigori-Seconds", fmt::format("{:.4f}", fr.seconds));
+        res.set_header("X-Nigori-Seconds", fmt::format("{:.4f}", fr.drawSeconds + fr.pngSeconds));
+        res.set_header("X-Nigori-Draw-Seconds", fmt::format("{:.4f}", fr.drawSeconds));
+        res.set_header("X-Nigori-Png-Seconds", fmt::format("{:.4f}", fr.pngSeconds));
+        res.set_header("X-Nigori-Cached", fr.cached ? "1" : "0");
         res.set_header("Cache-Control", "no-store");
         if (req.has_param("download")) {
             res.set_header("Content-Disposition",
@@ -311,6 +314,18 @@ void Server::Routes() {
                                        f.field, mo->step));
         }
         res.set_content(fr.png, "image/png");
+    });
+
+    h.Get("/api/movie.mp4", [this](const httplib::Request& req, httplib::Response& res) {
+        const double fps = Param(req, "fps", 10);
+        if (!(fps >= 1 && fps <= 120)) throw std::invalid_argument("fps: 1 to 120");
+        const std::string branch = req.get_param_value("branch");
+        const std::string file = source.Movie(branch, fps);
+        std::ifstream in(file, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        res.set_header("Content-Disposition",
+                       fmt::format("attachment; filename=\"{}\"", fs::path(file).filename().string()));
+        res.set_content(bytes, "video/mp4");
     });
 
     h.Post("/api/command", [this](const httplib::Request& req, httplib::Response& res) {

@@ -77,6 +77,10 @@ class Source {
     /// returns what is known of it then. Throws Refused(404) for an unknown or forgotten id.
     virtual CommandOutcome Wait(std::uint64_t id, std::chrono::milliseconds timeout) = 0;
 
+    /// The movie of a branch ("" for the current one) at fps, encoded now from its frames;
+    /// returns the MP4 file's path. Throws Refused(404) when it has no frames.
+    virtual std::string Movie(const std::string& branch, double fps) = 0;
+
     /// Stops a running command after its current step and drops the queued ones. Throws
     /// Refused(403) when read-only.
     virtual void Pause() = 0;

@@ -11,6 +11,8 @@
 #include "render/field_values.h"
 #include "run/render_source.h"
 #include "run/run_directory.h"
+#include "serve/recorder.h"
+#include <unistd.h>
 
 namespace nigori::serve {
 
@@ -45,6 +47,17 @@ WatchSource::~WatchSource() {
     wake.notify_all();
     changed.notify_all();
     worker.join();
+    std::error_code ec;
+    if (!movieFile.empty()) fs::remove(movieFile, ec);
+}
+
+std::string WatchSource::Movie(const std::string& branch, double fps) {
+    if (!branch.empty() && branch != name) throw Refused(404, fmt::format("no branch '{}'", branch));
+    std::lock_guard lock(movieMutex);  // one movie at a time
+    movieFile = (fs::temp_directory_path() / fmt::format("nigori-serve-watch-{}.mp4", getpid()))
+                    .string();
+    EncodeFrames((fs::path(dir) / "frames").string(), movieFile, fps);
+    return movieFile;
 }
 
 void WatchSource::Work() {

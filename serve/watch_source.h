@@ -30,6 +30,9 @@ class WatchSource final : public Source {
     std::uint64_t Submit(const std::string& line) override;
     CommandOutcome Wait(std::uint64_t id, std::chrono::milliseconds timeout) override;
     void Pause() override;
+    /// The movie of RUN_DIR/frames (the frames nigori run draws at output.frame_every),
+    /// encoded into a temporary file: nothing is written to the run directory.
+    std::string Movie(const std::string& branch, double fps) override;
 
   private:
     void Work();
@@ -48,6 +51,8 @@ class WatchSource final : public Source {
     std::string snapshotPath;
     std::shared_ptr<const Moment> moment;
     std::string state;
+    std::mutex movieMutex;
+    std::string movieFile;  ///< the temporary movie, removed with the source
     std::thread worker;
 };
 

@@ -54,6 +54,7 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
     lo.overrides.push_back(fmt::format("particles.spacing={:.17g}", 0.146 / columns));
     lo.threads = threads;
     fmt::print("loading {} at {} columns ...\n", casePath, columns);
+    std::fflush(stdout);
     serve::LiveSession live(lo);
     serve::ServerOptions so;
     so.port = 0;
@@ -64,31 +65,41 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
     while (Now(live).step < 3) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     fmt::print("{} fluid particles; phases of {} s, frames {}x{} at {} per second\n",
                Now(live).fluid, phaseSeconds, width, height, fps);
-    fmt::print("{:>6} {:>8} {:>10} {:>8} {:>10} {:>10} {:>10}\n", "phase", "client", "steps/s",
-               "frames", "draw ms", "copy ms", "trip ms");
-    double rate[2] = {0, 0};
-    int phases[2] = {0, 0};
-    for (int r = 0; r < 2 * rounds; ++r) {
-        const bool client = r % 2 == 1;
+    fmt::print("client: none; page (the same view: a frame is drawn anew when the state has "
+               "stepped, else the last one is sent again); panning (a new view every frame)\n");
+    fmt::print("{:>5} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>8} {:>8}\n", "phase", "client",
+               "steps/s", "fps", "drawn/s", "draw ms", "png ms", "copy ms", "trip ms");
+    const char* kinds[3] = {"none", "page", "panning"};
+    double rate[3] = {0, 0, 0};
+    int phases[3] = {0, 0, 0};
+    for (int r = 0; r < 3 * rounds; ++r) {
+        const int kind = r % 3;
         std::atomic<bool> done{false};
-        int frames = 0;
-        double drawMs = 0, tripMs = 0;
+        int frames = 0, drawn = 0;
+        double drawMs = 0, pngMs = 0, tripMs = 0;
         std::thread viewer;
-        if (client) {
+        if (kind > 0) {
             viewer = std::thread([&] {
                 httplib::Client c("127.0.0.1", server.Port());
                 c.set_read_timeout(60, 0);
-                const std::string path =
-                    fmt::format("/api/frame.png?w={}&h={}&field=velocity", width, height);
                 auto next = Clock::now();
-                while (!done) {
+                for (int k = 0; !done; ++k) {
+                    // The dam-break tank, shifted by a millimetre a frame when panning.
+                    const double dx = kind == 2 ? 1e-3 * (k % 50) : 0;
+                    const std::string path = fmt::format(
+                        "/api/frame.png?w={}&h={}&field=velocity&view={},{},-0.02,0.46", width,
+                        height, -0.02 + dx, 0.604 + dx);
                     const auto t0 = Clock::now();
                     const auto res = c.Get(path.c_str());
                     const auto t1 = Clock::now();
                     if (res && res->status == 200) {
                         ++frames;
-                        drawMs += 1e3 * std::stod(res->get_header_value("X-Nigori-Seconds"));
                         tripMs += 1e3 * Seconds(t0, t1);
+                        if (res->get_header_value("X-Nigori-Cached") == "0") {
+                            ++drawn;
+                            drawMs += 1e3 * std::stod(res->get_header_value("X-Nigori-Draw-Seconds"));
+                            pngMs += 1e3 * std::stod(res->get_header_value("X-Nigori-Png-Seconds"));
+                        }
                     }
                     next += std::chrono::microseconds(static_cast<long>(1e6 / fps));
                     std::this_thread::sleep_until(next);
@@ -102,21 +113,26 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
         const auto t1 = Clock::now();
         done = true;
         if (viewer.joinable()) viewer.join();
-        const double stepsPerSecond = static_cast<double>(p1.step - p0.step) / Seconds(t0, t1);
-        rate[client] += stepsPerSecond;
-        ++phases[client];
-        fmt::print("{:>6} {:>8} {:>10.3f} {:>8} {:>10.1f} {:>10.2f} {:>10.1f}\n", r + 1,
-                   client ? "frames" : "none", stepsPerSecond, frames,
-                   frames ? drawMs / frames : 0.0, client ? p1.copyMs : 0.0,
-                   frames ? tripMs / frames : 0.0);
+        const double span = Seconds(t0, t1);
+        const double stepsPerSecond = static_cast<double>(p1.step - p0.step) / span;
+        rate[kind] += stepsPerSecond;
+        ++phases[kind];
+        fmt::print("{:>5} {:>8} {:>9.3f} {:>7.2f} {:>7.2f} {:>8.1f} {:>7.1f} {:>8.2f} {:>8.1f}\n",
+                   r + 1, kinds[kind], stepsPerSecond, frames / span, drawn / span,
+                   drawn ? drawMs / drawn : 0.0, drawn ? pngMs / drawn : 0.0,
+                   kind > 0 ? p1.copyMs : 0.0, frames ? tripMs / frames : 0.0);
+        std::fflush(stdout);
     }
     live.Pause();
     server.Stop();
     serving.join();
-    const double without = rate[0] / phases[0], with = rate[1] / phases[1];
-    fmt::print("steps/s without a client {:.3f}, with frames {:.3f}: the view costs {:.1f} % of "
-               "the stepping rate\n",
-               without, with, 100 * (1 - with / without));
+    const double without = rate[0] / phases[0];
+    for (int kind = 1; kind < 3; ++kind) {
+        const double with = rate[kind] / phases[kind];
+        fmt::print("{}: {:.3f} steps/s against {:.3f} without a client: the view costs {:.1f} % "
+                   "of the stepping rate\n",
+                   kinds[kind], with, without, 100 * (1 - with / without));
+    }
     return 0;
 }
 

@@ -4,12 +4,16 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <thread>
 
 #include "run/threads.h"
 #include "serve/live_session.h"
+#include "serve/recorder.h"
 #include "serve/server.h"
 #include "serve/watch_source.h"
 
@@ -37,6 +41,10 @@ Security: it listens on 127.0.0.1 unless --bind says otherwise. On any other add
 random token is printed once and every request must carry it (the printed address has it);
 requests without it get 401. It serves its own page and the files of the run directory it
 watches, nothing else.
+
+Movies: every branch's frames are drawn at each output.frame_every of its case (else
+output.field_every), as nigori run draws them, into --out DIR/frames/BRANCH/; the page's
+"movie" link encodes them into an MP4 (ffmpeg).
 
 Watch: nigori serve RUN_DIR --watch follows a nigori run that another process writes:
 frames of its newest field file and plots of diagnostics.csv as it grows; nothing can be
@@ -80,6 +88,10 @@ CLI::App* AddServeCommand(CLI::App& app, ServeArgs& a) {
                     "not depend on it")
         ->type_name("N")
         ->check(nigori::ThreadCountCheck());
+    cmd->add_option("--out", a.out,
+                    "Directory of the branches' movie frames (frames/BRANCH/) and movies "
+                    "(movies/BRANCH.mp4); default: a temporary one, removed when it stops")
+        ->type_name("DIR");
     cmd->footer(ServeFooter);
     return cmd;
 }
@@ -92,7 +104,10 @@ int RunServeCommand(const ServeArgs& a) {
     sigaddset(&signals, SIGINT);
     sigaddset(&signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    std::unique_ptr<serve::FrameRecorder> recorder;
     std::unique_ptr<serve::Source> source;
+    std::string temporary;  // the default --out, removed at the end
+    int status = 0;
     serve::ServerOptions so;
     so.bind = a.bind;
     so.port = a.port;
@@ -105,7 +120,16 @@ int RunServeCommand(const ServeArgs& a) {
             source = std::make_unique<serve::WatchSource>(a.source);
             so.roots.push_back(a.source);
         } else {
+            std::string out = a.out;
+            if (out.empty()) {
+                temporary = out = (std::filesystem::temp_directory_path() /
+                                   fmt::format("nigori-serve-{}", getpid()))
+                                      .string();
+            }
+            recorder = std::make_unique<serve::FrameRecorder>(out);
+            so.roots.push_back(out);
             serve::LiveOptions lo;
+            lo.recorder = recorder.get();
             lo.source = a.source;
             lo.overrides = a.overrides;
             lo.threads = a.threads;
@@ -134,9 +158,14 @@ int RunServeCommand(const ServeArgs& a) {
         std::printf("nigori serve: stopped\n");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
-        return 1;
+        status = 1;
     }
-    return 0;
+    // The session before the recorder it draws into; a temporary --out goes with them.
+    source.reset();
+    recorder.reset();
+    std::error_code ec;
+    if (!temporary.empty()) std::filesystem::remove_all(temporary, ec);
+    return status;
 }
 
 }  // namespace nigori::cli

@@ -14,6 +14,7 @@ struct ServeArgs {
     std::string bind = "127.0.0.1";
     int port = 8765;
     int threads = 0;
+    std::string out;  ///< the session's frames and movies; "": a temporary directory
 };
 
 /// Adds `serve` with its options and help to app.

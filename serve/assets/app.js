@@ -85,6 +85,7 @@ function onState(s) {
   $('readOnlyBadge').hidden = !s.readOnly;
   const b = currentBranch();
   $('branchName').textContent = b ? b.name : '-';
+  if (b) $('downloadMovie').href = api('/api/movie.mp4', { branch: b.name });
   $('caseName').textContent = b && b.case ? b.case : (s.mode === 'watch' ? 'watching' : '');
   $('simTime').textContent = b ? b.time.toFixed(4) : '-';
   $('simStep').textContent = b ? b.step : '-';

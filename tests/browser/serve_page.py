@@ -202,6 +202,9 @@ def main():
         tree = page.js("document.getElementById('tree').textContent")
         check("m1" in tree and "sediment.model" in tree, "the tree shows m1 and its change")
         page.wait("charts.plotFront.data.datasets.length > 0", "the front plot has a series")
+        movie = page.js("""fetch(document.getElementById('downloadMovie').href)
+            .then(r => r.arrayBuffer().then(b => [r.status, String.fromCharCode(...new Uint8Array(b).slice(4, 8))]))""")
+        check(movie == [200, "ftyp"], f"the page's movie link gives an MP4 of the branch ({movie})")
         if a.screenshot:
             time.sleep(0.5)
             shot = page.call("Page.captureScreenshot", format="png")

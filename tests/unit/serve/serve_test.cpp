@@ -16,6 +16,7 @@
 #include "replay/checkpoint.h"
 #include "run/run_directory.h"
 #include "serve/live_session.h"
+#include "serve/recorder.h"
 #include "serve/server.h"
 #include "serve/watch_source.h"
 // After Eigen (through the headers above): httplib.h brings resolv.h, whose _res macro breaks
@@ -354,6 +355,37 @@ TEST_F(Serve, PauseStopsARunAfterItsStep) {
     EXPECT_LT(BranchOf(s, "main")["time"].get<double>(), 1.0);
 }
 
+TEST_F(Serve, MovieOfABranchFromTheFramesAtItsOutputTimes) {
+    serve::FrameRecorder recorder((dir / "out").string());
+    serve::LiveOptions o = Options();
+    o.recorder = &recorder;
+    serve::LiveSession live(o);
+    Running server(live);
+    httplib::Client c = server.Client();
+    EXPECT_EQ(c.Get("/api/movie.mp4?branch=nobody")->status, 404);
+    ASSERT_EQ(Command(c, "run until 0.05")["state"], "done");  // field_every 0.025
+    ASSERT_EQ(Command(c, "branch b time.cfl=0.05")["state"], "done");
+    ASSERT_EQ(Command(c, "switch b")["state"], "done");
+    ASSERT_EQ(Command(c, "run until 0.075")["state"], "done");
+    const auto movie = c.Get("/api/movie.mp4?branch=main&fps=5");
+    ASSERT_TRUE(movie);
+    ASSERT_EQ(movie->status, 200) << movie->body;
+    EXPECT_EQ(movie->body.substr(4, 4), "ftyp");  // an MP4 file
+    const fs::path frames = dir / "out" / "frames";
+    for (const char* f : {"main/frame_00000.png", "main/frame_00001.png", "main/frame_00002.png",
+                          "b/frame_00002.png", "b/frame_00003.png"})
+        EXPECT_TRUE(fs::exists(frames / f)) << f;
+    EXPECT_FALSE(fs::exists(frames / "main" / "frame_00003.png"));
+    EXPECT_EQ(c.Get("/api/movie.mp4?fps=1000")->status, 400);
+    // Back to 0.025 s on main: its later frames go, and come again as it runs on.
+    ASSERT_EQ(Command(c, "switch main")["state"], "done");
+    ASSERT_EQ(Command(c, "load " + casePath.string())["state"], "done");
+    recorder.Flush();
+    EXPECT_FALSE(fs::exists(frames / "main" / "frame_00001.png"));
+    ASSERT_EQ(c.Get("/api/movie.mp4")->status, 200);
+    EXPECT_EQ(recorder.Dropped(), 0);
+}
+
 TEST_F(Serve, ASourceThatDoesNotLoadIsAnError) {
     serve::LiveOptions o = Options();
     o.overrides = {"time.cfl=-1"};
@@ -386,6 +418,7 @@ TEST_F(Serve, WatchFollowsARunDirectory) {
     EXPECT_EQ(f->status, 200) << f->body;
     EXPECT_NEAR(std::stod(f->get_header_value("X-Nigori-Time")), 0.05, 1e-9);
     EXPECT_EQ(c.Get("/files/diagnostics.csv")->status, 200);
+    EXPECT_EQ(c.Get("/api/movie.mp4")->status, 404);  // the run draws no frames
     EXPECT_EQ(c.Get("/files/../dam.toml")->status, 404);
     // The run goes on in another process: the watch sees the new rows.
     const replaytest::Command more = replaytest::RunNigori(
