@@ -25,7 +25,26 @@ char TaskState(const std::filesystem::path& stat) {
 
 }  // namespace
 
+namespace {
+
+/// This process's threads that are running now; -1 where /proc cannot be read.
+long OwnRunningThreads() {
+    long own = 0;
+    std::error_code ec;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec))
+        if (TaskState(task.path() / "stat") == 'R') ++own;
+    return ec ? -1 : own;
+}
+
+}  // namespace
+
 int OtherRunnableTasks() {
+    // Our own threads are counted before and after the machine's count and the larger count
+    // taken: a thread of ours that runs for a moment (nigori serve's frame thread, llvmpipe's)
+    // while procs_running is read was counted as another process's, and the governor then
+    // took the run down to one thread for a quarter of a second (measured: 15-18 % of the
+    // stepping rate at 100 k particles while a browser watched).
+    const long before = OwnRunningThreads();
     std::ifstream in("/proc/stat");
     std::string key;
     long running = -1;
@@ -36,13 +55,9 @@ int OtherRunnableTasks() {
             break;
         }
     }
-    if (running < 0) return -1;
-    long own = 0;
-    std::error_code ec;
-    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec))
-        if (TaskState(task.path() / "stat") == 'R') ++own;
-    if (ec) return -1;
-    return static_cast<int>(std::max(0L, running - std::max(1L, own)));
+    const long after = OwnRunningThreads();
+    if (running < 0 || before < 0 || after < 0) return -1;
+    return static_cast<int>(std::max(0L, running - std::max({1L, before, after})));
 }
 
 ThreadGovernor::ThreadGovernor(int maxThreads_, int cores_)

@@ -1,12 +1,13 @@
 #include "serve/frame_service.h"
 
-#include <chrono>
-#include <future>
-
 #include <fmt/format.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <future>
 
 #include "render/png_io.h"
 
@@ -16,13 +17,12 @@ namespace {
 
 /// Every option of a frame, as text: equal for equal frames.
 std::string Key(const render::FrameOptions& o) {
-    return fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", o.width, o.height, o.field,
-                       static_cast<int>(o.style), o.colormap,
-                       o.view ? fmt::format("{},{},{},{}", o.view->x0, o.view->x1, o.view->y0,
-                                            o.view->y1)
-                              : "",
-                       o.range ? fmt::format("{},{}", o.range->lo, o.range->hi) : "", o.spacing,
-                       o.smoothingRatio, o.depositScale, o.porosity, o.timeDecimals);
+    return fmt::format(
+        "{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", o.width, o.height, o.field,
+        static_cast<int>(o.style), o.colormap,
+        o.view ? fmt::format("{},{},{},{}", o.view->x0, o.view->x1, o.view->y0, o.view->y1) : "",
+        o.range ? fmt::format("{},{}", o.range->lo, o.range->hi) : "", o.spacing, o.smoothingRatio,
+        o.depositScale, o.porosity, o.timeDecimals);
 }
 
 }  // namespace
@@ -41,8 +41,13 @@ FrameService::~FrameService() {
 }
 
 void FrameService::Work() {
-    // Below the simulation's threads; llvmpipe's threads, started from here, inherit it.
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+    // Below the simulation's threads (SCHED_IDLE: a waking simulation thread takes the core at
+    // once, where nice 10 left it waiting at its barriers and cost 17 % of the stepping rate);
+    // llvmpipe's threads, started from here, inherit it.
+    sched_param idle{};
+    idle.sched_priority = 0;
+    if (sched_setscheduler(static_cast<pid_t>(syscall(SYS_gettid)), SCHED_IDLE, &idle) != 0)
+        setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
     std::unique_ptr<render::FrameRenderer> renderer;
     try {
         renderer = std::make_unique<render::FrameRenderer>();

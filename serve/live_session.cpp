@@ -8,10 +8,10 @@
 
 #include "case/case_loader.h"
 #include "io/diagnostics_writer.h"
-#include "replay/checkpoint.h"
-#include "serve/recorder.h"
 #include "render/colormap.h"
 #include "render/field_values.h"
+#include "replay/checkpoint.h"
+#include "serve/recorder.h"
 #include "shell/session.h"
 
 namespace nigori::serve {
@@ -30,11 +30,16 @@ constexpr auto PublishPeriod = std::chrono::milliseconds(100);
 
 const char* StateName(CommandOutcome::State s) {
     switch (s) {
-        case CommandOutcome::State::Queued: return "queued";
-        case CommandOutcome::State::Running: return "running";
-        case CommandOutcome::State::Done: return "done";
-        case CommandOutcome::State::Failed: return "failed";
-        case CommandOutcome::State::Dropped: return "dropped";
+        case CommandOutcome::State::Queued:
+            return "queued";
+        case CommandOutcome::State::Running:
+            return "running";
+        case CommandOutcome::State::Done:
+            return "done";
+        case CommandOutcome::State::Failed:
+            return "failed";
+        case CommandOutcome::State::Dropped:
+            return "dropped";
     }
     return "";
 }
@@ -52,8 +57,8 @@ json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 std::string HeaderOf(const RecordedRow& r) { return DiagnosticsWriter::Header(r.d) + ",t_f"; }
 
 std::string LineOf(const RecordedRow& r) {
-    const double tf = r.frontPassTime >= 0 ? static_cast<double>(r.d.time - r.frontPassTime)
-                                           : std::nan("");
+    const double tf =
+        r.frontPassTime >= 0 ? static_cast<double>(r.d.time - r.frontPassTime) : std::nan("");
     return DiagnosticsWriter::Row(r.d) + "," + (std::isfinite(tf) ? fmt::format("{}", tf) : "nan");
 }
 
@@ -165,7 +170,8 @@ void LiveSession::Work() {
         std::string error;
         try {
             if (!session->Execute(line))
-                fmt::print(out, "quit: stop the server (Ctrl-C where it runs) to end the session\n");
+                fmt::print(out,
+                           "quit: stop the server (Ctrl-C where it runs) to end the session\n");
         } catch (const std::exception& e) {  // CommandError, and what escaped a command
             ok = false;
             error = e.what();
@@ -267,10 +273,9 @@ void LiveSession::Publish(bool all, CommandOutcome::State finished, const std::s
                   {"end", static_cast<double>(b.c->sim.time.end)},
                   {"particles", sim.Particles().Size()},
                   {"fluid", sim.NumFluid()},
-                  {"frontReferenceX",
-                   static_cast<double>(b.c->sim.diagnostics.frontReferenceX)},
-                  {"sediment", b.c->sim.sediment.model != SettlingModelKind::None ||
-                                   sim.SuspendedVolume() > 0},
+                  {"frontReferenceX", static_cast<double>(b.c->sim.diagnostics.frontReferenceX)},
+                  {"sediment",
+                   b.c->sim.sediment.model != SettlingModelKind::None || sim.SuspendedVolume() > 0},
                   {"hash", nullptr}};
         // Hashes after a command; during a run the running branch's is not known.
         if (all) hashes[b.name] = HashText(sim.StateHash());
@@ -415,8 +420,7 @@ std::string LiveSession::Rows(const std::string& branch, std::size_t from) {
         throw Refused(404, fmt::format("no branch '{}'", branch));
     }
     std::string text = it->second.header + "\n";
-    for (std::size_t k = from; k < it->second.lines.size(); ++k)
-        text += it->second.lines[k] + "\n";
+    for (std::size_t k = from; k < it->second.lines.size(); ++k) text += it->second.lines[k] + "\n";
     return text;
 }
 
@@ -441,14 +445,15 @@ std::uint64_t LiveSession::Submit(const std::string& line) {
     {
         std::lock_guard lock(m);
         if (queue.size() >= opt.maxQueued)
-            throw Refused(429, fmt::format("{} commands are waiting already; pause, or wait",
-                                           queue.size()));
+            throw Refused(
+                429, fmt::format("{} commands are waiting already; pause, or wait", queue.size()));
         auto c = std::make_shared<CommandOutcome>();
         c->id = id = nextId++;
         c->line = line;
         queue.push_back(c);
         history.push_back(c);
-        while (history.size() > HistoryLength && history.front()->state != CommandOutcome::State::Queued)
+        while (history.size() > HistoryLength &&
+               history.front()->state != CommandOutcome::State::Queued)
             history.pop_front();
         ++version;
     }

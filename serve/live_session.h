@@ -66,9 +66,9 @@ class LiveSession final : public Source {
         std::uint64_t epoch = 0;  ///< grows when rows other than appended ones change
     };
 
-    void Work();             ///< the session's thread
-    void Stepped();          ///< after every step of a run (SessionOptions::stepped)
-    void TakeMoment();       ///< copies the current branch's particles (session thread)
+    void Work();        ///< the session's thread
+    void Stepped();     ///< after every step of a run (SessionOptions::stepped)
+    void TakeMoment();  ///< copies the current branch's particles (session thread)
     /// Hands the branches (all, or the current one) that stand at a frame time to the
     /// recorder (session thread).
     void RecordFrames(bool all);

@@ -131,7 +131,8 @@ void EncodeFrames(const std::string& framesDir, const std::string& path, double 
     for (const auto& [k, file] : files) {
         const render::Image img = render::ReadPng(file.string());
         // A frame of another size (output.frame_size set on the way) cannot join the movie.
-        if (img.width == render::EvenSize(first.width) && img.height == render::EvenSize(first.height))
+        if (img.width == render::EvenSize(first.width) &&
+            img.height == render::EvenSize(first.height))
             writer.Add(img);
     }
     writer.Close();

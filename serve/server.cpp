@@ -80,9 +80,8 @@ struct Server::RateLimiter {
         if (fresh) {
             b.tokens = burst;
         } else {
-            b.tokens = std::min(burst, b.tokens + rate * std::chrono::duration<double>(
-                                                              now - b.last)
-                                                              .count());
+            b.tokens = std::min(
+                burst, b.tokens + rate * std::chrono::duration<double>(now - b.last).count());
         }
         b.last = now;
         if (buckets.size() > 4096) buckets.clear();  // bounded memory
@@ -127,7 +126,8 @@ std::vector<double> List(const std::string& text, std::size_t count, const char*
         }
     }
     if (v.size() != count)
-        throw std::invalid_argument(fmt::format("{}: expected {} numbers, got '{}'", name, count, text));
+        throw std::invalid_argument(
+            fmt::format("{}: expected {} numbers, got '{}'", name, count, text));
     return v;
 }
 
@@ -153,7 +153,9 @@ std::string DepositCsv(const Moment& mo) {
 }  // namespace
 
 Server::Server(Source& s, ServerOptions o)
-    : source(s), opt(std::move(o)), http(std::make_unique<httplib::Server>()),
+    : source(s),
+      opt(std::move(o)),
+      http(std::make_unique<httplib::Server>()),
       limiter(std::make_unique<RateLimiter>(opt.requestsPerSecond, opt.burst)) {
     {
         std::ifstream in(opt.chartJs, std::ios::binary);
@@ -219,18 +221,18 @@ void Server::Routes() {
         }
         return httplib::Server::HandlerResponse::Unhandled;
     });
-    h.set_exception_handler([](const httplib::Request&, httplib::Response& res,
-                               std::exception_ptr ep) {
-        try {
-            std::rethrow_exception(ep);
-        } catch (const Refused& e) {
-            Error(res, e.status, e.what());
-        } catch (const std::invalid_argument& e) {
-            Error(res, 400, e.what());
-        } catch (const std::exception& e) {
-            Error(res, 500, e.what());
-        }
-    });
+    h.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+            try {
+                std::rethrow_exception(ep);
+            } catch (const Refused& e) {
+                Error(res, e.status, e.what());
+            } catch (const std::invalid_argument& e) {
+                Error(res, 400, e.what());
+            } catch (const std::exception& e) {
+                Error(res, 500, e.what());
+            }
+        });
 
     const auto asset = [&h](const char* path, const char* text, const char* type) {
         h.Get(path, [text, type](const httplib::Request&, httplib::Response& res) {
@@ -295,7 +297,8 @@ void Server::Routes() {
         const render::FrameGeometry& g = fr.geometry;
         if (!g.plots.empty()) {
             const render::PlotArea& a = g.plots.front();
-            res.set_header("X-Nigori-Plot", fmt::format("{},{},{},{}", a.x, a.y, a.width, a.height));
+            res.set_header("X-Nigori-Plot",
+                           fmt::format("{},{},{},{}", a.x, a.y, a.width, a.height));
         }
         res.set_header("X-Nigori-View",
                        fmt::format("{},{},{},{}", g.view.x0, g.view.x1, g.view.y0, g.view.y1));
@@ -310,8 +313,8 @@ void Server::Routes() {
         res.set_header("Cache-Control", "no-store");
         if (req.has_param("download")) {
             res.set_header("Content-Disposition",
-                           fmt::format("attachment; filename=\"{}_{}_{}.png\"", mo->branch,
-                                       f.field, mo->step));
+                           fmt::format("attachment; filename=\"{}_{}_{}.png\"", mo->branch, f.field,
+                                       mo->step));
         }
         res.set_content(fr.png, "image/png");
     });
@@ -323,15 +326,14 @@ void Server::Routes() {
         const std::string file = source.Movie(branch, fps);
         std::ifstream in(file, std::ios::binary);
         std::string bytes((std::istreambuf_iterator<char>(in)), {});
-        res.set_header("Content-Disposition",
-                       fmt::format("attachment; filename=\"{}\"", fs::path(file).filename().string()));
+        res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"",
+                                                          fs::path(file).filename().string()));
         res.set_content(bytes, "video/mp4");
     });
 
     h.Post("/api/command", [this](const httplib::Request& req, httplib::Response& res) {
         if (req.body.size() > 4096) throw Refused(413, "a command line has at most 4096 bytes");
-        if (req.body.find('\n') != std::string::npos &&
-            req.body.find('\n') + 1 != req.body.size())
+        if (req.body.find('\n') != std::string::npos && req.body.find('\n') + 1 != req.body.size())
             throw std::invalid_argument("one command line per request");
         const std::uint64_t id = source.Submit(req.body);
         json out = {{"id", id}};
@@ -385,7 +387,7 @@ void Server::Routes() {
             std::string bytes((std::istreambuf_iterator<char>(in)), {});
             const std::string ext = fs::path(file).extension().string();
             const std::map<std::string, std::string> types = {
-                {".png", "image/png"}, {".mp4", "video/mp4"},   {".csv", "text/csv"},
+                {".png", "image/png"},   {".mp4", "video/mp4"},  {".csv", "text/csv"},
                 {".toml", "text/plain"}, {".log", "text/plain"}, {".xmf", "text/xml"}};
             const auto t = types.find(ext);
             res.set_content(bytes, t != types.end() ? t->second : "application/octet-stream");

@@ -26,9 +26,9 @@ namespace nigori::serve {
 
 struct ServerOptions {
     std::string bind = "127.0.0.1";
-    int port = 8765;             ///< 0: any free port (Port() says which)
-    std::string token;           ///< required on every request when not empty
-    std::vector<std::string> roots;  ///< run directories whose files /files/ serves
+    int port = 8765;                  ///< 0: any free port (Port() says which)
+    std::string token;                ///< required on every request when not empty
+    std::vector<std::string> roots;   ///< run directories whose files /files/ serves
     std::size_t maxBody = 64 * 1024;  ///< bytes of a request body
     double requestsPerSecond = 60;    ///< per client address, sustained
     double burst = 240;               ///< requests a client may make at once

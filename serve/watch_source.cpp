@@ -1,6 +1,7 @@
 #include "serve/watch_source.h"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,6 @@
 #include "run/render_source.h"
 #include "run/run_directory.h"
 #include "serve/recorder.h"
-#include <unistd.h>
 
 namespace nigori::serve {
 
@@ -52,10 +52,11 @@ WatchSource::~WatchSource() {
 }
 
 std::string WatchSource::Movie(const std::string& branch, double fps) {
-    if (!branch.empty() && branch != name) throw Refused(404, fmt::format("no branch '{}'", branch));
+    if (!branch.empty() && branch != name)
+        throw Refused(404, fmt::format("no branch '{}'", branch));
     std::lock_guard lock(movieMutex);  // one movie at a time
-    movieFile = (fs::temp_directory_path() / fmt::format("nigori-serve-watch-{}.mp4", getpid()))
-                    .string();
+    movieFile =
+        (fs::temp_directory_path() / fmt::format("nigori-serve-watch-{}.mp4", getpid())).string();
     EncodeFrames((fs::path(dir) / "frames").string(), movieFile, fps);
     return movieFile;
 }
@@ -212,7 +213,8 @@ std::uint64_t WatchSource::WaitForChange(std::uint64_t seen, std::chrono::millis
 
 std::string WatchSource::Rows(const std::string& branch, std::size_t from) {
     std::lock_guard lock(m);
-    if (!branch.empty() && branch != name) throw Refused(404, fmt::format("no branch '{}'", branch));
+    if (!branch.empty() && branch != name)
+        throw Refused(404, fmt::format("no branch '{}'", branch));
     std::string text = header + "\n";
     for (std::size_t k = from; k < lines.size(); ++k) text += lines[k] + "\n";
     return text;

@@ -82,9 +82,9 @@ struct SessionOptions {
 /// commands, or inside SessionOptions::stepped.
 struct BranchView {
     std::string name;
-    std::string origin;          ///< where it came from (a case, a checkpoint file, a branch)
-    std::string fromBranch;      ///< the branch it was made from; "" for a loaded one
-    std::string fromCheckpoint;  ///< the in-session checkpoint it was made from; "" if none
+    std::string origin;              ///< where it came from (a case, a checkpoint file, a branch)
+    std::string fromBranch;          ///< the branch it was made from; "" for a loaded one
+    std::string fromCheckpoint;      ///< the in-session checkpoint it was made from; "" if none
     std::vector<KeyChange> changes;  ///< settings changed against its source
     bool current = false;
     const Case* c = nullptr;

@@ -22,7 +22,7 @@ struct Session::Branch {
     std::string name;
     Case c;
     std::unique_ptr<Simulation> sim;
-    std::string origin;  ///< where it came from, for branches and run.log
+    std::string origin;              ///< where it came from, for branches and run.log
     std::string fromBranch;          ///< the branch it was made from ("" for a load)
     std::string fromCheckpoint;      ///< the in-session checkpoint it was made from
     std::vector<KeyChange> changes;  ///< settings changed against its source

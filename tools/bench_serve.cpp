@@ -65,15 +65,21 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
     while (Now(live).step < 3) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     fmt::print("{} fluid particles; phases of {} s, frames {}x{} at {} per second\n",
                Now(live).fluid, phaseSeconds, width, height, fps);
-    fmt::print("client: none; page (the same view: a frame is drawn anew when the state has "
-               "stepped, else the last one is sent again); panning (a new view every frame)\n");
+    fmt::print(
+        "client: none; page (the same view: a frame is drawn anew when the state has "
+        "stepped, else the last one is sent again); panning (a new view every frame); "
+        "state (/api/state only, at the same rate). Each client phase lies between two "
+        "without one, and is compared with their mean (the step's cost drifts as the "
+        "flow evolves)\n");
     fmt::print("{:>5} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>8} {:>8}\n", "phase", "client",
                "steps/s", "fps", "drawn/s", "draw ms", "png ms", "copy ms", "trip ms");
-    const char* kinds[3] = {"none", "page", "panning"};
-    double rate[3] = {0, 0, 0};
-    int phases[3] = {0, 0, 0};
-    for (int r = 0; r < 3 * rounds; ++r) {
-        const int kind = r % 3;
+    const char* kinds[4] = {"none", "page", "panning", "state"};
+    double cost[4] = {0, 0, 0, 0};
+    int phases[4] = {0, 0, 0, 0};
+    double previousNone = -1, pending = -1;
+    int pendingKind = 0;
+    for (int r = 0; r < 6 * rounds + 1; ++r) {
+        const int kind = r % 2 == 0 ? 0 : 1 + (r / 2) % 3;
         std::atomic<bool> done{false};
         int frames = 0, drawn = 0;
         double drawMs = 0, pngMs = 0, tripMs = 0;
@@ -86,18 +92,22 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
                 for (int k = 0; !done; ++k) {
                     // The dam-break tank, shifted by a millimetre a frame when panning.
                     const double dx = kind == 2 ? 1e-3 * (k % 50) : 0;
-                    const std::string path = fmt::format(
-                        "/api/frame.png?w={}&h={}&field=velocity&view={},{},-0.02,0.46", width,
-                        height, -0.02 + dx, 0.604 + dx);
+                    const std::string path =
+                        kind == 3 ? std::string("/api/state")
+                                  : fmt::format(
+                                        "/api/frame.png?w={}&h={}&field=velocity&view={},"
+                                        "{},-0.02,0.46",
+                                        width, height, -0.02 + dx, 0.604 + dx);
                     const auto t0 = Clock::now();
                     const auto res = c.Get(path.c_str());
                     const auto t1 = Clock::now();
                     if (res && res->status == 200) {
                         ++frames;
                         tripMs += 1e3 * Seconds(t0, t1);
-                        if (res->get_header_value("X-Nigori-Cached") == "0") {
+                        if (kind != 3 && res->get_header_value("X-Nigori-Cached") == "0") {
                             ++drawn;
-                            drawMs += 1e3 * std::stod(res->get_header_value("X-Nigori-Draw-Seconds"));
+                            drawMs +=
+                                1e3 * std::stod(res->get_header_value("X-Nigori-Draw-Seconds"));
                             pngMs += 1e3 * std::stod(res->get_header_value("X-Nigori-Png-Seconds"));
                         }
                     }
@@ -106,17 +116,44 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
                 }
             });
         }
-        const Progress p0 = Now(live);
+        // The rate from the moments steps end (the state is polled every 20 ms), so a phase
+        // of 25 steps is not off by a step's share.
         const auto t0 = Clock::now();
-        std::this_thread::sleep_for(std::chrono::duration<double>(phaseSeconds));
-        const Progress p1 = Now(live);
+        Progress p1 = Now(live);
+        std::int64_t firstStep = -1, lastStep = -1, seen = p1.step;
+        Clock::time_point firstAt{}, lastAt{};
+        while (Seconds(t0, Clock::now()) < phaseSeconds) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            p1 = Now(live);
+            if (p1.step != seen) {
+                seen = p1.step;
+                if (firstStep < 0) {
+                    firstStep = seen;
+                    firstAt = Clock::now();
+                }
+                lastStep = seen;
+                lastAt = Clock::now();
+            }
+        }
         const auto t1 = Clock::now();
         done = true;
         if (viewer.joinable()) viewer.join();
         const double span = Seconds(t0, t1);
-        const double stepsPerSecond = static_cast<double>(p1.step - p0.step) / span;
-        rate[kind] += stepsPerSecond;
-        ++phases[kind];
+        const double stepsPerSecond =
+            lastStep > firstStep
+                ? static_cast<double>(lastStep - firstStep) / Seconds(firstAt, lastAt)
+                : 0.0;
+        if (kind == 0) {
+            if (pending >= 0 && previousNone > 0) {
+                cost[pendingKind] += 1 - pending / (0.5 * (previousNone + stepsPerSecond));
+                ++phases[pendingKind];
+            }
+            previousNone = stepsPerSecond;
+            pending = -1;
+        } else {
+            pending = stepsPerSecond;
+            pendingKind = kind;
+        }
         fmt::print("{:>5} {:>8} {:>9.3f} {:>7.2f} {:>7.2f} {:>8.1f} {:>7.1f} {:>8.2f} {:>8.1f}\n",
                    r + 1, kinds[kind], stepsPerSecond, frames / span, drawn / span,
                    drawn ? drawMs / drawn : 0.0, drawn ? pngMs / drawn : 0.0,
@@ -126,12 +163,11 @@ int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& 
     live.Pause();
     server.Stop();
     serving.join();
-    const double without = rate[0] / phases[0];
-    for (int kind = 1; kind < 3; ++kind) {
-        const double with = rate[kind] / phases[kind];
-        fmt::print("{}: {:.3f} steps/s against {:.3f} without a client: the view costs {:.1f} % "
-                   "of the stepping rate\n",
-                   kinds[kind], with, without, 100 * (1 - with / without));
+    for (int kind = 1; kind < 4; ++kind) {
+        fmt::print(
+            "{}: costs {:.1f} % of the stepping rate (mean of {} phases against the "
+            "phases around them)\n",
+            kinds[kind], 100 * cost[kind] / std::max(1, phases[kind]), phases[kind]);
     }
     return 0;
 }

@@ -11,7 +11,6 @@ namespace nigori::bench {
 /// ratio, and the cost of a frame by stage (the copy of the particles on the session's thread,
 /// drawing and PNG on the frame thread, the round trip). Returns the exit status.
 int ServeBenchmark(const std::string& casePath, const std::vector<std::string>& sets, int columns,
-                   double phaseSeconds, int rounds, int width, int height, double fps,
-                   int threads);
+                   double phaseSeconds, int rounds, int width, int height, double fps, int threads);
 
 }  // namespace nigori::bench

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <pthread.h>
 #include <signal.h>
-
 #include <unistd.h>
 
 #include <cstdio>
@@ -114,7 +113,8 @@ int RunServeCommand(const ServeArgs& a) {
     try {
         if (a.watch) {
             if (!a.overrides.empty()) {
-                std::fprintf(stderr, "error: --watch reads a run as it is; --set cannot change it\n");
+                std::fprintf(stderr,
+                             "error: --watch reads a run as it is; --set cannot change it\n");
                 return 1;
             }
             source = std::make_unique<serve::WatchSource>(a.source);

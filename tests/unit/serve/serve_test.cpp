@@ -199,6 +199,21 @@ TEST_F(Serve, BadRequestsAreRefusedAndTheSessionGoesOn) {
     EXPECT_EQ(BranchOf(State(c), "main")["step"], 2);
 }
 
+TEST_F(Serve, RequestsBeyondTheRateAreRefused) {
+    serve::LiveSession live(Options());
+    serve::ServerOptions o;
+    o.requestsPerSecond = 0.5;
+    o.burst = 5;
+    Running server(live, o);  // its start-up request takes one of the five
+    httplib::Client c = server.Client();
+    std::vector<int> status;
+    for (int k = 0; k < 6; ++k) status.push_back(c.Get("/api/state")->status);
+    EXPECT_EQ(status, (std::vector<int>{200, 200, 200, 200, 429, 429}));
+    std::this_thread::sleep_for(2100ms);  // one more is allowed after 2 s
+    EXPECT_EQ(c.Get("/api/state")->status, 200);
+    EXPECT_EQ(c.Get("/api/state")->status, 429);
+}
+
 TEST_F(Serve, ReadOnlyRefusesChanges) {
     serve::LiveOptions o = Options();
     o.readOnly = true;
@@ -262,8 +277,7 @@ TEST_F(Serve, BranchFromThePageEqualsNigoriBranch) {
     ASSERT_EQ(Command(c, "run until 0.05")["state"], "done");
     ASSERT_EQ(Command(c, "checkpoint " + ckpt.string())["state"], "done");
     // What the page's branch form sends: a string value quoted, from the checkpoint.
-    const json b = Command(
-        c, "branch m1 'sediment.model=\"model_1\"' --from " + ckpt.string());
+    const json b = Command(c, "branch m1 'sediment.model=\"model_1\"' --from " + ckpt.string());
     ASSERT_EQ(b["state"], "done") << b;
     ASSERT_EQ(Command(c, "switch m1")["state"], "done");
     ASSERT_EQ(Command(c, "run until 0.1")["state"], "done");
