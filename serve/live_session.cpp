@@ -28,22 +28,6 @@ constexpr std::size_t OutputLimit = 16 * 1024;
 /// Wall time between two publications during a run.
 constexpr auto PublishPeriod = std::chrono::milliseconds(100);
 
-const char* StateName(CommandOutcome::State s) {
-    switch (s) {
-        case CommandOutcome::State::Queued:
-            return "queued";
-        case CommandOutcome::State::Running:
-            return "running";
-        case CommandOutcome::State::Done:
-            return "done";
-        case CommandOutcome::State::Failed:
-            return "failed";
-        case CommandOutcome::State::Dropped:
-            return "dropped";
-    }
-    return "";
-}
-
 /// One word of a command line, quoted for SplitWords where it needs it.
 std::string Quoted(const std::string& word) {
     if (!word.empty() && word.find_first_of(" \t'\"#") == std::string::npos) return word;

@@ -341,8 +341,7 @@ void Server::Routes() {
         if (wait > 0) {
             const CommandOutcome c = source.Wait(
                 id, std::chrono::milliseconds(static_cast<long>(1000 * std::min(wait, 600.0))));
-            static const char* names[] = {"queued", "running", "done", "failed", "dropped"};
-            out["state"] = names[static_cast<int>(c.state)];
+            out["state"] = StateName(c.state);
             out["output"] = c.output;
         }
         res.set_content(out.dump(), "application/json");

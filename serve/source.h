@@ -43,6 +43,23 @@ struct CommandOutcome {
     std::string output;  ///< what it printed (the error message last when it failed)
 };
 
+/// "queued", "running", "done", "failed", "dropped" (the page's and the API's word).
+inline const char* StateName(CommandOutcome::State s) {
+    switch (s) {
+        case CommandOutcome::State::Queued:
+            return "queued";
+        case CommandOutcome::State::Running:
+            return "running";
+        case CommandOutcome::State::Done:
+            return "done";
+        case CommandOutcome::State::Failed:
+            return "failed";
+        case CommandOutcome::State::Dropped:
+            return "dropped";
+    }
+    return "";
+}
+
 class Source {
   public:
     virtual ~Source() = default;
