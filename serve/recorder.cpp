@@ -50,7 +50,7 @@ void FrameRecorder::Work() {
     std::unique_lock lock(m);
     while (true) {
         wake.wait(lock, [&] { return stop || !jobs.empty(); });
-        if (jobs.empty()) break;  // stop, with nothing left to draw
+        if (stop) break;  // the frames still waiting are dropped: the server stops
         Job job = std::move(jobs.front());
         jobs.pop_front();
         busy = true;

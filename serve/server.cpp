@@ -1,5 +1,6 @@
 #include "serve/server.h"
 
+#include <arpa/inet.h>
 #include <fmt/format.h>
 #include <httplib.h>
 #include <sys/stat.h>
@@ -25,7 +26,21 @@ using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 bool IsLoopback(const std::string& a) {
-    return a == "localhost" || a == "::1" || a.rfind("127.", 0) == 0;
+    if (a == "localhost" || a == "::1") return true;
+    in_addr v4{};
+    return inet_pton(AF_INET, a.c_str(), &v4) == 1 && (ntohl(v4.s_addr) >> 24) == 127;
+}
+
+bool LoopbackHost(const std::string& host) {
+    if (host.empty()) return true;  // HTTP/1.0 clients send none
+    std::string name = host;
+    if (name.front() == '[') {  // [::1]:8765
+        const std::size_t close = name.find(']');
+        name = close == std::string::npos ? name : name.substr(1, close - 1);
+    } else if (const std::size_t colon = name.rfind(':'); colon != std::string::npos) {
+        name = name.substr(0, colon);
+    }
+    return IsLoopback(name);
 }
 
 std::string NewToken() {
@@ -205,6 +220,18 @@ void Server::Routes() {
             Error(res, 429, "too many requests; slow down");
             return httplib::Server::HandlerResponse::Handled;
         }
+        // Another site's page in the user's browser must not drive the server: a POST needs
+        // the page's header (a cross-site request cannot send it without a preflight, which is
+        // never answered), and the Host must be the server's own name (DNS rebinding).
+        if (req.method == "POST" && req.get_header_value("X-Nigori-Request") != "1") {
+            Error(res, 403, "a cross-site request is refused: send the header X-Nigori-Request: 1");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        if (opt.token.empty() && !LoopbackHost(req.get_header_value("Host"))) {
+            Error(res, 403,
+                  "the Host header names no loopback address: open http://127.0.0.1:PORT/");
+            return httplib::Server::HandlerResponse::Handled;
+        }
         if (!opt.token.empty()) {
             std::string given = req.get_param_value("token");
             const std::string auth = req.get_header_value("Authorization");
@@ -271,10 +298,11 @@ void Server::Routes() {
     });
     h.Get("/api/frame.png", [this](const httplib::Request& req, httplib::Response& res) {
         render::FrameOptions f;
-        f.width = static_cast<int>(Param(req, "w", 960));
-        f.height = static_cast<int>(Param(req, "h", 0));
-        if (f.width < 16 || f.width > 4096 || f.height < 0 || f.height > 4096)
+        const double w = Param(req, "w", 960), hh = Param(req, "h", 0);
+        if (!(w >= 16 && w <= 4096 && (hh == 0 || (hh >= 16 && hh <= 4096))))
             throw std::invalid_argument("w and h: 16 to 4096 pixels (h 0: the view's aspect)");
+        f.width = static_cast<int>(w);
+        f.height = static_cast<int>(hh);
         if (req.has_param("field")) f.field = req.get_param_value("field");
         if (req.has_param("colormap")) f.colormap = req.get_param_value("colormap");
         if (req.has_param("style")) f.style = render::ParseFrameStyle(req.get_param_value("style"));

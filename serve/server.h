@@ -3,11 +3,13 @@
 /// over a Source, frames as PNG, and server-sent events that tell the page when the state
 /// changed. The routes and their answers are listed in docs/serve.md.
 ///
-/// Security: it binds 127.0.0.1 unless told otherwise; on any other address every request must
-/// carry the token (header `Authorization: Bearer TOKEN` or `?token=TOKEN`), else 401. It
-/// serves only its own assets and files below the source's run directories (no `..`, no
-/// encoded separators, no symbolic links). Request bodies are bounded (413), each client
-/// address is rate-limited (429), and at most a bounded number of event streams are open.
+/// Security: a POST must carry `X-Nigori-Request: 1` (so another site's page in the user's
+/// browser cannot send commands), and without a token the Host header must name a loopback
+/// address (DNS rebinding). It binds 127.0.0.1 unless told otherwise; on any other address every
+/// request must carry the token (header `Authorization: Bearer TOKEN` or `?token=TOKEN`), else 401.
+/// It serves only its own assets and files below the source's run directories (no `..`, no encoded
+/// separators, no symbolic links). Request bodies are bounded (413), each client address is
+/// rate-limited (429), and at most a bounded number of event streams are open.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -39,6 +41,10 @@ struct ServerOptions {
 
 /// Whether an address is a loopback one (127.0.0.0/8, ::1, localhost): no token needed.
 bool IsLoopback(const std::string& address);
+
+/// Whether a Host header ("127.0.0.1:8765", "localhost", "[::1]:80") names a loopback address;
+/// an empty one does too.
+bool LoopbackHost(const std::string& host);
 
 /// A random token of 32 hex digits (std::random_device).
 std::string NewToken();

@@ -1,6 +1,7 @@
 #include "serve/watch_source.h"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -91,10 +92,19 @@ bool WatchSource::Poll() {
             offset = readOffset;
             head = header;
         }
-        if (in) {
+        struct stat st {};
+        const bool there = stat((fs::path(dir) / "diagnostics.csv").c_str(), &st) == 0;
+        if (in && there) {
             in.seekg(0, std::ios::end);
             const std::size_t size = static_cast<std::size_t>(in.tellg());
-            if (size < offset) {  // rewritten (a resume keeps the rows up to its checkpoint)
+            bool replaced = false;
+            {
+                std::lock_guard lock(m);
+                replaced = inode != 0 && inode != st.st_ino;
+                inode = st.st_ino;
+            }
+            if (size < offset || replaced) {  // rewritten (a resume keeps the rows up to its
+                                              // checkpoint, in a new file renamed over it)
                 offset = 0;
                 head.clear();
                 std::lock_guard lock(m);

@@ -48,6 +48,7 @@ class WatchSource final : public Source {
     std::string header;
     std::vector<std::string> lines;
     std::size_t readOffset = 0;  ///< bytes of diagnostics.csv read
+    unsigned long inode = 0;     ///< of the diagnostics.csv read (a resume renames a new one in)
     std::string snapshotPath;
     std::shared_ptr<const Moment> moment;
     std::string state;

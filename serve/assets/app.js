@@ -27,7 +27,7 @@ let depositAt = 0;
 
 /** Sends a command line; with wait (s) the answer carries its outcome and output. */
 async function command(line, wait = 0) {
-  const r = await fetch(api('/api/command', wait ? { wait } : {}), { method: 'POST', body: line });
+  const r = await fetch(api('/api/command', wait ? { wait } : {}), { method: 'POST', body: line, headers: { 'X-Nigori-Request': '1' } });
   const answer = await r.json().catch(() => ({ error: r.statusText }));
   if (!r.ok) throw new Error(answer.error || r.statusText);
   return answer;
@@ -460,7 +460,7 @@ async function makeBranch() {
 
 function setupControls() {
   $('runButton').onclick = () => run('run until ' + $('runUntil').value);
-  $('pauseButton').onclick = () => fetch(api('/api/pause'), { method: 'POST' });
+  $('pauseButton').onclick = () => fetch(api('/api/pause'), { method: 'POST', headers: { 'X-Nigori-Request': '1' } });
   $('stepButton').onclick = () => run('step ' + $('stepCount').value);
   $('checkpointButton').onclick = () => run('checkpoint ' + word($('checkpointName').value.trim())
     .replace(/^''$/, ''));

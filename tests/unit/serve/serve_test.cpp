@@ -60,6 +60,7 @@ class Running {
     httplib::Client Client() const {
         httplib::Client c("127.0.0.1", server->Port());
         c.set_read_timeout(120, 0);
+        c.set_default_headers({{"X-Nigori-Request", "1"}});  // as the page sends it
         return c;
     }
     int Port() const { return server->Port(); }
@@ -102,7 +103,7 @@ int OpenStream(int port) {
         close(fd);
         return -1;
     }
-    const std::string req = "GET /api/events HTTP/1.1\r\nHost: x\r\n\r\n";
+    const std::string req = "GET /api/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
     EXPECT_EQ(write(fd, req.data(), req.size()), static_cast<ssize_t>(req.size()));
     return fd;
 }
@@ -197,6 +198,24 @@ TEST_F(Serve, BadRequestsAreRefusedAndTheSessionGoesOn) {
     EXPECT_NE(bad["output"].get<std::string>().find("time.cfl"), std::string::npos) << bad;
     EXPECT_EQ(Command(c, "step 2")["state"], "done");
     EXPECT_EQ(BranchOf(State(c), "main")["step"], 2);
+}
+
+TEST_F(Serve, CrossSiteRequestsAreRefused) {
+    serve::LiveSession live(Options());
+    Running server(live);
+    httplib::Client bare("127.0.0.1", server.Port());  // no X-Nigori-Request header
+    EXPECT_EQ(bare.Post("/api/command", "step 1", "text/plain")->status, 403);
+    EXPECT_EQ(bare.Post("/api/pause", "", "text/plain")->status, 403);
+    EXPECT_EQ(bare.Get("/api/state")->status, 200);
+    // DNS rebinding: a page of evil.example that resolves to 127.0.0.1.
+    EXPECT_EQ(bare.Get("/api/state", {{"Host", "evil.example:8765"}})->status, 403);
+    EXPECT_EQ(bare.Get("/api/state", {{"Host", "localhost:8765"}})->status, 200);
+    EXPECT_TRUE(serve::LoopbackHost("[::1]:8765"));
+    EXPECT_TRUE(serve::LoopbackHost("127.0.0.1"));
+    EXPECT_FALSE(serve::LoopbackHost("127.0.0.1.evil.example"));
+    EXPECT_FALSE(serve::LoopbackHost("10.0.0.1:80"));
+    std::uint64_t v = 0;
+    EXPECT_EQ(BranchOf(json::parse(live.State(v)), "main")["step"], 0);
 }
 
 TEST_F(Serve, RequestsBeyondTheRateAreRefused) {
@@ -310,12 +329,21 @@ TEST_F(Serve, StalledAndVanishedClientsNeverHoldUpTheSimulation) {
     // Three streams that never read, and many that read a little and vanish.
     std::vector<int> stalled;
     for (int k = 0; k < 3; ++k) stalled.push_back(OpenStream(server.Port()));
-    for (int k = 0; k < 12; ++k) {
-        const int fd = OpenStream(server.Port());
-        ASSERT_GE(fd, 0);
-        char buf[256];
-        EXPECT_GT(read(fd, buf, sizeof buf), 0);  // the headers and the first state
-        close(fd);
+    // Four vanish one after another, each after its first state; the bound is four streams, so
+    // each can open only once the one before it is let go (at that stream's next write).
+    for (int k = 0; k < 4; ++k) {
+        bool opened = false;
+        for (int attempt = 0; attempt < 50 && !opened; ++attempt) {
+            const int fd = OpenStream(server.Port());
+            ASSERT_GE(fd, 0);
+            char buf[256];
+            const ssize_t got = read(fd, buf, sizeof buf);  // the headers and the first state
+            opened = got > 0 && std::string(buf, static_cast<std::size_t>(got)).find("200 OK") !=
+                                    std::string::npos;
+            close(fd);
+            if (!opened) std::this_thread::sleep_for(100ms);  // 503: all four are taken
+        }
+        EXPECT_TRUE(opened) << "stream " << k;
     }
     httplib::Client c = server.Client();
     const auto t0 = std::chrono::steady_clock::now();
