@@ -297,7 +297,7 @@ void LiveSession::Publish(bool all, CommandOutcome::State finished, const std::s
                              {"description", v.description}});
             }
         }
-        keysText = k.dump();
+        keysText = Dump(k);
     }
     if (all) {
         // A branch's plots start where its source's rows leave off: the rows of the branch it
@@ -335,6 +335,8 @@ void LiveSession::Publish(bool all, CommandOutcome::State finished, const std::s
             it = fresh.count(it->first) ? std::next(it) : rows.erase(it);
         for (auto& [name, f] : fresh) {
             BranchRows& r = rows[name];
+            for (const shell::BranchView& b : views)
+                if (b.name == name) r.consumed = b.rows->size();
             if (r.header != f.first || r.lines != f.second) {
                 const bool appended = r.header == f.first && r.lines.size() <= f.second.size() &&
                                       std::equal(r.lines.begin(), r.lines.end(), f.second.begin());
@@ -348,8 +350,11 @@ void LiveSession::Publish(bool all, CommandOutcome::State finished, const std::s
             if (!b.current) continue;
             BranchRows& r = rows[b.name];
             if (r.header.empty() && !b.rows->empty()) r.header = HeaderOf(b.rows->back());
-            for (std::size_t k = r.lines.size(); k < b.rows->size(); ++k)
+            // The rows since the last publication (lines may hold the source's rows too).
+            if (r.consumed > b.rows->size()) r.consumed = 0;
+            for (std::size_t k = r.consumed; k < b.rows->size(); ++k)
                 if (HeaderOf((*b.rows)[k]) == r.header) r.lines.push_back(LineOf((*b.rows)[k]));
+            r.consumed = b.rows->size();
         }
     }
     currentBranch = current;
@@ -359,11 +364,15 @@ void LiveSession::Publish(bool all, CommandOutcome::State finished, const std::s
         b["rowsEpoch"] = r != rows.end() ? r->second.epoch : 0;
     }
     json console = json::array();
-    for (const auto& c : history) {
-        console.push_back({{"id", c->id},
-                           {"line", c->line},
-                           {"state", StateName(c->state)},
-                           {"output", c->output}});
+    // The last commands with the end of their output: at most 40 of them, 2 KiB each, so a
+    // state stays small for every stream.
+    const std::size_t skip = history.size() > 40 ? history.size() - 40 : 0;
+    for (std::size_t k = skip; k < history.size(); ++k) {
+        const auto& c = history[k];
+        std::string output = c->output;
+        if (output.size() > 2048) output = "...\n" + output.substr(output.size() - 2044);
+        console.push_back(
+            {{"id", c->id}, {"line", c->line}, {"state", StateName(c->state)}, {"output", output}});
     }
     ++version;
     json s = {{"mode", "live"},
@@ -378,7 +387,7 @@ void LiveSession::Publish(bool all, CommandOutcome::State finished, const std::s
               {"fields", render::DrawableFields()},
               {"colormaps", render::Colormap::Names()},
               {"momentCopyMs", momentCopyMs}};
-    state = s.dump();
+    state = Dump(s);
     if (all) keys = std::move(keysText);
     lastPublish = Clock::now();
     changed.notify_all();
@@ -458,6 +467,16 @@ void LiveSession::Pause() {
     changed.notify_all();
 }
 
+void LiveSession::Shutdown() {
+    {
+        std::lock_guard lock(m);
+        stop = true;
+        pause = true;
+    }
+    wake.notify_all();
+    changed.notify_all();
+}
+
 std::string LiveSession::Movie(const std::string& branch, double fps) {
     if (opt.recorder == nullptr) throw Refused(404, "this session draws no movie frames");
     std::string name = branch;
@@ -476,8 +495,8 @@ CommandOutcome LiveSession::Wait(std::uint64_t id, std::chrono::milliseconds tim
         if (h->id == id) c = h;
     if (!c) throw Refused(404, fmt::format("no command {} (or it is too old)", id));
     changed.wait_for(lock, timeout, [&] {
-        return c->state != CommandOutcome::State::Queued &&
-               c->state != CommandOutcome::State::Running;
+        return stop || (c->state != CommandOutcome::State::Queued &&
+                        c->state != CommandOutcome::State::Running);
     });
     return *c;
 }

@@ -55,6 +55,7 @@ class LiveSession final : public Source {
     std::string Keys() override;
     std::uint64_t Submit(const std::string& line) override;
     void Pause() override;
+    void Shutdown() override;
     std::string Movie(const std::string& branch, double fps) override;
 
     CommandOutcome Wait(std::uint64_t id, std::chrono::milliseconds timeout) override;
@@ -63,7 +64,8 @@ class LiveSession final : public Source {
     struct BranchRows {
         std::string header;
         std::vector<std::string> lines;
-        std::uint64_t epoch = 0;  ///< grows when rows other than appended ones change
+        std::uint64_t epoch = 0;   ///< grows when rows other than appended ones change
+        std::size_t consumed = 0;  ///< the branch's rows (RecordedRow) taken so far
     };
 
     void Work();        ///< the session's thread

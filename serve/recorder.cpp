@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 
 #include "io/frame_writer.h"
@@ -42,6 +43,7 @@ void FrameRecorder::Add(const Case& c, std::shared_ptr<const Moment> moment) {
             return;
         }
         jobs.push_back({c, std::move(moment)});
+        ++queued;
     }
     wake.notify_all();
 }
@@ -50,7 +52,12 @@ void FrameRecorder::Work() {
     std::unique_lock lock(m);
     while (true) {
         wake.wait(lock, [&] { return stop || !jobs.empty(); });
-        if (stop) break;  // the frames still waiting are dropped: the server stops
+        if (stop) {  // the frames still waiting are dropped: the server stops
+            finished += jobs.size();
+            jobs.clear();
+            idle.notify_all();
+            break;
+        }
         Job job = std::move(jobs.front());
         jobs.pop_front();
         busy = true;
@@ -79,22 +86,34 @@ void FrameRecorder::Work() {
             lock.lock();
         }
         busy = false;
+        ++finished;
         idle.notify_all();
     }
 }
 
 void FrameRecorder::Flush() {
     std::unique_lock lock(m);
-    idle.wait(lock, [&] { return jobs.empty() && !busy; });
+    const std::uint64_t ticket = queued;  // a running session goes on queueing frames
+    idle.wait(lock, [&] { return finished >= ticket || stop; });
 }
 
 std::string FrameRecorder::Movie(const std::string& branch, double fps) {
     Flush();
+    std::uint64_t n = 0;
+    {
+        std::lock_guard lock(m);
+        n = ++movies;
+    }
     const fs::path frames = fs::path(dir) / "frames" / branch;
-    const fs::path movie = fs::path(dir) / "movies" / (branch + ".mp4");
+    // Each request its own file: two at once must not write one movie while another reads it.
+    const fs::path movie = fs::path(dir) / "movies" / fmt::format("{}-{}.mp4", branch, n);
     fs::create_directories(movie.parent_path());
     EncodeFrames(frames.string(), movie.string(), fps);
-    return movie.string();
+    std::ifstream in(movie, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::error_code ec;
+    fs::remove(movie, ec);
+    return bytes;
 }
 
 int FrameRecorder::Drawn() const {

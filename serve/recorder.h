@@ -38,12 +38,12 @@ class FrameRecorder {
     /// from there (a restore).
     void Add(const Case& c, std::shared_ptr<const Moment> moment);
 
-    /// Waits for the queued frames, then encodes the branch's into a movie at fps; returns its
-    /// path. Throws Refused(404) when the branch has no frames, std::runtime_error when ffmpeg
-    /// fails.
+    /// Waits for the frames queued so far, then encodes the branch's into a movie at fps;
+    /// returns the MP4 file's bytes. Throws Refused(404) when the branch has no frames,
+    /// std::runtime_error when ffmpeg fails.
     std::string Movie(const std::string& branch, double fps);
 
-    /// Waits until every queued frame is drawn.
+    /// Waits until the frames queued before the call are drawn (or dropped at stop).
     void Flush();
 
     /// Frames drawn so far, dropped, and the wall time drawing took (s).
@@ -66,6 +66,8 @@ class FrameRecorder {
     std::deque<Job> jobs;
     bool busy = false, stop = false;
     int drawn = 0, dropped = 0;
+    std::uint64_t queued = 0, finished = 0;  ///< jobs ever queued, and ever done with
+    std::uint64_t movies = 0;                ///< movies made (each its own file)
     std::map<std::string, std::unique_ptr<FrameWriter>> writers;  ///< its thread only
     std::map<std::string, double> last;                           ///< its thread only
     std::thread worker;

@@ -90,6 +90,16 @@ struct Server::RateLimiter {
     bool Allow(const std::string& who) {
         std::lock_guard lock(m);
         const auto now = Clock::now();
+        if (buckets.size() >= 4096 && buckets.count(who) == 0) {
+            // Bounded memory: forget the buckets that have filled up again (idle clients).
+            for (auto it = buckets.begin(); it != buckets.end();) {
+                const double t =
+                    it->second.tokens +
+                    rate * std::chrono::duration<double>(now - it->second.last).count();
+                it = t >= burst ? buckets.erase(it) : std::next(it);
+            }
+            if (buckets.size() >= 4096) return false;  // that many busy clients: refuse more
+        }
         auto [it, fresh] = buckets.try_emplace(who);
         Bucket& b = it->second;
         if (fresh) {
@@ -99,7 +109,6 @@ struct Server::RateLimiter {
                 burst, b.tokens + rate * std::chrono::duration<double>(now - b.last).count());
         }
         b.last = now;
-        if (buckets.size() > 4096) buckets.clear();  // bounded memory
         if (b.tokens < 1) return false;
         b.tokens -= 1;
         return true;
@@ -110,7 +119,7 @@ namespace {
 
 void Error(httplib::Response& res, int status, const std::string& message) {
     res.status = status;
-    res.set_content(json({{"error", message}}).dump(), "application/json");
+    res.set_content(Dump(json({{"error", message}})), "application/json");
 }
 
 double Param(const httplib::Request& req, const char* name, double fallback) {
@@ -210,6 +219,7 @@ void Server::Serve() { http->listen_after_bind(); }
 
 void Server::Stop() {
     stopping = true;
+    source.Shutdown();  // a request waiting on the session lets go
     if (http) http->stop();
 }
 
@@ -236,6 +246,16 @@ void Server::Routes() {
             std::string given = req.get_param_value("token");
             const std::string auth = req.get_header_value("Authorization");
             if (auth.rfind("Bearer ", 0) == 0) given = auth.substr(7);
+            // Or the cookie the page got with the printed address, so that its own scripts and
+            // styles (relative URLs without the query) load too.
+            if (given.empty()) {
+                const std::string cookies = req.get_header_value("Cookie");
+                const std::size_t at = cookies.find("nigori_token=");
+                if (at != std::string::npos) {
+                    const std::size_t start = at + 13;
+                    given = cookies.substr(start, cookies.find(';', start) - start);
+                }
+            }
             // Compared in time independent of where they differ.
             unsigned diff = given.size() == opt.token.size() ? 0 : 1;
             for (std::size_t k = 0; k < given.size() && k < opt.token.size(); ++k)
@@ -245,19 +265,27 @@ void Server::Routes() {
                       "a token is needed: open the address nigori serve printed (?token=...)");
                 return httplib::Server::HandlerResponse::Handled;
             }
+            if (req.has_param("token"))
+                res.set_header("Set-Cookie",
+                               "nigori_token=" + opt.token + "; Path=/; HttpOnly; SameSite=Strict");
         }
         return httplib::Server::HandlerResponse::Unhandled;
     });
     h.set_exception_handler(
         [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
             try {
-                std::rethrow_exception(ep);
-            } catch (const Refused& e) {
-                Error(res, e.status, e.what());
-            } catch (const std::invalid_argument& e) {
-                Error(res, 400, e.what());
-            } catch (const std::exception& e) {
-                Error(res, 500, e.what());
+                try {
+                    std::rethrow_exception(ep);
+                } catch (const Refused& e) {
+                    Error(res, e.status, e.what());
+                } catch (const std::invalid_argument& e) {
+                    Error(res, 400, e.what());
+                } catch (const std::exception& e) {
+                    Error(res, 500, e.what());
+                }
+            } catch (...) {  // nothing may leave: httplib's thread would end the process
+                res.status = 500;
+                res.set_content("{\"error\": \"internal error\"}", "application/json");
             }
         });
 
@@ -285,7 +313,7 @@ void Server::Routes() {
     });
     h.Get("/api/rows", [this](const httplib::Request& req, httplib::Response& res) {
         const double from = Param(req, "from", 0);
-        if (from < 0 || from != std::floor(from))
+        if (!(from >= 0 && from <= 1e12) || from != std::floor(from))
             throw std::invalid_argument("from: a row number >= 0");
         res.set_header("Cache-Control", "no-store");
         res.set_content(source.Rows(req.get_param_value("branch"), static_cast<std::size_t>(from)),
@@ -310,6 +338,10 @@ void Server::Routes() {
             const auto v = List(req.get_param_value("view"), 4, "view");
             if (!(v[1] > v[0]) || !(v[3] > v[2]))
                 throw std::invalid_argument("view: x0 < x1 and y0 < y1");
+            for (const double x : v)
+                if (!(std::abs(x) <= 1e6)) throw std::invalid_argument("view: |x|, |y| <= 1e6 m");
+            if (!(v[1] - v[0] >= 1e-9 && v[3] - v[2] >= 1e-9))
+                throw std::invalid_argument("view: at least 1 nm wide and high");
             f.view = render::ViewBox{v[0], v[1], v[2], v[3]};
         }
         if (req.has_param("range")) {
@@ -351,11 +383,9 @@ void Server::Routes() {
         const double fps = Param(req, "fps", 10);
         if (!(fps >= 1 && fps <= 120)) throw std::invalid_argument("fps: 1 to 120");
         const std::string branch = req.get_param_value("branch");
-        const std::string file = source.Movie(branch, fps);
-        std::ifstream in(file, std::ios::binary);
-        std::string bytes((std::istreambuf_iterator<char>(in)), {});
-        res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"",
-                                                          fs::path(file).filename().string()));
+        const std::string bytes = source.Movie(branch, fps);
+        res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}.mp4\"",
+                                                          branch.empty() ? "movie" : branch));
         res.set_content(bytes, "video/mp4");
     });
 
@@ -363,16 +393,16 @@ void Server::Routes() {
         if (req.body.size() > 4096) throw Refused(413, "a command line has at most 4096 bytes");
         if (req.body.find('\n') != std::string::npos && req.body.find('\n') + 1 != req.body.size())
             throw std::invalid_argument("one command line per request");
+        const double wait = Param(req, "wait", 0);
         const std::uint64_t id = source.Submit(req.body);
         json out = {{"id", id}};
-        const double wait = Param(req, "wait", 0);
         if (wait > 0) {
             const CommandOutcome c = source.Wait(
                 id, std::chrono::milliseconds(static_cast<long>(1000 * std::min(wait, 600.0))));
             out["state"] = StateName(c.state);
             out["output"] = c.output;
         }
-        res.set_content(out.dump(), "application/json");
+        res.set_content(Dump(out), "application/json");
     });
     h.Post("/api/pause", [this](const httplib::Request&, httplib::Response& res) {
         source.Pause();

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,6 +43,12 @@ struct CommandOutcome {
     enum class State { Queued, Running, Done, Failed, Dropped } state = State::Queued;
     std::string output;  ///< what it printed (the error message last when it failed)
 };
+
+/// JSON text of j; bytes that are not UTF-8 (a client's, a file name's) become U+FFFD instead
+/// of an exception.
+inline std::string Dump(const nlohmann::json& j) {
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 /// "queued", "running", "done", "failed", "dropped" (the page's and the API's word).
 inline const char* StateName(CommandOutcome::State s) {
@@ -95,8 +102,11 @@ class Source {
     virtual CommandOutcome Wait(std::uint64_t id, std::chrono::milliseconds timeout) = 0;
 
     /// The movie of a branch ("" for the current one) at fps, encoded now from its frames;
-    /// returns the MP4 file's path. Throws Refused(404) when it has no frames.
+    /// returns the MP4 file's bytes. Throws Refused(404) when it has no frames.
     virtual std::string Movie(const std::string& branch, double fps) = 0;
+
+    /// The server stops: every wait ends now (and a running command after its step).
+    virtual void Shutdown() = 0;
 
     /// Stops a running command after its current step and drops the queued ones. Throws
     /// Refused(403) when read-only.

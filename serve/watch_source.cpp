@@ -48,18 +48,36 @@ WatchSource::~WatchSource() {
     wake.notify_all();
     changed.notify_all();
     worker.join();
-    std::error_code ec;
-    if (!movieFile.empty()) fs::remove(movieFile, ec);
 }
 
 std::string WatchSource::Movie(const std::string& branch, double fps) {
     if (!branch.empty() && branch != name)
         throw Refused(404, fmt::format("no branch '{}'", branch));
-    std::lock_guard lock(movieMutex);  // one movie at a time
-    movieFile =
-        (fs::temp_directory_path() / fmt::format("nigori-serve-watch-{}.mp4", getpid())).string();
-    EncodeFrames((fs::path(dir) / "frames").string(), movieFile, fps);
-    return movieFile;
+    // A temporary file of this request: nothing is written to the run directory.
+    const fs::path file =
+        fs::temp_directory_path() / fmt::format("nigori-serve-watch-{}-{}.mp4", getpid(), ++movies);
+    std::string bytes;
+    try {
+        EncodeFrames((fs::path(dir) / "frames").string(), file.string(), fps);
+        std::ifstream in(file, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    } catch (...) {
+        std::error_code ec;
+        fs::remove(file, ec);
+        throw;
+    }
+    std::error_code ec;
+    fs::remove(file, ec);
+    return bytes;
+}
+
+void WatchSource::Shutdown() {
+    {
+        std::lock_guard lock(m);
+        stop = true;
+    }
+    wake.notify_all();
+    changed.notify_all();
 }
 
 void WatchSource::Work() {
@@ -193,18 +211,17 @@ bool WatchSource::Poll() {
                        {"rows", lines.size()},
                        {"rowsEpoch", 0},
                        {"hash", nullptr}};
-        state = json({{"mode", "watch"},
-                      {"readOnly", true},
-                      {"version", version},
-                      {"current", name},
-                      {"running", nullptr},
-                      {"queued", 0},
-                      {"branches", json::array({branch})},
-                      {"checkpoints", checkpoints},
-                      {"console", json::array()},
-                      {"fields", render::DrawableFields()},
-                      {"colormaps", render::Colormap::Names()}})
-                    .dump();
+        state = Dump(json({{"mode", "watch"},
+                           {"readOnly", true},
+                           {"version", version},
+                           {"current", name},
+                           {"running", nullptr},
+                           {"queued", 0},
+                           {"branches", json::array({branch})},
+                           {"checkpoints", checkpoints},
+                           {"console", json::array()},
+                           {"fields", render::DrawableFields()},
+                           {"colormaps", render::Colormap::Names()}}));
     }
     return any;
 }

@@ -3,6 +3,7 @@
 /// read-only. A thread looks at the directory twice a second: the rows diagnostics.csv has
 /// gained (complete lines only) and the newest field file, loaded as the moment frames are
 /// drawn from. Nothing is written to the directory.
+#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -33,6 +34,7 @@ class WatchSource final : public Source {
     /// The movie of RUN_DIR/frames (the frames nigori run draws at output.frame_every),
     /// encoded into a temporary file: nothing is written to the run directory.
     std::string Movie(const std::string& branch, double fps) override;
+    void Shutdown() override;
 
   private:
     void Work();
@@ -52,8 +54,7 @@ class WatchSource final : public Source {
     std::string snapshotPath;
     std::shared_ptr<const Moment> moment;
     std::string state;
-    std::mutex movieMutex;
-    std::string movieFile;  ///< the temporary movie, removed with the source
+    std::atomic<std::uint64_t> movies{0};  ///< movies made (each its own temporary file)
     std::thread worker;
 };
 

@@ -5,7 +5,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -107,6 +109,7 @@ int RunServeCommand(const ServeArgs& a) {
     std::unique_ptr<serve::Source> source;
     std::string temporary;  // the default --out, removed at the end
     int status = 0;
+    std::atomic<bool> stopping{false}, finished{false};
     serve::ServerOptions so;
     so.bind = a.bind;
     so.port = a.port;
@@ -149,10 +152,16 @@ int RunServeCommand(const ServeArgs& a) {
         std::thread stopper([&] {
             int sig = 0;
             sigwait(&signals, &sig);
+            if (stopping.exchange(true)) return;  // woken by the end of Serve()
             server.Stop();
+            std::fprintf(stderr, "nigori serve: stopping (Ctrl-C again ends it at once)\n");
+            sigwait(&signals, &sig);  // a second signal: do not wait for the session
+            if (!finished) std::_Exit(130);
         });
         server.Serve();
-        // Stopped by a signal, or the server failed: wake the stopper if it still waits.
+        // Stopped by a signal, or the server failed: wake the stopper, which waits for one.
+        stopping = true;
+        finished = true;
         pthread_kill(stopper.native_handle(), SIGTERM);
         stopper.join();
         std::printf("nigori serve: stopped\n");

@@ -373,9 +373,12 @@ async function updateRows() {
   }
   if (b.rows === rowsOf.rows.length && rowsOf.header.length) return;
   rowsBusy = true;
+  const asked = { branch: b.name, epoch: b.rowsEpoch, from: rowsOf.rows.length };
   try {
-    const r = await fetch(api('/api/rows', { branch: b.name, from: rowsOf.rows.length }));
-    if (r.ok) {
+    const r = await fetch(api('/api/rows', { branch: asked.branch, from: asked.from }));
+    // Rows of another branch or epoch than the plots now show (a switch meanwhile) are dropped.
+    if (r.ok && rowsOf.branch === asked.branch && rowsOf.epoch === asked.epoch &&
+        rowsOf.rows.length === asked.from) {
       const lines = (await r.text()).split('\n').filter((l) => l.length);
       if (lines.length) {
         rowsOf.header = lines[0].split(',');
@@ -386,7 +389,9 @@ async function updateRows() {
   } finally {
     rowsBusy = false;
   }
-  if (currentBranch() && currentBranch().rows > rowsOf.rows.length) setTimeout(updateRows, 50);
+  const now = currentBranch();
+  if (now && (now.name !== rowsOf.branch || now.rowsEpoch !== rowsOf.epoch || now.rows > rowsOf.rows.length))
+    setTimeout(updateRows, 50);
 }
 
 async function updateDeposit() {

@@ -171,6 +171,16 @@ TEST_F(Serve, TokenIsNeededOffLoopbackAndChecked) {
     EXPECT_EQ(c.Get(("/api/state?token=" + o.token).c_str())->status, 200);
     httplib::Headers h = {{"Authorization", "Bearer " + o.token}};
     EXPECT_EQ(c.Get("/api/state", h)->status, 200);
+    // The page's address sets a cookie, with which its scripts and styles load.
+    const auto page = c.Get(("/?token=" + o.token).c_str());
+    ASSERT_EQ(page->status, 200);
+    const std::string cookie = page->get_header_value("Set-Cookie");
+    EXPECT_EQ(cookie.rfind("nigori_token=" + o.token + ";", 0), 0u) << cookie;
+    EXPECT_NE(cookie.find("HttpOnly"), std::string::npos);
+    EXPECT_NE(cookie.find("SameSite=Strict"), std::string::npos);
+    httplib::Headers withCookie = {{"Cookie", "other=1; nigori_token=" + o.token}};
+    EXPECT_EQ(c.Get("/assets/app.js", withCookie)->status, 200);
+    EXPECT_EQ(c.Get("/assets/app.js", {{"Cookie", "nigori_token=wrong"}})->status, 401);
     EXPECT_TRUE(serve::IsLoopback("127.0.0.1"));
     EXPECT_TRUE(serve::IsLoopback("::1"));
     EXPECT_FALSE(serve::IsLoopback("0.0.0.0"));
@@ -189,6 +199,13 @@ TEST_F(Serve, BadRequestsAreRefusedAndTheSessionGoesOn) {
     EXPECT_EQ(c.Get("/api/frame.png?w=100000")->status, 400);
     EXPECT_EQ(c.Get("/api/frame.png?field=nonsense")->status, 400);
     EXPECT_EQ(c.Get("/api/frame.png?view=1,0,0,1")->status, 400);
+    EXPECT_EQ(c.Get("/api/frame.png?view=-1e308,1e308,0,1")->status, 400);
+    EXPECT_EQ(c.Get("/api/frame.png?w=%ff")->status, 400);  // not UTF-8 in the message
+    EXPECT_EQ(c.Get("/api/rows?branch=%ff")->status, 404);
+    EXPECT_EQ(c.Get("/api/rows?from=1e300")->status, 400);
+    EXPECT_EQ(c.Post("/api/command?wait=x", "step 1", "text/plain")->status, 400);
+    EXPECT_EQ(Command(c, std::string("status \xff"))["state"], "failed");
+    EXPECT_EQ(Command(c, "branch .. time.cfl=0.05")["state"], "failed");
     EXPECT_EQ(c.Get("/api/rows?branch=nobody")->status, 404);
     EXPECT_EQ(c.Get("/files/../../etc/passwd")->status, 404);
     EXPECT_EQ(c.Get("/nothing")->status, 404);
@@ -197,7 +214,7 @@ TEST_F(Serve, BadRequestsAreRefusedAndTheSessionGoesOn) {
     EXPECT_EQ(bad["state"], "failed");
     EXPECT_NE(bad["output"].get<std::string>().find("time.cfl"), std::string::npos) << bad;
     EXPECT_EQ(Command(c, "step 2")["state"], "done");
-    EXPECT_EQ(BranchOf(State(c), "main")["step"], 2);
+    EXPECT_EQ(BranchOf(State(c), "main")["step"], 2);  // "step 1" of wait=x never ran
 }
 
 TEST_F(Serve, CrossSiteRequestsAreRefused) {
