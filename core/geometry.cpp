@@ -150,8 +150,12 @@ void NearestOnWall(const WallPolyline& w, const Vec2& p, Vec2& nearest, Vec2& no
 
 Real SignedDistance(const WallPolyline& w, const Vec2& p) {
     Vec2 q = Vec2::Zero(), nrm = Vec2::Zero();
-    NearestOnWall(w, p, q, nrm);
+    bool beyond = false;
+    NearestOnWall(w, p, q, nrm, &beyond);
     const Real d = (p - q).norm();
+    // Beyond an open end no side is solid (as documented): the sign of the end segment's
+    // normal there took every fluid site on that side of the wall's extension, however far.
+    if (beyond) return d;
     return (p - q).dot(nrm) < -1e-12 * (1 + d) ? -d : d;
 }
 

@@ -1,8 +1,10 @@
 /// [[fluid]]: rectangles filled with fluid particles (a state table: see StateTables()).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "case/keys/builders.h"
 #include "case/keys/tables.h"
@@ -248,6 +250,49 @@ BlockDef FluidBlockDef() {
 void FinishFluidBlocks(const Case& c, const KeyContext& ctx) {
     if (c.sim.fluidBlocks.empty()) {
         ctx.Fail("fluid", "at least one [[fluid]] block (or a [slope_tank]) is required");
+    }
+    // A block that keeps no particle: every lattice site of it lies in a wall's particle layers
+    // or on a wall's solid side (a wall walked with the solid towards the fluid), as the
+    // particle builder (core/geometry.cpp) decides. Such a case used to run to its end with no
+    // fluid at all and exit 0.
+    const Real d0 = c.sim.particles.spacing;
+    for (std::size_t b = 0; b < c.sim.fluidBlocks.size(); ++b) {
+        const FluidBlock& blk = c.sim.fluidBlocks[b];
+        const double ni = std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6);
+        const double nj = std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6);
+        if (!(ni >= 1 && nj >= 1) || ni * nj > 5e6) continue;  // sizes are checked elsewhere
+        const BlockFields fields(blk);
+        bool held = false, kept = false;
+        std::vector<std::size_t> removedBy(c.sim.walls.size(), 0);
+        for (std::int64_t j = 0; j < static_cast<std::int64_t>(nj) && !kept; ++j) {
+            for (std::int64_t i = 0; i < static_cast<std::int64_t>(ni) && !kept; ++i) {
+                const Vec2 pt = blk.lower + Vec2((i + Real(0.5)) * d0, (j + Real(0.5)) * d0);
+                if (!fields.Holds(pt)) continue;
+                held = true;
+                kept = true;
+                for (std::size_t w = 0; w < c.sim.walls.size(); ++w) {
+                    if (SignedDistance(c.sim.walls[w], pt) < Real(0.45) * d0) {
+                        ++removedBy[w];
+                        kept = false;
+                        break;
+                    }
+                }
+            }
+        }
+        if (kept || !held) continue;
+        const std::string where =
+            ValuePath("fluid", true, b, blk.polygon.empty() ? "box" : "polygon");
+        const std::size_t worst = static_cast<std::size_t>(
+            std::max_element(removedBy.begin(), removedBy.end()) - removedBy.begin());
+        const WallPolyline& wall = c.sim.walls[worst];
+        const std::string wallName = wall.name.empty() ? fmt::format("wall[{}]", worst) : wall.name;
+        ctx.Fail(where,
+                 fmt::format("keeps no particle: every lattice site of it lies within 0.45 d0 of "
+                             "a wall or on a wall's solid side ({} of them behind wall '{}', whose "
+                             "solid_side is \"{}\"); walk that wall with the fluid on its left "
+                             "(solid_side = \"right\", the default) or the other way, or move "
+                             "the block",
+                             removedBy[worst], wallName, wall.solidOnRight ? "right" : "left"));
     }
 }
 

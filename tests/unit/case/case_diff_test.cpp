@@ -45,12 +45,21 @@ TEST(CaseDiff, StateDescribingKeysAreFlagged) {
     const Case a = LoadCaseString(kCase, "tiny.toml");
     for (const std::string set :
          {"particles.spacing=0.02", "particles.smoothing_ratio=1.5", "fluid.0.box=[0, 0, 0.3, 0.2]",
-          "fluid.0.density=1020", "wall.0.points=[[0, 1], [0, 0], [2, 0]]",
-          "wall.0.solid_side=left"}) {
+          "fluid.0.density=1020", "wall.0.points=[[0, 1], [0, 0], [2, 0]]"}) {
         const auto changes = DiffCases(a, LoadCaseString(kCase, "tiny.toml", {set}));
         ASSERT_EQ(changes.size(), 1u) << set;
         EXPECT_TRUE(changes[0].describesState) << set;
     }
+    // A wall's solid side, on a wall away from the fluid (the tank's, turned, would take every
+    // fluid particle: a case refused). Walked down, its solid side (left: +x) faces away from
+    // the fluid, also along its extension beyond the ends, which the builder counts
+    // (SignedDistance).
+    const std::string twoWalls = kCase + "[[wall]]\npoints = [[2, 1], [2, 0.5]]\n";
+    const auto side = DiffCases(LoadCaseString(twoWalls, "tiny.toml"),
+                                LoadCaseString(twoWalls, "tiny.toml", {"wall.1.solid_side=left"}));
+    ASSERT_EQ(side.size(), 1u);
+    EXPECT_EQ(side[0].path, "wall[1].solid_side");
+    EXPECT_TRUE(side[0].describesState);
     const auto domain = DiffCases(
         a, LoadCaseString(kCase, "tiny.toml", {"domain.lower=[-1, -1]", "domain.upper=[2, 2]"}));
     ASSERT_EQ(domain.size(), 2u);

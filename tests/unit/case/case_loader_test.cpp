@@ -425,7 +425,9 @@ TEST(CaseResolved, EveryKeyIsWritten) {
                                 "[[sediment.class]]\nd = 1e-4\nfraction = 1.0\nrho_s = 2650.0\n"
                                 "[[inlet]]\npoints = [[0.8, 0.3], [0.8, 0.2]]\nflux = 0.001\n"
                                 "stop = 0.4\n[[outlet]]\npoints = [[1.0, 0.0], [1.0, 0.2]]\n",
-        "t.toml"));
+        "t.toml",
+        // The minimal case's wall away from the slope tank, whose water it would cover.
+        {"wall.0.points=[[-2.0, 1.0], [-2.0, 0.0]]"}));
     for (const KeyDoc& key : CaseKeys()) {
         const std::string leaf = key.path.substr(key.path.find_last_of('.') + 1);
         EXPECT_TRUE(Contains(resolved, leaf)) << key.path;

@@ -128,3 +128,26 @@ TEST(Shapes, BadShapesAndFormulasAreRefusedNamingTheKeyAndThePlace) {
 
 }  // namespace
 }  // namespace nigori
+
+namespace nigori {
+namespace {
+
+// A wall walked with its solid side towards the fluid takes every particle of the block: the
+// case is refused (it used to run to its end with no fluid and exit 0), naming the block, its
+// line and the wall; a wall that takes only part of a block is fine.
+TEST(Shapes, ABlockThatKeepsNoParticleIsRefusedNamingTheWall) {
+    const std::string tank =
+        "[[wall]]\nname = \"tank\"\npoints = [[0.0, 0.6], [0.0, 0.0], [0.6, 0.0], [0.6, 0.6]]\n";
+    const std::string gate = "[[wall]]\nname = \"gate\"\npoints = [[0.146, 0.0], [0.146, 0.35]]\n";
+    const std::string column = Block("box = [0.0, 0.0, 0.146, 0.292]") + tank;
+    const std::string e = ErrorOf(column + gate + "solid_side = \"left\"\n");
+    EXPECT_TRUE(Contains(e, "shape.toml:7:")) << e;  // the line of fluid[0].box
+    EXPECT_TRUE(Contains(e, "fluid[0].box: keeps no particle")) << e;
+    EXPECT_TRUE(Contains(e, "wall 'gate', whose solid_side is \"left\"")) << e;
+    EXPECT_EQ(ErrorOf(column + gate), "");  // solid on the right: the column stays
+    // Part of a block behind a wall: the rest stays, and the case loads.
+    EXPECT_EQ(ErrorOf(Block("box = [0.0, 0.0, 0.3, 0.292]") + tank + gate), "");
+}
+
+}  // namespace
+}  // namespace nigori
