@@ -32,16 +32,21 @@ DepositWriter::~DepositWriter() {
     if (file != nullptr) std::fclose(file);
 }
 
-void DepositWriter::Write(const Simulation& sim) {
-    const ParticleArrays& p = sim.Particles();
-    const SimulationSettings& s = sim.Settings();
-    const Vec2 up = -s.fluid.gravity.normalized();
+std::vector<std::size_t> BedParticles(const ParticleArrays& p, const Vec2& gravity) {
+    const Vec2 up = -gravity.normalized();
     std::vector<std::size_t> bed;
     for (std::size_t i = 0; i < p.Size(); ++i)
         if (p.Type(i) == ParticleType::Wall && p.normal[i].dot(up) > -0.5) bed.push_back(i);
     std::stable_sort(bed.begin(), bed.end(), [&](std::size_t a, std::size_t b) {
         return p.x[a].x() < p.x[b].x() || (p.x[a].x() == p.x[b].x() && p.x[a].y() < p.x[b].y());
     });
+    return bed;
+}
+
+void DepositWriter::Write(const Simulation& sim) {
+    const ParticleArrays& p = sim.Particles();
+    const SimulationSettings& s = sim.Settings();
+    const std::vector<std::size_t> bed = BedParticles(p, s.fluid.gravity);
     const Real perArea = s.sediment.rhoS / s.particles.spacing;
     std::string block;
     if (classes > 0) {

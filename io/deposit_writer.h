@@ -8,6 +8,11 @@
 
 namespace nigori {
 
+/// The wall particles sediment can reach (their wall faces up or sideways, normal . (-g) >
+/// -0.5 |g|), in order of x (then y): the rows of deposit.csv, and the deposit profile of
+/// nigori serve.
+std::vector<std::size_t> BedParticles(const ParticleArrays& p, const Vec2& gravity);
+
 /// Writes `time,x,y,mass_per_area` rows: for every wall particle that sediment can reach (its
 /// wall faces up or sideways, normal . (-g) > -0.5 |g|; side walls collect a little next to
 /// the corners), in order of x, the deposited sediment as mass per bed area rho_s V_dep / A_b

@@ -3,7 +3,6 @@
 #include <arpa/inet.h>
 #include <fmt/format.h>
 #include <httplib.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cctype>
@@ -16,6 +15,7 @@
 #include <random>
 #include <sstream>
 
+#include "io/deposit_writer.h"
 #include "render/frame_renderer.h"
 #include "serve_assets.h"
 
@@ -158,13 +158,7 @@ std::vector<double> List(const std::string& text, std::size_t count, const char*
 /// The deposit along the bed of a moment: `x,y,mass_per_area` (kg/m^2), as deposit.csv.
 std::string DepositCsv(const Moment& mo) {
     const ParticleArrays& p = mo.particles;
-    const Vec2 up = -mo.gravity.normalized();
-    std::vector<std::size_t> bed;
-    for (std::size_t i = 0; i < p.Size(); ++i)
-        if (p.Type(i) == ParticleType::Wall && p.normal[i].dot(up) > -0.5) bed.push_back(i);
-    std::stable_sort(bed.begin(), bed.end(), [&](std::size_t a, std::size_t b) {
-        return p.x[a].x() < p.x[b].x() || (p.x[a].x() == p.x[b].x() && p.x[a].y() < p.x[b].y());
-    });
+    const std::vector<std::size_t> bed = BedParticles(p, mo.gravity);
     std::string text = "x,y,mass_per_area\n";
     const double perArea = mo.rhoS / mo.spacing;
     const bool any = !p.deposit.empty();

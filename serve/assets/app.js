@@ -18,7 +18,7 @@ function api(path, query = {}) {
 
 let state = null;          // the last state from the server
 const view = { box: null, plot: null, natural: null, fitted: null }; // frame geometry
-let frameBusy = false, frameAgain = false, lastFrameAt = 0, lastFrameKey = '';
+let frameBusy = false, frameAgain = false, lastFrameAt = 0;
 const rowsOf = { branch: null, epoch: -1, header: [], rows: [] };
 let keys = [];             // settable keys of the current branch
 let depositAt = 0;
@@ -189,7 +189,6 @@ function drawConsole(s) {
 // ---- the frame -------------------------------------------------------------------------
 
 function frameQuery() {
-  const img = $('frame');
   const box = $('frameBox');
   const dpr = window.devicePixelRatio || 1;
   const q = {
@@ -202,7 +201,6 @@ function frameQuery() {
   const lo = parseFloat($('rangeLo').value), hi = parseFloat($('rangeHi').value);
   if (isFinite(lo) && isFinite(hi) && hi > lo) q.range = lo + ',' + hi;
   if (view.box) q.view = view.box.join(',');
-  void img;
   return q;
 }
 
