@@ -3,6 +3,11 @@
 // projection_ppe.cpp.
 #include "projection.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
 #include "neighbours.h"
 #include "pressure_solver.h"
 #include "sph_operators.h"
@@ -29,6 +34,7 @@ void Projection::Predict(const StageContext& ctx, const LatticeReference& lat, P
     PredictVelocity(ctx, lat, p, dt);
     if (turbulent) AddTurbulentStress(ctx, p, dt);
     UpdateWallDensity(ctx, p);
+    BuildPairDensity(ctx, p);
     DetectFreeSurface(ctx, lat, p);
 }
 
@@ -168,6 +174,7 @@ void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays
     const std::uint8_t* type = p.type.data();
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
+    const bool nearest = ctx.settings.scheme.pairDensity == PairDensity::Path;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (IsFluidType(type[i]) || IsInflowType(type[i])) {
@@ -182,6 +189,18 @@ void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays
                 srho += w * p.rho[j];
             }
             rhoMix[i] = sw > 0 ? srho / sw : ctx.settings.fluid.rho0;
+            if (nearest) {  // the fluid at the wall particle's mirror point
+                Real dn = std::numeric_limits<Real>::infinity();
+                for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                    const std::int32_t j = list[k];
+                    if (!IsFluidType(type[j])) continue;
+                    const Real dd = ctx.Sep(xStar[j], xStar[i]).squaredNorm();
+                    if (dd < dn) {
+                        dn = dd;
+                        rhoMix[i] = p.rho[j];
+                    }
+                }
+            }
         } else {
             rhoMix[i] = ctx.settings.fluid.rho0;
         }
@@ -238,8 +257,8 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
             p.u[i] = uStar[i];
             continue;
         }
-        // (1/rho) grad p with the pair density 2 / (rho_i + rho_j) of the PPE (isph.md §7.3),
-        // so a layered fluid at rest is balanced across a density jump.
+        // (1/rho) grad p with the pair density of the PPE (isph.md §7.3, PairRho), so a
+        // layered fluid at rest is balanced across a density jump.
         const Vec2 gradOverRho = GradientAt(
             ctx.kernel, v0, grid.View(xStar), pres.data(), i, list + grid.Begin(i),
             list + grid.End(i),
@@ -247,11 +266,123 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
                 return IsSolvedType(type[j]) ||
                        (withDummies && (IsDummyType(type[j]) || IsInflowType(type[j])));
             },
-            gc, detLimit, [&](std::int32_t j) { return 2 / (rhoMix[i] + rhoMix[j]); });
+            gc, detLimit,
+            [&](std::int32_t j, const std::int32_t* entry) {
+                return 1 / PairRho(static_cast<std::int32_t>(i), j, entry - list);
+            });
         const Vec2 du = -dt * gradOverRho;
         p.u[i] = uStar[i] + du;
         p.x[i] = xStar[i] + dt * du;
     }
+}
+
+void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays& p) {
+    pairRho.clear();
+    if (ctx.settings.scheme.pairDensity == PairDensity::Mean) return;
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    bool uniform = true;
+    Real first = 0;
+    bool seen = false;
+    for (std::size_t i = 0; i < n && uniform; ++i) {
+        if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
+        if (!seen) first = rhoMix[i], seen = true;
+        uniform = rhoMix[i] == first;
+    }
+    if (uniform) return;
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const Real re = ctx.kernel.Support();  // as the operators test it
+    pairRho.resize(n > 0 ? static_cast<std::size_t>(grid.End(n - 1)) : 0);
+    const Real pending = std::numeric_limits<Real>::quiet_NaN();
+    // Each pair once, from its lower index: the other row copies it (PathDensity is symmetric).
+    // Entries beyond the support (the list's skin) are never used; they keep the mean.
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
+        for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
+            const std::int32_t j = list[q];
+            Real& out = pairRho[static_cast<std::size_t>(q)];
+            if (rhoMix[i] == rhoMix[j] || ctx.Sep(xStar[j], xStar[i]).norm() >= re)
+                out = (rhoMix[i] + rhoMix[j]) / 2;
+            else
+                out = static_cast<std::size_t>(j) > i
+                          ? PathDensity(ctx, p, static_cast<std::int32_t>(i), j)
+                          : pending;
+        }
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
+        for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
+            Real& out = pairRho[static_cast<std::size_t>(q)];
+            if (!std::isnan(out)) continue;
+            const std::int32_t j = list[q];
+            for (auto m = grid.Begin(j); m < grid.End(j) && std::isnan(out); ++m)
+                if (static_cast<std::size_t>(list[m]) == i)
+                    out = pairRho[static_cast<std::size_t>(m)];
+            if (std::isnan(out)) out = PathDensity(ctx, p, static_cast<std::int32_t>(i), j);
+        }
+    }
+}
+
+/// Walks the segment from the lower-indexed particle to the other, so that both rows of a pair
+/// get the same value (ties between equidistant particles go to the lower index). The
+/// nearest particle changes where the segment crosses a bisector: for the current particle c
+/// and a candidate k (positions relative to the start) at s = (|k|^2 - |c|^2) / (2 d . (k - c)).
+Real Projection::PathDensity(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
+                             std::int32_t j) const {
+    if (rhoMix[i] == rhoMix[j]) return rhoMix[i];
+    if (j < i) std::swap(i, j);
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const std::uint8_t* type = p.type.data();
+    const Vec2 d = ctx.Sep(xStar[j], xStar[i]);
+    const Real dd = d.squaredNorm();
+    // A particle owning a point x(s) of the segment is nearer to it than i and j are, so within
+    // |d|/2 of the segment, and within |d| of i (s <= 1/2) or of j: in one of the two lists.
+    struct Candidate {
+        Vec2 c;  ///< position relative to r*_i
+        Real c2;
+        std::int32_t k;
+    };
+    thread_local std::vector<Candidate> cand;
+    cand.clear();
+    for (const std::int32_t o : {i, j}) {
+        for (auto q = grid.Begin(o); q < grid.End(o); ++q) {
+            const std::int32_t k = list[q];
+            if (type[k] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
+            const Vec2 ck = ctx.Sep(xStar[k], xStar[i]);
+            const Real t = std::clamp(ck.dot(d) / dd, Real(0), Real(1));
+            if ((ck - t * d).squaredNorm() * 4 > dd) continue;
+            cand.push_back({ck, ck.squaredNorm(), k});
+        }
+    }
+    std::int32_t cur = i;
+    Vec2 cc = Vec2::Zero();
+    Real cc2 = 0, s = 0, integral = 0;
+    for (std::size_t cells = 0; cells <= cand.size(); ++cells) {
+        Real best = 1;
+        const Candidate* next = nullptr;
+        for (const Candidate& c : cand) {
+            if (c.k == cur) continue;
+            const Real den = 2 * d.dot(c.c - cc);
+            if (den <= 0) continue;  // moving away from k
+            const Real sk = (c.c2 - cc2) / den;
+            if (sk <= s) continue;
+            if (sk < best || (sk == best && next && c.k < next->k)) {
+                best = sk;
+                next = &c;
+            }
+        }
+        integral += (best - s) * rhoMix[cur];
+        if (!next) break;
+        s = best;
+        cur = next->k;
+        cc = next->c;
+        cc2 = next->c2;
+    }
+    return integral;
 }
 
 }  // namespace nigori

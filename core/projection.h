@@ -64,7 +64,8 @@ class Projection {
     const std::vector<Vec2>& PredictedVelocities() const { return uStar; }
     /// 1/m^2, n* at r* of the last Predict (fluid and wall particles).
     const std::vector<Real>& PredictedNumberDensity() const { return nStar; }
-    /// kg/m^3, the PPE's density: fluid rho, walls and dummies the Shepard average of theirs.
+    /// kg/m^3, the PPE's density: fluid rho; walls and dummies that of their nearest fluid
+    /// particle (scheme.pair_density = "path") or the Shepard average of theirs ("mean").
     const std::vector<Real>& MixtureDensity() const { return rhoMix; }
 
   private:
@@ -86,12 +87,25 @@ class Projection {
                      Real dt, int r, std::vector<std::pair<int, Real>>& e);
     void FillSolver(const ParticleArrays& p);
     void ExtrapolateWallPressure(ParticleArrays& p) const;
+    /// pairRho for this step: left empty with PairDensity::Mean or where every particle has
+    /// one density (then every pair's path density is that density).
+    void BuildPairDensity(const StageContext& ctx, const ParticleArrays& p);
+    /// kg/m^3: the density of particle i and its neighbour j, entry q of ctx.grid's list
+    /// (scheme.pair_density).
+    Real PairRho(std::int32_t i, std::int32_t j, std::int64_t q) const {
+        return pairRho.empty() ? (rhoMix[i] + rhoMix[j]) / 2 : pairRho[static_cast<std::size_t>(q)];
+    }
+    /// kg/m^3: the average along the segment r*_i -> r*_j of the nearest-particle density
+    /// field, the particles of both neighbour lists taking part (PairDensity::Path).
+    Real PathDensity(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
+                     std::int32_t j) const;
 
     std::unique_ptr<PressureSolver> solver;
     std::vector<Vec2> xStar, uStar;            ///< m, m/s: predicted positions and velocities
     std::vector<Real> nStar;                   ///< 1/m^2, number density at r*
     std::vector<Real> rateN, rateStar;         ///< 1/(m^2 s), HS rate at level n and at r*
-    std::vector<Real> rhoMix;                  ///< kg/m^3, PPE pair density
+    std::vector<Real> rhoMix;                  ///< kg/m^3, PPE particle density
+    std::vector<Real> pairRho;                 ///< kg/m^3 per neighbour entry, see PairRho
     std::vector<Real> nuWall;                  ///< m^2/s, see WallViscosity()
     std::vector<Vec2> uViscous;                ///< m/s, velocities of the viscous term
     std::vector<Real> lambda;                  ///< 1, scheme.viscous_scale = "local"

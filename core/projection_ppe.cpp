@@ -141,8 +141,7 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
         if (!(IsFluidType(type[j]) || (k.extrapolate ? boundary : IsWallType(type[j])))) continue;
         const Real rr = ctx.Sep(xStar[j], xStar[i]).norm();
         if (rr >= k.re) continue;
-        const Real a =
-            LaplacianWeight(ctx.kernel, k.hl, k.kappa, k.v0, rr) * 2 / (rhoMix[i] + rhoMix[j]);
+        const Real a = LaplacianWeight(ctx.kernel, k.hl, k.kappa, k.v0, rr) / PairRho(i, j, q);
         diag += a;
         if (k.extrapolate && boundary) {
             // p_j = sum_f w_jf p_f + c_j: fold into the fluid columns and the RHS.
@@ -247,6 +246,9 @@ void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const Parti
     const Vec2 g = ctx.settings.fluid.gravity;
     using WallAcceleration = PressureSettings::WallAcceleration;
     const WallAcceleration form = ctx.settings.pressure.wallAcceleration;
+    // The density of the fluid between f and the boundary particle (PairDensity::Path), or
+    // rho_f (Mean, as Adami et al.).
+    const bool path = ctx.settings.scheme.pairDensity == PairDensity::Path;
     bndOffset.assign(n + 1, 0);
     for (std::size_t j = 0; j < n; ++j) {
         std::int64_t c = 0;
@@ -282,7 +284,8 @@ void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const Parti
             bndWeight[static_cast<std::size_t>(at)] = w;
             ++at;
             sw += w;
-            sc += w * p.rho[f] * acc.dot(rbf);
+            sc +=
+                w * (path ? PairRho(static_cast<std::int32_t>(j), f, k) : p.rho[f]) * acc.dot(rbf);
         }
         if (sw > 0) {
             for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)

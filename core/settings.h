@@ -249,6 +249,23 @@ enum class ShiftingConcentration {
     Carried  ///< C moves with the particle
 };
 
+/// Density of a pair in the PPE Laplacian, the pressure gradient and the extrapolated wall
+/// pressure (density_currents.md §5).
+enum class PairDensity {
+    /// The average along the segment r_i -> r_j of the nearest-particle density field (each
+    /// particle's density over its Voronoi cell; a wall or dummy particle takes the density of
+    /// its nearest fluid particle, the fluid mirrored across the wall). For a layered fluid at
+    /// rest on a lattice the hydrostatic pressure then balances gravity pair by pair, however
+    /// sharp the interface: a 1 % jump one spacing thick stays at rest (max|u| 3e-5 ... 8e-5
+    /// m/s for 12 s at 1 cm, as a tank of one density; docs/research/b8-lock-exchange).
+    Path,
+    /// (rho_i + rho_j) / 2, walls and dummies the Shepard average of their fluid neighbours:
+    /// exact where the density varies linearly, but at a jump one spacing thick the pairs that
+    /// span two rows see the wrong weight of each layer, and the side walls start a motion
+    /// that grows (1 %: 3e-3 m/s at 6 s, 1e-2 at 12 s).
+    Mean
+};
+
 /// The five enhancements of ISPH-HS-HL-ECS-GC-DS; each can be switched off to compare
 /// with the plain scheme.
 struct SchemeSettings {
@@ -278,7 +295,8 @@ struct SchemeSettings {
     /// Case key scheme.shifting_concentration: Taylor-correct C along the shift (total kept
     /// exact) or let the particle carry its C.
     ShiftingConcentration shiftingConcentration = ShiftingConcentration::Carried;
-    Real shiftingMax = 0.1;         ///< 1; case key scheme.shifting_max
+    PairDensity pairDensity = PairDensity::Path;  ///< case key scheme.pair_density
+    Real shiftingMax = 0.1;                       ///< 1; case key scheme.shifting_max
     Real densityRelaxation = 0.05;  ///< 1; case key scheme.density_relaxation (Asai et al. 2012)
 };
 

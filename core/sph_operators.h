@@ -5,6 +5,7 @@
 /// as Points, whose pairs are at their nearest periodic image (periodic.h).
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 #include <utility>
 
 #include "kernel.h"
@@ -100,7 +101,11 @@ bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Points& x, std::size
         const Real r = rji.norm();
         if (r >= re) continue;
         const Real w = k.dWOverR(r);
-        visit(*p, w, rji);
+        if constexpr (std::is_invocable_v<Visit&, std::int32_t, Real, const Vec2&,
+                                          const std::int32_t*>)
+            visit(*p, w, rji, p);  // the list entry too (per-pair data kept by entry)
+        else
+            visit(*p, w, rji);
         m -= v0 * w * rji * rji.transpose();
         ++count;
     }
@@ -111,15 +116,21 @@ bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Points& x, std::size
 
 /// Gradient of f at i: sum_j V0 s_ij (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1}
 /// when gc is set and M_i is well conditioned (GcNeighbourSum; the plain sum otherwise).
-/// s_ij = pairScale(j) (e.g. 2 / (rho_i + rho_j)); 1 for a plain gradient.
+/// s_ij = pairScale(j), or pairScale(j, entry) with j's entry in i's neighbour list (e.g. the
+/// inverse of a pair density); 1 for a plain gradient.
 template <class Use, class Scale>
 Vec2 GradientAt(const WendlandKernel& k, Real v0, const Points& x, const Real* f, std::size_t i,
                 const std::int32_t* begin, const std::int32_t* end, Use use, bool gc, Real detLimit,
                 Scale pairScale) {
     Vec2 grad = Vec2::Zero();
     Mat2 l;
-    const auto add = [&](std::int32_t j, Real w, const Vec2& rji) {
-        grad -= v0 * pairScale(j) * (f[j] - f[i]) * w * rji;
+    const auto add = [&](std::int32_t j, Real w, const Vec2& rji, const std::int32_t* entry) {
+        Real scale;
+        if constexpr (std::is_invocable_v<Scale&, std::int32_t, const std::int32_t*>)
+            scale = pairScale(j, entry);
+        else
+            scale = pairScale(j);
+        grad -= v0 * scale * (f[j] - f[i]) * w * rji;
     };
     if (GcNeighbourSum(k, v0, x, i, begin, end, use, gc, detLimit, add, l)) return l * grad;
     return grad;

@@ -33,6 +33,14 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "supports below them; use with scheme.shifting for the interior)",
         {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
         NIGORI_FIELD(c.sim.scheme.dsZone)));
+    keys.push_back(Choice<PairDensity>(
+        "scheme.pair_density",
+        "density of a particle pair in the PPE, the pressure gradient and the wall pressure: "
+        "path (the average along the pair of the nearest-particle density, walls taking their "
+        "nearest fluid's: a layered fluid at rest stays at rest however sharp its interface) or "
+        "mean ((rho_i + rho_j) / 2, walls the Shepard average of their fluid)",
+        {{"path", PairDensity::Path}, {"mean", PairDensity::Mean}},
+        NIGORI_FIELD(c.sim.scheme.pairDensity)));
     keys.push_back(Choice<WallVelocity>(
         "scheme.wall_velocity",
         "velocity of a no-slip wall's particles in the viscous term: ghost (Adami et al. "
