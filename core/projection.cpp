@@ -293,17 +293,19 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const Real re = ctx.kernel.Support();  // as the operators test it
+    const Real jump = ctx.settings.scheme.pairDensityThreshold * ctx.settings.fluid.rho0;
     pairRho.resize(n > 0 ? static_cast<std::size_t>(grid.End(n - 1)) : 0);
     const Real pending = std::numeric_limits<Real>::quiet_NaN();
     // Each pair once, from its lower index: the other row copies it (PathDensity is symmetric).
-    // Entries beyond the support (the list's skin) are never used; they keep the mean.
+    // Pairs of nearly one density and entries beyond the support (the list's skin, never used)
+    // keep the mean.
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
         for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
             const std::int32_t j = list[q];
             Real& out = pairRho[static_cast<std::size_t>(q)];
-            if (rhoMix[i] == rhoMix[j] || ctx.Sep(xStar[j], xStar[i]).norm() >= re)
+            if (std::abs(rhoMix[i] - rhoMix[j]) <= jump || ctx.Sep(xStar[j], xStar[i]).norm() >= re)
                 out = (rhoMix[i] + rhoMix[j]) / 2;
             else
                 out = static_cast<std::size_t>(j) > i

@@ -257,7 +257,9 @@ enum class PairDensity {
     /// its nearest fluid particle, the fluid mirrored across the wall). For a layered fluid at
     /// rest on a lattice the hydrostatic pressure then balances gravity pair by pair, however
     /// sharp the interface: a 1 % jump one spacing thick stays at rest (max|u| 3e-5 ... 8e-5
-    /// m/s for 12 s at 1 cm, as a tank of one density; docs/research/b8-lock-exchange).
+    /// m/s for 12 s at 1 cm, as a tank of one density; docs/research/b8-lock-exchange). Not
+    /// the default yet: where most pairs differ (a graded suspension) the walks cost as much
+    /// as the rest of the step (the settling column: 4.75 -> 9.59 ms per step).
     Path,
     /// (rho_i + rho_j) / 2, walls and dummies the Shepard average of their fluid neighbours:
     /// exact where the density varies linearly, but at a jump one spacing thick the pairs that
@@ -295,8 +297,13 @@ struct SchemeSettings {
     /// Case key scheme.shifting_concentration: Taylor-correct C along the shift (total kept
     /// exact) or let the particle carry its C.
     ShiftingConcentration shiftingConcentration = ShiftingConcentration::Carried;
-    PairDensity pairDensity = PairDensity::Path;  ///< case key scheme.pair_density
-    Real shiftingMax = 0.1;                       ///< 1; case key scheme.shifting_max
+    PairDensity pairDensity = PairDensity::Mean;  ///< case key scheme.pair_density
+    /// 1; case key scheme.pair_density_threshold: |rho_i - rho_j| / rho0 from which a pair
+    /// takes the path density; closer pairs take the mean, which differs from it by less than
+    /// half that (a relative weight). Walking every pair of a graded suspension doubled the
+    /// step of the settling column (4.75 -> 9.59 ms); a sharp jump of 1 % is walked.
+    Real pairDensityThreshold = 1e-3;
+    Real shiftingMax = 0.1;         ///< 1; case key scheme.shifting_max
     Real densityRelaxation = 0.05;  ///< 1; case key scheme.density_relaxation (Asai et al. 2012)
 };
 

@@ -41,6 +41,10 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "mean ((rho_i + rho_j) / 2, walls the Shepard average of their fluid)",
         {{"path", PairDensity::Path}, {"mean", PairDensity::Mean}},
         NIGORI_FIELD(c.sim.scheme.pairDensity)));
+    keys.push_back(Number("scheme.pair_density_threshold", "", AtLeast(0),
+                          "|rho_i - rho_j| / rho0 from which a pair takes the path density "
+                          "(scheme.pair_density = path); closer pairs take the mean",
+                          NIGORI_FIELD(c.sim.scheme.pairDensityThreshold)));
     keys.push_back(Choice<WallVelocity>(
         "scheme.wall_velocity",
         "velocity of a no-slip wall's particles in the viscous term: ghost (Adami et al. "
