@@ -185,8 +185,8 @@ TEST(Hydrostatic, SharpOnePercentLayerStaysAtRest) {
     Real firstHalf = 0, secondHalf = 0;
     for (std::size_t k = 0; k < speeds.size(); ++k) {
         EXPECT_LT(speeds[k], bound) << "t = " << 0.5 * (k + 1) << " s";
-        (2 * k < speeds.size() ? firstHalf : secondHalf) =
-            std::max(2 * k < speeds.size() ? firstHalf : secondHalf, speeds[k]);
+        Real& half = 2 * k < speeds.size() ? firstHalf : secondHalf;
+        half = std::max(half, speeds[k]);
     }
     std::printf(
         "sharp 1 %% layer: max|u| %.2e m/s over the first half period, %.2e over the "
