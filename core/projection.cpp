@@ -180,27 +180,26 @@ void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays
         if (IsFluidType(type[i]) || IsInflowType(type[i])) {
             rhoMix[i] = p.rho[i];
         } else if (IsWallType(type[i]) || IsDummyType(type[i])) {
-            Real sw = 0, srho = 0;
+            // One pass for both: the Shepard mean, and the nearest fluid particle (the fluid at
+            // the wall particle's mirror point) for scheme.pair_density = "path".
+            Real sw = 0, srho = 0, dn = std::numeric_limits<Real>::infinity(), rhoNearest = 0;
             for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
                 const std::int32_t j = list[k];
                 if (!IsFluidType(type[j])) continue;
-                const Real w = ctx.kernel.W(ctx.Sep(xStar[j], xStar[i]).norm());
+                const Vec2 r = ctx.Sep(xStar[j], xStar[i]);
+                const Real w = ctx.kernel.W(r.norm());
                 sw += w;
                 srho += w * p.rho[j];
-            }
-            rhoMix[i] = sw > 0 ? srho / sw : ctx.settings.fluid.rho0;
-            if (nearest) {  // the fluid at the wall particle's mirror point
-                Real dn = std::numeric_limits<Real>::infinity();
-                for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
-                    const std::int32_t j = list[k];
-                    if (!IsFluidType(type[j])) continue;
-                    const Real dd = ctx.Sep(xStar[j], xStar[i]).squaredNorm();
-                    if (dd < dn) {
-                        dn = dd;
-                        rhoMix[i] = p.rho[j];
-                    }
+                if (r.squaredNorm() < dn) {
+                    dn = r.squaredNorm();
+                    rhoNearest = p.rho[j];
                 }
             }
+            const bool found = dn < std::numeric_limits<Real>::infinity();
+            if (nearest && found)
+                rhoMix[i] = rhoNearest;
+            else
+                rhoMix[i] = sw > 0 ? srho / sw : ctx.settings.fluid.rho0;
         } else {
             rhoMix[i] = ctx.settings.fluid.rho0;
         }
@@ -334,7 +333,6 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
 /// and a candidate k (positions relative to the start) at s = (|k|^2 - |c|^2) / (2 d . (k - c)).
 Real Projection::PathDensity(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
                              std::int32_t j) const {
-    if (rhoMix[i] == rhoMix[j]) return rhoMix[i];
     if (j < i) std::swap(i, j);
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
