@@ -15,6 +15,7 @@ LatticeReference ComputeLatticeReference(const WendlandKernel& kernel, Real d0) 
     const Real re = kernel.Support();
     const int reach = static_cast<int>(std::ceil(re / d0)) + 1;
     Mat2 m0 = Mat2::Zero();
+    Vec2 firstRowMoment = Vec2::Zero();
     for (int a = -reach; a <= reach; ++a) {
         for (int c = -reach; c <= reach; ++c) {
             const Vec2 rji(a * d0, c * d0);
@@ -22,6 +23,10 @@ LatticeReference ComputeLatticeReference(const WendlandKernel& kernel, Real d0) 
             if (r >= re) continue;
             lat.n0 += kernel.W(r);
             if (c <= 1) lat.nSecondRow += kernel.W(r);  // one row below a flat surface
+            if (c <= 0) {                               // in a flat surface
+                lat.nFirstRow += kernel.W(r);
+                firstRowMoment += kernel.W(r) * rji;
+            }
             if (a == 0 && c == 0) continue;
             lat.n0w += re / r - 1;
             lat.lapHl += LaplacianWeight(kernel, true, 1, d0 * d0, r) * r * r / 4;
@@ -30,6 +35,7 @@ LatticeReference ComputeLatticeReference(const WendlandKernel& kernel, Real d0) 
         }
     }
     lat.detM0 = m0.determinant();
+    lat.firstRowOffset = firstRowMoment.norm() / (lat.nFirstRow * d0);
     return lat;
 }
 
@@ -38,6 +44,8 @@ void ResolveAutomatic(const LatticeReference& lat, SimulationSettings& s) {
     if (s.scheme.dsCoefficient <= 0) s.scheme.dsCoefficient = 1 / lat.n0w;
     if (s.freeSurface.beta <= 0)
         s.freeSurface.beta = std::min(Real(0.97), lat.nSecondRow / lat.n0 - Real(0.025));
+    if (s.freeSurface.asymmetry <= 0) s.freeSurface.asymmetry = Real(0.2) * lat.firstRowOffset;
+    if (s.freeSurface.betaMin <= 0) s.freeSurface.betaMin = Real(0.9) * lat.nFirstRow / lat.n0;
 }
 
 }  // namespace nigori

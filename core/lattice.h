@@ -13,6 +13,9 @@ struct LatticeReference {
     Real n0w = 0;         ///< 1, MPS weight sum sum_j (r_e / r - 1), the DS reference (§10.3)
     Real detM0 = 0;       ///< 1, det of the GC moment matrix M0 (§9.5)
     Real nSecondRow = 0;  ///< 1/m^2, kernel sum one row below a flat free surface
+    Real nFirstRow = 0;   ///< 1/m^2, kernel sum of a particle of a flat free surface
+    /// 1, |sum_j (r_j - r_i) W| / (n d0) of a particle of a flat free surface.
+    Real firstRowOffset = 0;
     /// 1, the HL Laplacian with kappa = 1 (sum_j V0 K_HL(r) (f_j - f_i)) of f = |r|^2/4, whose
     /// exact Laplacian is 1; the Brookshaw form's likewise (scheme.viscous_scale).
     Real lapHl = 0;

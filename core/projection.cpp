@@ -215,25 +215,60 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
     const std::int32_t* list = grid.Data();
     const WendlandKernel& kernel = ctx.kernel;
     const Real re = kernel.Support();
-    const Real limit = ctx.settings.freeSurface.beta * lat.n0;
-    const int minN = ctx.settings.freeSurface.minNeighbours;
+    const FreeSurfaceSettings& fs = ctx.settings.freeSurface;
+    const Real limit = fs.beta * lat.n0;
+    const int minN = fs.minNeighbours;
+    const bool asymmetric = fs.detection == SurfaceDetection::Asymmetric;
+    const Real lowest = fs.betaMin * lat.n0;
+    const Real offset = fs.asymmetry * ctx.d0;
+    surfaceCandidate.assign(n, 0);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) {
             p.surface[i] = 0;
             continue;
         }
-        // One pass: n* (all neighbours, isph.md §2.3) and the non-dummy neighbour count.
+        // One pass: n* (all neighbours, isph.md §2.3), the non-dummy neighbour count and the
+        // kernel-weighted moment of the neighbourhood, sum_j (r_j - r_i) W_ij.
         Real sum = kernel.W(0);
         int count = 0;
+        Vec2 moment = Vec2::Zero();
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
-            const Real r = ctx.Sep(xStar[j], xStar[i]).norm();
-            sum += kernel.W(r);
+            const Vec2 rji = ctx.Sep(xStar[j], xStar[i]);
+            const Real r = rji.norm();
+            const Real w = kernel.W(r);
+            sum += w;
+            moment += w * rji;
             if ((IsSolvedType(type[j]) || IsInflowType(type[j])) && r < re) ++count;
         }
         nStar[i] = sum;
-        p.surface[i] = (sum < limit || count < minN) ? 1 : 0;
+        // Free surface: n* short of the lattice's and, with SurfaceDetection::Asymmetric, the
+        // neighbours to one side (or n* below a flat surface's own): a particle with
+        // neighbours all round a small gap in the fluid is not one. Given p = 0, such a
+        // particle deep in a closed box opened its PPE and drew a hole around itself.
+        const bool sparse = sum < limit && (!asymmetric || moment.norm() >= offset * sum);
+        const bool certain = count < minN || (asymmetric ? sum < lowest : sparse);
+        surfaceCandidate[i] = certain ? 2 : sparse ? 1 : 0;
+    }
+    // Second pass (SurfaceDetection::Asymmetric): a candidate by n* and its moment alone
+    // (kind 1) is a surface only beside another candidate. A free surface is a chain of them;
+    // a lone one is a small gap inside the fluid (a stratified shear layer at 5 mm drew one at
+    // n* = 0.970 n0 with its moment 0.061 d0, against 0.067 d0 and more at the dam break's
+    // surge tip).
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsSolvedType(type[i])) continue;
+        std::uint8_t flag = surfaceCandidate[i] != 0;
+        if (surfaceCandidate[i] == 1) {
+            flag = 0;
+            for (auto k = grid.Begin(i); k < grid.End(i) && !flag; ++k) {
+                const std::int32_t j = list[k];
+                flag = IsSolvedType(type[j]) && surfaceCandidate[j] != 0 &&
+                       ctx.Sep(xStar[j], xStar[i]).norm() < re;
+            }
+        }
+        p.surface[i] = flag;
     }
 }
 
@@ -301,15 +336,21 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
+        thread_local PathRow row;
+        row.centre = -1;
         for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
             const std::int32_t j = list[q];
             Real& out = pairRho[static_cast<std::size_t>(q)];
-            if (std::abs(rhoMix[i] - rhoMix[j]) <= jump || ctx.Sep(xStar[j], xStar[i]).norm() >= re)
+            const Vec2 d = ctx.Sep(xStar[j], xStar[i]);
+            if (std::abs(rhoMix[i] - rhoMix[j]) <= jump || d.norm() >= re) {
                 out = (rhoMix[i] + rhoMix[j]) / 2;
-            else
-                out = static_cast<std::size_t>(j) > i
-                          ? PathDensity(ctx, p, static_cast<std::int32_t>(i), j)
-                          : pending;
+            } else if (static_cast<std::size_t>(j) > i) {
+                if (row.centre != static_cast<std::int32_t>(i))
+                    GatherPathRow(ctx, p, static_cast<std::int32_t>(i), row);
+                out = WalkPath(row, d);
+            } else {
+                out = pending;
+            }
         }
     }
 #pragma omp parallel for schedule(static)
@@ -327,60 +368,68 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
     }
 }
 
-/// Walks the segment from the lower-indexed particle to the other, so that both rows of a pair
-/// get the same value (ties between equidistant particles go to the lower index). The
-/// nearest particle changes where the segment crosses a bisector: for the current particle c
-/// and a candidate k (positions relative to the start) at s = (|k|^2 - |c|^2) / (2 d . (k - c)).
 Real Projection::PathDensity(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
                              std::int32_t j) const {
     if (j < i) std::swap(i, j);
+    thread_local PathRow row;
+    GatherPathRow(ctx, p, i, row);
+    return WalkPath(row, ctx.Sep(xStar[j], xStar[i]));
+}
+
+void Projection::GatherPathRow(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
+                               PathRow& row) const {
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const std::uint8_t* type = p.type.data();
-    const Vec2 d = ctx.Sep(xStar[j], xStar[i]);
-    const Real dd = d.squaredNorm();
-    // A particle owning a point x(s) of the segment is nearer to it than i and j are, so within
-    // |d|/2 of the segment, and within |d| of i (s <= 1/2) or of j: in one of the two lists.
-    struct Candidate {
-        Vec2 c;  ///< position relative to r*_i
-        Real c2;
-        std::int32_t k;
-    };
-    thread_local std::vector<Candidate> cand;
-    cand.clear();
-    for (const std::int32_t o : {i, j}) {
-        for (auto q = grid.Begin(o); q < grid.End(o); ++q) {
-            const std::int32_t k = list[q];
-            if (type[k] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
-            const Vec2 ck = ctx.Sep(xStar[k], xStar[i]);
-            const Real t = std::clamp(ck.dot(d) / dd, Real(0), Real(1));
-            if ((ck - t * d).squaredNorm() * 4 > dd) continue;
-            cand.push_back({ck, ck.squaredNorm(), k});
-        }
+    row.centre = i;
+    row.rhoCentre = rhoMix[i];
+    row.entries.clear();
+    for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
+        const std::int32_t k = list[q];
+        if (type[k] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
+        const Vec2 ck = ctx.Sep(xStar[k], xStar[i]);
+        row.entries.push_back({ck, ck.squaredNorm(), rhoMix[k], k});
     }
-    std::int32_t cur = i;
+}
+
+/// Walks the segment from the row's centre i (the lower index of the pair, so that both rows
+/// get the same value; ties between equidistant particles go to the lower index) to the
+/// neighbour j at d from i. The nearest particle changes where the segment crosses a bisector: for
+/// the current particle c and a candidate k (positions relative to i) at s = (|k|^2 - |c|^2) / (2
+/// d.(k - c)). A particle owning a point x(s) is nearer to it than i and j are, so it lies in the
+/// disc whose diameter is the segment (the disc of radius s|d| about x(s), s <= 1/2, touches i and
+/// lies inside it, and likewise from j): k.(k - d) <= 0, within |d| < r_e of i, so in i's list.
+/// Candidates outside the disc own no point of the segment and cannot change the walk (a
+/// bisector crossed before the true next one would make k nearer than the current owner).
+Real Projection::WalkPath(const PathRow& row, const Vec2& d) {
+    thread_local std::vector<const PathEntry*> cand;
+    cand.clear();
+    for (const PathEntry& e : row.entries)
+        if (e.c.dot(e.c - d) <= 0) cand.push_back(&e);  // j itself among them (k = d)
+    std::int32_t cur = row.centre;
     Vec2 cc = Vec2::Zero();
-    Real cc2 = 0, s = 0, integral = 0;
+    Real cc2 = 0, s = 0, integral = 0, rhoCur = row.rhoCentre;
     for (std::size_t cells = 0; cells <= cand.size(); ++cells) {
         Real best = 1;
-        const Candidate* next = nullptr;
-        for (const Candidate& c : cand) {
-            if (c.k == cur) continue;
-            const Real den = 2 * d.dot(c.c - cc);
+        const PathEntry* next = nullptr;
+        for (const PathEntry* c : cand) {
+            if (c->k == cur) continue;
+            const Real den = 2 * d.dot(c->c - cc);
             if (den <= 0) continue;  // moving away from k
-            const Real sk = (c.c2 - cc2) / den;
+            const Real sk = (c->c2 - cc2) / den;
             if (sk <= s) continue;
-            if (sk < best || (sk == best && next && c.k < next->k)) {
+            if (sk < best || (sk == best && next && c->k < next->k)) {
                 best = sk;
-                next = &c;
+                next = c;
             }
         }
-        integral += (best - s) * rhoMix[cur];
+        integral += (best - s) * rhoCur;
         if (!next) break;
         s = best;
         cur = next->k;
         cc = next->c;
         cc2 = next->c2;
+        rhoCur = next->rho;
     }
     return integral;
 }

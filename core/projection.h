@@ -96,9 +96,25 @@ class Projection {
         return pairRho.empty() ? (rhoMix[i] + rhoMix[j]) / 2 : pairRho[static_cast<std::size_t>(q)];
     }
     /// kg/m^3: the average along the segment r*_i -> r*_j of the nearest-particle density
-    /// field, the particles of both neighbour lists taking part (PairDensity::Path).
+    /// field (PairDensity::Path).
     Real PathDensity(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
                      std::int32_t j) const;
+    /// A particle's neighbours as the path walk reads them: positions relative to it.
+    struct PathEntry {
+        Vec2 c;    ///< m, r*_k - r*_i
+        Real c2;   ///< m^2, |c|^2
+        Real rho;  ///< kg/m^3, rhoMix[k]
+        std::int32_t k;
+    };
+    struct PathRow {
+        std::int32_t centre = -1;  ///< i
+        Real rhoCentre = 0;        ///< kg/m^3
+        std::vector<PathEntry> entries;
+    };
+    void GatherPathRow(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
+                       PathRow& row) const;
+    /// kg/m^3: the path density from row.centre to its neighbour at d (m) from it.
+    static Real WalkPath(const PathRow& row, const Vec2& d);
 
     std::unique_ptr<PressureSolver> solver;
     std::vector<Vec2> xStar, uStar;            ///< m, m/s: predicted positions and velocities
@@ -110,8 +126,11 @@ class Projection {
     std::vector<Vec2> uViscous;                ///< m/s, velocities of the viscous term
     std::vector<Real> lambda;                  ///< 1, scheme.viscous_scale = "local"
     std::vector<std::uint8_t> viscousPartner;  ///< 1: takes part in the viscous term
-    std::vector<int> unknownIndex;             ///< PPE row of each particle or -1
-    std::vector<std::int32_t> rowParticle;     ///< particle of each PPE row
+    /// DetectFreeSurface's first pass: 1 surface by n* and the moment, 2 also below beta_min
+    /// or with too few neighbours.
+    std::vector<std::uint8_t> surfaceCandidate;
+    std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
+    std::vector<std::int32_t> rowParticle;  ///< particle of each PPE row
     /// Rows of the solver: rowParticle's size, less the held particle of a closed flow, whose
     /// row is assembled last (for the source's mean) but not solved.
     int solvedRows = 0;

@@ -297,11 +297,11 @@ struct SchemeSettings {
     /// Case key scheme.shifting_concentration: Taylor-correct C along the shift (total kept
     /// exact) or let the particle carry its C.
     ShiftingConcentration shiftingConcentration = ShiftingConcentration::Carried;
-    PairDensity pairDensity = PairDensity::Mean;  ///< case key scheme.pair_density
+    PairDensity pairDensity = PairDensity::Path;  ///< case key scheme.pair_density
     /// 1; case key scheme.pair_density_threshold: |rho_i - rho_j| / rho0 from which a pair
     /// takes the path density; closer pairs take the mean, which differs from it by less than
-    /// half that (a relative weight). Walking every pair of a graded suspension doubled the
-    /// step of the settling column (4.75 -> 9.59 ms); a sharp jump of 1 % is walked.
+    /// half that (a relative weight). Pairs of one density cost nothing; the settling column
+    /// (nearly every pair differs) costs about 10 % more a step than with the mean.
     Real pairDensityThreshold = 1e-3;
     Real shiftingMax = 0.1;         ///< 1; case key scheme.shifting_max
     Real densityRelaxation = 0.05;  ///< 1; case key scheme.density_relaxation (Asai et al. 2012)
@@ -318,9 +318,27 @@ enum class WallPressure {
     PpeRows
 };
 
+/// Which particles of n* < beta n0 are free surface (case key free_surface.detection).
+enum class SurfaceDetection {
+    /// Only those whose neighbours lie to one side: the kernel-weighted centroid of their
+    /// neighbourhood at least free_surface.asymmetry d0 away, or n* below beta_min n0. A
+    /// rarefied particle inside the fluid, with neighbours all round, is not a surface.
+    Asymmetric,
+    NumberDensity  ///< every one (MPS, Koshizuka & Oka 1996)
+};
+
 struct FreeSurfaceSettings {
     Real beta = 0;          ///< 1; case key free_surface.beta (isph.md §4.1)
     int minNeighbours = 4;  ///< case key free_surface.min_neighbours
+    SurfaceDetection detection = SurfaceDetection::Asymmetric;  ///< free_surface.detection
+    /// d0; case key free_surface.asymmetry: |sum_j (r_j - r_i) W_ij| / n*_i from which a
+    /// particle of n* < beta n0 is free surface; 0: automatic, 0.2 of a flat surface's top
+    /// row's (0.238 d0 at h = 1.2 d0, so 0.048 d0).
+    Real asymmetry = 0;
+    /// 1; case key free_surface.beta_min: n* / n0 below which a particle is free surface
+    /// however its neighbours lie (a film one particle thick); 0: automatic, 0.9 of a flat
+    /// surface's top row's (0.809 at h = 1.2 d0, so 0.728).
+    Real betaMin = 0;
 };
 
 enum class Preconditioner {

@@ -142,7 +142,10 @@ TEST(Hydrostatic, AutomaticBetaFlagsOnlyTheTopRow) {
     const Real beta = Simulation(s).Settings().freeSurface.beta;
     EXPECT_NEAR(beta, 0.9274 - 0.025, 1e-3);
     EXPECT_EQ(SurfaceCount(s), row);
-    s.freeSurface.beta = 0.97;  // the fixed threshold flags the second row too
+    // The fixed threshold flags the second row too, by n* alone (MPS); asymmetric detection
+    // flags 58 of the two rows' 60 (its moment test passes two second-row particles).
+    s.freeSurface.beta = 0.97;
+    s.freeSurface.detection = SurfaceDetection::NumberDensity;
     EXPECT_GE(SurfaceCount(s), 2 * row);
 }
 

@@ -152,21 +152,22 @@ TEST(Inlet, BadInletIsRefusedNamingTheKey) {
     EXPECT_EQ(ResolvedToml(LoadCaseString(resolved, "r.toml")), resolved);
 }
 
-// cases/turbidity_inflow.toml as shipped, with each settling model for its first 1.5 s: the
+// cases/turbidity_inflow.toml as shipped, with each settling model for its first 1.6 s: the
 // inflow enters as a bottom current, both budgets close to round-off, and the models differ.
+// (To 1.5 s, the eighth row crossed the inlet exactly at the end: in or not by round-off.)
 TEST(TurbidityInflowCase, BothSettlingModelsCloseTheBudgets) {
     std::uint64_t hash[2] = {0, 0};
     int m = 0;
     for (const char* model : {"model_1", "model_2"}) {
         const testing::InflowRun r =
-            testing::RunTurbidityInflow(1.5, {std::string("sediment.model=\"") + model + "\""});
+            testing::RunTurbidityInflow(1.6, {std::string("sediment.model=\"") + model + "\""});
         ASSERT_TRUE(r.ok) << model;
         std::printf(
-            "  turbidity_inflow, %s, t = 1.5 s: %lld particles in, front at x = %.3f m, deposit "
+            "  turbidity_inflow, %s, t = 1.6 s: %lld particles in, front at x = %.3f m, deposit "
             "%.3e m^3/m, worst |sediment budget error| %.1e, worst |volume error| %.1e m^2/m\n",
             model, static_cast<long long>(r.inflowParticles), r.front.back(), r.deposited,
             r.worstSedimentError, r.worstVolumeError);
-        // 4 columns; a row every d0 / U = 0.2 s, the first at 0.1 s: 8 rows by t = 1.5 s.
+        // 4 columns; a row every d0 / U = 0.2 s, the first at 0.1 s: 8 rows by t = 1.6 s.
         EXPECT_EQ(r.inflowParticles, 4 * 8) << model;
         EXPECT_LT(r.worstSedimentError, 1e-12) << model;
         EXPECT_EQ(r.worstVolumeError, 0) << model;

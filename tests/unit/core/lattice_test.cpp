@@ -40,19 +40,23 @@ TEST(Lattice, NumberDensityEqualsTheSumOnTheLattice) {
         EXPECT_NEAR(p.n[centre] / lat.n0, 1.0, 1e-13) << "h/d0 = " << ratio;
         // Direct sums over the particles: the MPS weights and the second row below a flat
         // surface (every particle at most one row above the centre).
-        Real n0w = 0, second = 0;
+        Real n0w = 0, second = 0, first = 0;
+        Vec2 firstMoment = Vec2::Zero();
         Mat2 m0 = Mat2::Zero();
         for (std::size_t j = 0; j < p.Size(); ++j) {
             const Vec2 rji = p.x[j] - p.x[centre];
             const Real r = rji.norm();
             if (r >= k.Support()) continue;
             if (rji.y() <= 1.5 * d0) second += k.W(r);
+            if (rji.y() <= 0.5 * d0) first += k.W(r), firstMoment += k.W(r) * rji;
             if (j == centre) continue;
             n0w += k.Support() / r - 1;
             m0 -= d0 * d0 * k.dWOverR(r) * rji * rji.transpose();
         }
         EXPECT_NEAR(lat.n0w / n0w, 1.0, 1e-13);
         EXPECT_NEAR(lat.nSecondRow / second, 1.0, 1e-13);
+        EXPECT_NEAR(lat.nFirstRow / first, 1.0, 1e-13);
+        EXPECT_NEAR(lat.firstRowOffset / (firstMoment.norm() / (first * d0)), 1.0, 1e-12);
         EXPECT_NEAR(lat.detM0 / m0.determinant(), 1.0, 1e-13);
         EXPECT_LT(lat.nSecondRow, lat.n0);
     }

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <vector>
 
 #include "core/neighbours.h"
 #include "tests/support/stage_setup.h"
@@ -159,6 +161,60 @@ TEST(Projection, WallSlipActsInTheViscousTermOnly) {
     EXPECT_NEAR(freeSlip, U, 1e-12 * U);
     EXPECT_LT(atRest, U * (1 - 1e-3));
     EXPECT_LT(ghost, atRest);
+}
+
+}  // namespace
+}  // namespace nigori
+
+namespace nigori {
+namespace {
+
+/// Surface flags after Predict of the still column with the fluid particles moved by `move`.
+std::vector<std::uint8_t> SurfaceFlags(SurfaceDetection detection,
+                                       const std::function<void(testing::StageSetup&)>& move) {
+    testing::StageSetup setup(testing::Hydrostatic(kD0, kH, 0.2));
+    setup.settings.freeSurface.detection = detection;
+    move(setup);
+    const Real dt = 1e-4;
+    setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+    Projection proj;
+    const StageContext ctx = setup.Context();
+    proj.MeasureLevelN(ctx, setup.p);
+    proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+    return setup.p.surface;
+}
+
+// A particle deep in the water whose four nearest neighbours stand 0.1 d0 further off has
+// n* = 0.94 n0 with its neighbours all round it: MPS's n* < 0.97 n0 makes it a free surface
+// (p = 0 in the middle of the column), the asymmetric detection does not, and still flags
+// the whole top row and nothing else.
+TEST(Projection, ARarefiedParticleInsideTheFluidIsNotAFreeSurface) {
+    std::size_t centre = 0;
+    const auto spread = [&](testing::StageSetup& s) {
+        centre = s.FluidNearest(Vec2(0.105, 0.105));
+        for (std::size_t j = 0; j < s.p.Size(); ++j) {
+            const Vec2 d = s.p.x[j] - s.p.x[centre];
+            if (s.p.Type(j) == ParticleType::Fluid && j != centre && d.norm() < 1.01 * kD0)
+                s.p.x[j] += 0.1 * d;
+        }
+    };
+    const std::vector<std::uint8_t> mps = SurfaceFlags(SurfaceDetection::NumberDensity, spread);
+    const std::vector<std::uint8_t> asym = SurfaceFlags(SurfaceDetection::Asymmetric, spread);
+    EXPECT_EQ(mps[centre], 1);
+    EXPECT_EQ(asym[centre], 0);
+    testing::StageSetup ref(testing::Hydrostatic(kD0, kH, 0.2));
+    int inside = 0, top = 0;
+    for (std::size_t i = 0; i < ref.p.Size(); ++i) {
+        if (ref.p.Type(i) != ParticleType::Fluid) continue;
+        if (ref.p.x[i].y() > kH - kD0) {
+            EXPECT_EQ(asym[i], 1) << "top row at x = " << ref.p.x[i].x();
+            ++top;
+        } else {
+            inside += asym[i];
+        }
+    }
+    EXPECT_EQ(top, 20);
+    EXPECT_EQ(inside, 0) << "asymmetric flags inside the column";
 }
 
 }  // namespace

@@ -30,13 +30,13 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "27fe710a974b9ac4";
+    static constexpr const char* turbidRun = "249d7b9f2f134aed";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "cb3afdc17d6e5285";
+    static constexpr const char* turbidBranch = "6bd14dcb5bdb6bc7";
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
-    static constexpr const char* lockRun = "935eedddad76db85";
+    static constexpr const char* lockRun = "ae2e2dfce0eb46c0";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
-    static constexpr const char* damRun = "e8c0c838b6f1597c";
+    static constexpr const char* damRun = "5ae7b11416519324";
 };
 
 /// State hash of the newest checkpoint of a run directory.

@@ -1,0 +1,23 @@
+// The stratified shear layer (issue 14; cases/shear_layer.toml): two layers 1 % apart in
+// density slide past each other at -+0.035 m/s for 10 s. Every gradient Richardson number is
+// above 0.8, so the flow is linearly stable (Miles-Howard): particles carried across the mean
+// interface and a thickening interface are the numerics' own mixing. At 1 cm with the
+// defaults: 2 of 900 particles (0.22 %) across, the thickness 40.00 -> 40.23 mm; with
+// scheme.shifting = false (nigori run cases/shear_layer.toml --set scheme.shifting=false):
+// 17 (1.9 %) across. 5 mm: ShearLayerSlow.
+#include "tests/support/shear_layer.h"
+
+#include <gtest/gtest.h>
+
+namespace nigori {
+namespace {
+
+TEST(ShearLayer, LayersSlideWithoutMixingAtOneCentimetre) {
+    const Real d0 = 0.01;
+    const testing::ShearLayerResult r = testing::RunShearLayer(d0);
+    EXPECT_LT(r.crossed, 0.01 * r.layerParticles) << "particles carried across, of a layer";
+    EXPECT_LT(r.thickness - r.thickness0, d0) << "interface thickness growth, m";
+}
+
+}  // namespace
+}  // namespace nigori
