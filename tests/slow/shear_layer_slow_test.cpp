@@ -1,4 +1,6 @@
-// The stratified shear layer (tests/verification/shear_layer_test.cpp) at 5 mm.
+// The stratified shear layer (tests/verification/shear_layer_test.cpp) at 5 mm. Measured:
+// 56 of 3600 particles (1.56 %) across by 10 s, over the 1 % bound; the 10-90 % thickness
+// +2.2 mm (nigori run cases/shear_layer.toml --set particles.spacing=0.005).
 #include <gtest/gtest.h>
 
 #include "tests/support/shear_layer.h"
@@ -7,10 +9,7 @@ namespace nigori {
 namespace {
 
 TEST(ShearLayerSlow, LayersSlideWithoutMixingAtFiveMillimetres) {
-    const Real d0 = 0.005;
-    const testing::ShearLayerResult r = testing::RunShearLayer(d0);
-    EXPECT_LT(r.crossed, 0.01 * r.layerParticles) << "particles carried across, of a layer";
-    EXPECT_LT(r.thickness - r.thickness0, d0) << "interface thickness growth, m";
+    testing::ExpectLayersSlideWithoutMixing(0.005);
 }
 
 }  // namespace

@@ -90,4 +90,12 @@ inline ShearLayerResult RunShearLayer(Real d0, std::vector<std::string> override
     return r;
 }
 
+/// The checks at spacing d0: particles carried across the mean interface under 1 % of
+/// a layer, and the interface thickening by less than d0.
+inline void ExpectLayersSlideWithoutMixing(Real d0) {
+    const ShearLayerResult r = RunShearLayer(d0);
+    EXPECT_LT(r.crossed, 0.01 * r.layerParticles) << "particles carried across, of a layer";
+    EXPECT_LT(r.thickness - r.thickness0, d0) << "interface thickness growth, m";
+}
+
 }  // namespace nigori::testing

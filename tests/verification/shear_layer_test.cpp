@@ -13,10 +13,7 @@ namespace nigori {
 namespace {
 
 TEST(ShearLayer, LayersSlideWithoutMixingAtOneCentimetre) {
-    const Real d0 = 0.01;
-    const testing::ShearLayerResult r = testing::RunShearLayer(d0);
-    EXPECT_LT(r.crossed, 0.01 * r.layerParticles) << "particles carried across, of a layer";
-    EXPECT_LT(r.thickness - r.thickness0, d0) << "interface thickness growth, m";
+    testing::ExpectLayersSlideWithoutMixing(0.01);
 }
 
 }  // namespace
