@@ -206,7 +206,8 @@ void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays
     }
 }
 
-/// Free surface at r*: n* < beta n0, or too few neighbours (isph.md §4.1, §3.4).
+/// Free surface at r*: n* < beta n0 (with SurfaceDetection::Asymmetric only where the
+/// neighbours lie to one side, see below), or too few neighbours (isph.md §4.1, §3.4).
 void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReference& lat,
                                    ParticleArrays& p) {
     const std::size_t n = p.Size();

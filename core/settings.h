@@ -320,9 +320,10 @@ enum class WallPressure {
 
 /// Which particles of n* < beta n0 are free surface (case key free_surface.detection).
 enum class SurfaceDetection {
-    /// Only those whose neighbours lie to one side: the kernel-weighted centroid of their
-    /// neighbourhood at least free_surface.asymmetry d0 away, or n* below beta_min n0. A
-    /// rarefied particle inside the fluid, with neighbours all round, is not a surface.
+    /// Only those whose neighbours lie to one side (the kernel-weighted centroid of their
+    /// neighbourhood at least free_surface.asymmetry d0 away) beside another such particle,
+    /// or with n* below beta_min n0. A rarefied particle inside the fluid, with neighbours
+    /// all round, is not a surface; nor is a lone one (a surface is a chain).
     Asymmetric,
     NumberDensity  ///< every one (MPS, Koshizuka & Oka 1996)
 };

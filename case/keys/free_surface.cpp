@@ -16,9 +16,9 @@ void AddFreeSurfaceKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Choice<SurfaceDetection>(
         "free_surface.detection",
         "which particles of n* < beta * n0 are free surface: asymmetric (those whose "
-        "neighbours lie to one side, free_surface.asymmetry, or whose n* is below beta_min * n0: "
-        "a rarefied particle inside the fluid is not a surface) or number_density (every one, "
-        "MPS)",
+        "neighbours lie to one side, free_surface.asymmetry, beside another such particle, or "
+        "whose n* is below beta_min * n0: a rarefied particle inside the fluid is not a "
+        "surface) or number_density (every one, MPS)",
         {{"asymmetric", SurfaceDetection::Asymmetric},
          {"number_density", SurfaceDetection::NumberDensity}},
         NIGORI_FIELD(c.sim.freeSurface.detection)));

@@ -185,7 +185,7 @@ std::vector<std::uint8_t> SurfaceFlags(SurfaceDetection detection,
 }
 
 // A particle deep in the water whose four nearest neighbours stand 0.1 d0 further off has
-// n* = 0.94 n0 with its neighbours all round it: MPS's n* < 0.97 n0 makes it a free surface
+// n* below 0.97 n0 with its neighbours all round it: MPS's n* < 0.97 n0 makes it a free surface
 // (p = 0 in the middle of the column), the asymmetric detection does not, and still flags
 // the whole top row and nothing else.
 TEST(Projection, ARarefiedParticleInsideTheFluidIsNotAFreeSurface) {
