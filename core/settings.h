@@ -257,9 +257,8 @@ enum class PairDensity {
     /// its nearest fluid particle, the fluid mirrored across the wall). For a layered fluid at
     /// rest on a lattice the hydrostatic pressure then balances gravity pair by pair, however
     /// sharp the interface: a 1 % jump one spacing thick stays at rest (max|u| 3e-5 ... 8e-5
-    /// m/s for 12 s at 1 cm, as a tank of one density; docs/research/b8-lock-exchange). Not
-    /// the default yet: where most pairs differ (a graded suspension) the walks cost as much
-    /// as the rest of the step (the settling column: 4.75 -> 9.59 ms per step).
+    /// m/s for 12 s at 1 cm, as a tank of one density; docs/research/b8-lock-exchange). The
+    /// default. Only pairs of different densities are walked, each once a step.
     Path,
     /// (rho_i + rho_j) / 2, walls and dummies the Shepard average of their fluid neighbours:
     /// exact where the density varies linearly, but at a jump one spacing thick the pairs that
