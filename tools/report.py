@@ -5,7 +5,8 @@ to draw the concentration panels), or directly with /usr/bin/python3 (Debian's
 python3-matplotlib; `tools/install-deps --python`).
 
 Reads per run: front.csv, deposit.csv, diagnostics.csv, case.resolved.toml, lineage.toml.
-Writes into DIR: front.png, deposit.png, panels_<run>.png, report.md; with grain-size classes
+Writes into DIR: front.png, deposit.png, suspension.png (the share of the grains in
+suspension against t_f), panels_<run>.png, report.md; with grain-size classes
 also deposit_classes.png (the deposit of each class) and d50.png (the deposit's d50 along x).
 
 The settings compared are the resolved ones: `nigori report` passes, per run, its
@@ -35,6 +36,10 @@ except ImportError:  # pragma: no cover - depends on the machine
 
 # Times after the front passed the reference point at which the report gives the front.
 FRONT_TIMES = (5.0, 10.0, 20.0)
+# The fronts have parted once they differ by more than this share of their mean position.
+PARTING_SHARE = 0.05
+# The head is lost once the front falls back below this share of its furthest position.
+HEAD_LOST = 0.5
 
 
 def read_csv(path):
@@ -107,9 +112,36 @@ class Run:
         passed = [r for r in passed if r["x_front"] is not None]
         self.tf = [r["t_f"] for r in passed]
         self.xf = [r["x_front"] for r in passed]
+        # The head is lost where the front falls back to less than half of its furthest
+        # distance from the reference point: the furthest turbid particle near the bed is then
+        # what is left upslope, not the current's nose. The front ends there.
+        self.head_lost = None
+        self.fallback = None
+        furthest = 0.0
+        least = 10 * self.settings.get("particles.spacing", 0.0)  # past the start's jitter
+        for k, (t, x) in enumerate(zip(self.tf, self.xf)):
+            if furthest > least and x < HEAD_LOST * furthest:
+                self.head_lost, self.fallback = t, x
+                self.tf, self.xf = self.tf[:k], self.xf[:k]
+                break
+            furthest = max(furthest, x)
 
     def front_at(self, tf):
         return interpolate(self.tf, self.xf, tf)
+
+    def suspension(self):
+        """(t_f, share) of the grains in suspension, suspended_volume over suspended +
+        deposited at the first diagnostics row, from the front's reference time on."""
+        rows = [r for r in self.diagnostics
+                if r.get("suspended_volume") is not None and r.get("deposited_volume") is not None]
+        if not rows or self.t_ref is None:
+            return [], []
+        total = rows[0]["suspended_volume"] + rows[0]["deposited_volume"]
+        if total <= 0:
+            return [], []
+        rows = [r for r in rows if r["time"] >= self.t_ref - 1e-12]
+        return ([r["time"] - self.t_ref for r in rows],
+                [r["suspended_volume"] / total for r in rows])
 
     def final_deposit(self):
         """(time, xs, mass_per_area) of the last block of deposit.csv."""
@@ -211,6 +243,34 @@ def draw_front(runs, out):
 
     plot(out, "Density-current front", "t_f: time since the front passed the reference point [s]",
          "front position x_front [m]", draw)
+
+
+def parting_time(a, b, share=PARTING_SHARE):
+    """The first t_f from which the fronts of runs a and b differ by more than share of
+    their mean distance from the reference point for the rest of the time both have a
+    front; None if they never do."""
+    tfs = [t for t in a.tf if b.tf and b.tf[0] <= t <= b.tf[-1]]
+    apart = None
+    for t in tfs:
+        xa, xb = a.front_at(t), b.front_at(t)
+        mean = 0.5 * (abs(xa) + abs(xb))
+        if mean > 0 and abs(xb - xa) > share * mean:
+            apart = t if apart is None else apart
+        else:
+            apart = None
+    return apart
+
+
+def draw_suspension(runs, out):
+    def draw(ax):
+        for r in runs:
+            tf, share = r.suspension()
+            if tf:
+                ax.plot(tf, [100 * v for v in share], label=r.label, lw=1.6)
+        ax.set_ylim(bottom=0)
+
+    plot(out, "Grains in suspension", "t_f: time since the front passed the reference point [s]",
+         "share of the grains in suspension [%]", draw)
 
 
 def draw_deposit(runs, out):
@@ -360,6 +420,35 @@ def write_report(runs, out_dir, panels):
                 parts.append("{:+.3f} m at t_f = {:g} s".format(b - a, t))
         if parts:
             lines.append("Front of {} minus front of {}: {}.".format(runs[1].label, runs[0].label, ", ".join(parts)))
+        apart = parting_time(runs[0], runs[1])
+        if lines[-1]:
+            lines.append("")
+        if apart is None:
+            lines.append("The fronts do not part (they stay within {:.0%} of each other).".format(PARTING_SHARE))
+        else:
+            lines.append("The fronts part at t_f = {:.2f} s: from then on they differ by more than "
+                         "{:.0%} of their mean position.".format(apart, PARTING_SHARE))
+    lines.append("")
+    lines.append("## Suspension")
+    lines.append("")
+    lines.append("![suspension](suspension.png)")
+    lines.append("")
+    lines.append("The share of the grains in suspension, and when the current's head is lost: the "
+                 "front falls back below {:.0%} of its furthest position (the furthest turbid "
+                 "particle near the bed is then what is left upslope; the front table and figure "
+                 "end there).".format(HEAD_LOST))
+    lines.append("")
+    lines.append("| run | " + " | ".join("in suspension at t_f = {:g} s".format(t) for t in FRONT_TIMES)
+                 + " | head lost at t_f [s] (the front then falls back to [m]) |")
+    lines.append("|---|" + "---|" * (len(FRONT_TIMES) + 1))
+    for r in runs:
+        tf, share = r.suspension()
+        cells = [r.name]
+        for t in FRONT_TIMES:
+            v = interpolate(tf, share, t) if tf else None
+            cells.append("—" if v is None else "{:.1%}".format(v))
+        cells.append("—" if r.head_lost is None else "{} ({})".format(fmt(r.head_lost, 3), fmt(r.fallback, 3)))
+        lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     lines.append("## Deposit")
     lines.append("")
@@ -496,13 +585,14 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     draw_front(runs, os.path.join(a.out, "front.png"))
     draw_deposit(runs, os.path.join(a.out, "deposit.png"))
+    draw_suspension(runs, os.path.join(a.out, "suspension.png"))
     graded = draw_classes(runs, os.path.join(a.out, "deposit_classes.png"),
                           os.path.join(a.out, "d50.png"))
     panels = {}
     for r in runs:
         panels[r.name] = draw_panels(a.nigori, r, os.path.join(a.out, "panels_{}.png".format(r.name)))
     write_report(runs, a.out, panels)
-    print("report in {}: report.md, front.png, deposit.png, {}{}".format(
+    print("report in {}: report.md, front.png, deposit.png, suspension.png, {}{}".format(
         a.out, "deposit_classes.png, d50.png, " if graded else "",
         ", ".join("panels_{}.png".format(n) for n in names if panels.get(n))))
 

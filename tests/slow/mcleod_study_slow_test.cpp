@@ -54,8 +54,8 @@ TEST(McLeodStudySlow, DemoStudyEndToEnd) {
                             NIGORI_SOURCE_DIR + "/tools/study-mcleod --demo -o " + out.string() +
                             " > " + out.string() + ".log 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << Read(out.string() + ".log");
-    for (const char* f :
-         {"report.md", "front.png", "deposit.png", "panels_model_1.png", "panels_model_2.png"})
+    for (const char* f : {"report.md", "front.png", "deposit.png", "suspension.png",
+                          "panels_model_1.png", "panels_model_2.png"})
         EXPECT_TRUE(fs::exists(out / "report" / f)) << f;
     const double released = 0.00667 * (300.0 / 2220.0) * 3220.0;
     for (const char* model : {"model_1", "model_2"}) {

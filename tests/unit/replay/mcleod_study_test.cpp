@@ -255,7 +255,8 @@ void McLeodStudy::ReportHasTheFiguresAndNumbers() {
                             " -o " + report.string() + " > " + (*dir / "report.log").string() +
                             " 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << ReadFile(*dir / "report.log");
-    for (const char* f : {"front.png", "deposit.png", "panels_model_1.png", "panels_model_2.png"}) {
+    for (const char* f : {"front.png", "deposit.png", "suspension.png", "panels_model_1.png",
+                          "panels_model_2.png"}) {
         const std::string png = ReadFile(report / f);
         ASSERT_GT(png.size(), 1000u) << f;
         EXPECT_EQ(png.substr(1, 3), "PNG") << f;
@@ -265,6 +266,7 @@ void McLeodStudy::ReportHasTheFiguresAndNumbers() {
     EXPECT_TRUE(Contains(md, "| model_1 | model_1 |")) << md;
     EXPECT_TRUE(Contains(md, "| model_2 | model_2 |")) << md;
     EXPECT_TRUE(Contains(md, "peak deposit")) << md;
+    EXPECT_TRUE(Contains(md, "in suspension at t_f = 5 s")) << md;
     EXPECT_TRUE(Contains(md, "`sediment.model` | `model_1` | `model_2`")) << md;
     EXPECT_TRUE(Contains(md, "2.90235")) << md;  // the released mass in the budget table
     // Issue 15 item 14: a run named after its model is not "model_1 (model_1)"; the resolved
