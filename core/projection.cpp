@@ -342,14 +342,11 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
         for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
             const std::int32_t j = list[q];
             Real& out = pairRho[static_cast<std::size_t>(q)];
-            if (std::abs(rhoMix[i] - rhoMix[j]) <= jump) {
-                out = (rhoMix[i] + rhoMix[j]) / 2;
-                continue;
-            }
+            out = (rhoMix[i] + rhoMix[j]) / 2;
+            if (std::abs(rhoMix[i] - rhoMix[j]) <= jump) continue;
             const Vec2 d = ctx.Sep(xStar[j], xStar[i]);
-            if (d.norm() >= re) {
-                out = (rhoMix[i] + rhoMix[j]) / 2;
-            } else if (static_cast<std::size_t>(j) > i) {
+            if (d.norm() >= re) continue;
+            if (static_cast<std::size_t>(j) > i) {
                 if (row.centre != static_cast<std::int32_t>(i))
                     GatherPathRow(ctx, p, static_cast<std::int32_t>(i), row);
                 out = WalkPath(row, d);

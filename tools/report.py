@@ -254,10 +254,10 @@ def parting_time(a, b, share=PARTING_SHARE):
     for t in tfs:
         xa, xb = a.front_at(t), b.front_at(t)
         mean = 0.5 * (abs(xa) + abs(xb))
-        if mean > 0 and abs(xb - xa) > share * mean:
-            apart = t if apart is None else apart
-        else:
+        if not (mean > 0 and abs(xb - xa) > share * mean):
             apart = None
+        elif apart is None:
+            apart = t
     return apart
 
 
