@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace nigori {
 
 namespace {
@@ -115,20 +117,32 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
             });
         });
     };
-#pragma omp parallel for schedule(dynamic, 256)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!centre[i] || cellOf[i] < 0) continue;
-        std::int64_t count = 0;
-        scan(i, [&](std::int32_t) { ++count; });
-        offset[i + 1] = count;
-    }
-    for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
-    list.resize(static_cast<std::size_t>(offset[n]));
-#pragma omp parallel for schedule(dynamic, 256)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!centre[i] || cellOf[i] < 0) continue;
-        std::int64_t at = offset[i];
-        scan(i, [&](std::int32_t j) { list[static_cast<std::size_t>(at++)] = j; });
+    // One pass: each thread scans one contiguous block of centres into a buffer of its own
+    // (the lists of its centres in index order), then copies it into place after the prefix
+    // sum; the lists are those of a serial scan whatever the number of threads.
+#pragma omp parallel
+    {
+#pragma omp single
+        blocks.resize(static_cast<std::size_t>(omp_get_num_threads()));
+        const int teams = omp_get_num_threads(), t = omp_get_thread_num();
+        const std::size_t i0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(teams);
+        const std::size_t i1 =
+            n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(teams);
+        std::vector<std::int32_t>& buf = blocks[static_cast<std::size_t>(t)];
+        buf.clear();
+        for (std::size_t i = i0; i < i1; ++i) {
+            if (!centre[i] || cellOf[i] < 0) continue;
+            const std::size_t before = buf.size();
+            scan(i, [&](std::int32_t j) { buf.push_back(j); });
+            offset[i + 1] = static_cast<std::int64_t>(buf.size() - before);
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+            list.resize(static_cast<std::size_t>(offset[n]));
+        }
+        std::copy(buf.begin(), buf.end(), list.begin() + offset[i0]);
     }
 }
 

@@ -77,6 +77,7 @@ class NeighbourGrid {
     std::vector<std::int32_t> cellOf;     ///< cell index of each particle
     std::vector<std::int64_t> offset;     ///< size N+1
     std::vector<std::int32_t> list;
+    std::vector<std::vector<std::int32_t>> blocks;  ///< BuildLists: one list buffer a thread
 };
 
 }  // namespace nigori

@@ -108,6 +108,29 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 /// grad rho is removed too (scheme.shifting_interface). C is Taylor-corrected the same way (within
 /// the range of its neighbours, the corrections rescaled to sum to zero, so the sediment total is
 /// exact) and rho follows it (scheme.shifting_concentration).
+namespace {
+
+/// Whether f has one value over the fluid particles (serial: exact).
+bool UniformOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
+    bool first = true;
+    Real v = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (!IsFluidType(p.type[i])) continue;
+        if (first) v = f[i], first = false;
+        else if (f[i] != v) return false;
+    }
+    return true;
+}
+
+/// Whether f is zero at every fluid particle.
+bool ZeroOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (IsFluidType(p.type[i]) && f[i] != 0) return false;
+    return true;
+}
+
+}  // namespace
+
 void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
@@ -122,9 +145,18 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     auto& x = p.x;
     auto& u = p.u;
     const SchemeSettings& scheme = ctx.settings.scheme;
-    const bool interfaceTangential = scheme.shiftingInterface == ShiftingInterface::Tangential;
+    // Where every fluid particle has the same density (the interface rule's gradient is then
+    // exactly zero) or every concentration is zero (the Taylor correction is then exactly
+    // zero), those neighbour walks are skipped: the same bits, a third of the stage's cost
+    // in a flow of clear water.
+    const bool interfaceTangential = scheme.shiftingInterface == ShiftingInterface::Tangential &&
+                                     !UniformOverFluid(p, p.rho);
     const Real sharp = scheme.shiftingInterfaceThreshold * ctx.settings.fluid.rho0;
-    const bool taylorC = scheme.shiftingConcentration == ShiftingConcentration::Taylor;
+    const std::size_t K = p.Classes();  // grain-size classes: each C corrected on its own
+    bool anyC = false;
+    if (K == 0) anyC = !ZeroOverFluid(p, p.c);
+    for (std::size_t k = 0; k < K && !anyC; ++k) anyC = !ZeroOverFluid(p, p.cClass[k]);
+    const bool taylorC = scheme.shiftingConcentration == ShiftingConcentration::Taylor && anyC;
     const bool fixedSurface = scheme.shiftingSurface == ShiftingSurface::Fixed;
     const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
@@ -140,7 +172,6 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     gradC.assign(n, Vec2::Zero());
     dr.assign(n, Vec2::Zero());
     du.assign(n, Vec2::Zero());
-    const std::size_t K = p.Classes();  // grain-size classes: each C corrected on its own
     if (taylorC) {
         dc.assign(n, 0);
         dcClass.resize(K);
