@@ -200,6 +200,47 @@ void AmgPreconditioner::Setup() {
     }
 }
 
+bool AmgPreconditioner::Refresh(const SpMat& a, const std::vector<int>& oldRow) {
+    if (levels.size() < 2 || !a.isCompressed() || oldRow.size() != std::size_t(a.rows()))
+        return false;
+    Level& lv = levels[0];
+    const int n = static_cast<int>(a.rows()), nOld = static_cast<int>(lv.p.rows());
+    bool same = n == nOld;
+    for (int r = 0; r < n && same; ++r) same = oldRow[static_cast<std::size_t>(r)] == r;
+    if (!same) {
+        const int* outer = lv.p.outerIndexPtr();
+        std::vector<int> rowStart(static_cast<std::size_t>(n) + 1, 0);
+        for (int r = 0; r < n; ++r) {
+            const int m = oldRow[static_cast<std::size_t>(r)];
+            if (m >= nOld) return false;
+            rowStart[static_cast<std::size_t>(r) + 1] =
+                rowStart[static_cast<std::size_t>(r)] + (m >= 0 ? outer[m + 1] - outer[m] : 0);
+        }
+        SpMat p(n, lv.p.cols());
+        p.resizeNonZeros(rowStart.back());
+        std::copy(rowStart.begin(), rowStart.end(), p.outerIndexPtr());
+        for (int r = 0; r < n; ++r) {
+            const int m = oldRow[static_cast<std::size_t>(r)];
+            if (m < 0) continue;
+            std::copy(lv.p.innerIndexPtr() + outer[m], lv.p.innerIndexPtr() + outer[m + 1],
+                      p.innerIndexPtr() + rowStart[static_cast<std::size_t>(r)]);
+            std::copy(lv.p.valuePtr() + outer[m], lv.p.valuePtr() + outer[m + 1],
+                      p.valuePtr() + rowStart[static_cast<std::size_t>(r)]);
+        }
+        lv.p = std::move(p);
+        lv.r = SpMat(lv.p.transpose());
+    }
+    ownedFine = SpMat();
+    fine.emplace(n, n, static_cast<int>(a.nonZeros()), a.outerIndexPtr(), a.innerIndexPtr(),
+                 a.valuePtr());
+    lv.invDiag.resize(n);
+    for (int i = 0; i < n; ++i) {
+        const Real d = fine->coeff(i, i);
+        lv.invDiag[i] = d != 0 ? Omega / d : 0;
+    }
+    return true;
+}
+
 AmgPreconditioner::Vector AmgPreconditioner::Cycle(std::size_t l, const Vector& b) const {
     const Level& lv = levels[l];
     if (l + 1 == levels.size()) return coarse.solve(b);

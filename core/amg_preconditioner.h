@@ -54,6 +54,14 @@ class AmgPreconditioner {
     AmgPreconditioner& compute(const MatType& a) {
         return factorize(a);
     }
+    /// Takes `a` as the finest operator while keeping the coarse levels of the last
+    /// factorize(): the smoother reads a's own diagonal, and the prolongator's row of a's row
+    /// r is the kept one's row oldRow[r] (none where oldRow[r] < 0: a row new since, which
+    /// the smoother alone corrects). The V-cycle stays a fixed linear operator, symmetric
+    /// when a is, so a Krylov solve with it converges as with a fresh hierarchy while the
+    /// matrix is near the one it was built from, at no setup cost (Galerkin products,
+    /// aggregation). False, and nothing done, without a hierarchy of two levels or more.
+    bool Refresh(const SpMat& a, const std::vector<int>& oldRow);
     /// One V-cycle approximating A^-1 b.
     template <class Rhs>
     Vector solve(const Rhs& b) const {

@@ -1,10 +1,10 @@
 #include "neighbour_grid.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <omp.h>
 
 namespace nigori {
 

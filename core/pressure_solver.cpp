@@ -7,6 +7,44 @@
 #include "amg_preconditioner.h"
 
 namespace nigori {
+namespace {
+
+/// Eigen's preconditioner interface over the hierarchy PressureSolver keeps across solves
+/// (set up by the solver before the Krylov solve, not by compute()).
+struct KeptAmg {
+    using Scalar = Real;
+    using StorageIndex = int;
+    enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic };
+    const AmgPreconditioner* amg = nullptr;
+    template <class M>
+    KeptAmg& analyzePattern(const M&) {
+        return *this;
+    }
+    template <class M>
+    KeptAmg& factorize(const M&) {
+        return *this;
+    }
+    template <class M>
+    KeptAmg& compute(const M&) {
+        return *this;
+    }
+    template <class Rhs>
+    AmgPreconditioner::Vector solve(const Rhs& b) const {
+        return amg->solve(b);
+    }
+    Eigen::ComputationInfo info() const { return Eigen::Success; }
+};
+
+}  // namespace
+
+PressureSolver::PressureSolver() = default;
+PressureSolver::~PressureSolver() = default;
+
+bool PressureSolver::HierarchyDue(const PressureSettings& s) const {
+    return !amg || served >= s.amgReuse || lastIterations > builtIterations + AmgReuseMargin;
+}
+
+void PressureSolver::ForgetHierarchy() { amg.reset(); }
 
 void PressureSolver::Reserve(int rows, const std::vector<int>& rowCounts) {
     A.resize(rows, rows);
@@ -21,9 +59,13 @@ void PressureSolver::Reserve(int rows, const std::vector<int>& rowCounts) {
     x.resize(rows);
 }
 
-PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool symmetric) {
+PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool symmetric,
+                                             bool rebuild, const std::vector<int>* oldRow) {
     Result res;
-    if (A.rows() == 0) return res;
+    if (A.rows() == 0) {
+        amg.reset();
+        return res;
+    }
     const Real bnorm = b.norm();
     // A non-finite system (a blown-up state: NaN densities) is not solved: the multigrid
     // setup, whose strength tests all pass for NaN, grew dense coarse levels without bound
@@ -32,12 +74,14 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
     if (!std::isfinite(bnorm) ||
         !Eigen::Map<const Vector>(A.valuePtr(), A.nonZeros()).allFinite()) {
         x.setConstant(std::numeric_limits<Real>::quiet_NaN());
+        amg.reset();
         res.converged = false;
         res.residual = std::numeric_limits<Real>::quiet_NaN();
         return res;
     }
     if (bnorm == 0) {
         x.setZero();
+        amg.reset();
         return res;
     }
     auto run = [&](auto& cg) {
@@ -53,14 +97,29 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
     if (pre == Preconditioner::Auto)
         pre = A.rows() >= AutoAmgRows ? Preconditioner::Amg : Preconditioner::Jacobi;
     if (pre == Preconditioner::Amg) {
+        const bool kept =
+            !rebuild && !HierarchyDue(s) && oldRow != nullptr && amg->Refresh(A, *oldRow);
+        if (!kept) {
+            if (!amg) amg = std::make_unique<AmgPreconditioner>();
+            amg->compute(A);
+            served = 0;
+        }
         if (symmetric) {
-            Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, AmgPreconditioner> cg;
+            Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, KeptAmg> cg;
+            cg.preconditioner().amg = amg.get();
             run(cg);
         } else {
-            Eigen::BiCGSTAB<SpMat, AmgPreconditioner> bicg;
+            Eigen::BiCGSTAB<SpMat, KeptAmg> bicg;
+            bicg.preconditioner().amg = amg.get();
             run(bicg);
         }
-    } else if (!symmetric) {
+        ++served;
+        lastIterations = res.iterations;
+        if (!kept) builtIterations = res.iterations;
+        return res;
+    }
+    amg.reset();
+    if (!symmetric) {
         if (pre == Preconditioner::IncompleteCholesky) {
             Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<Real>> bicg;
             bicg.preconditioner().setDroptol(1e-4);

@@ -2,10 +2,14 @@
 /// Sparse symmetric PPE solve: preconditioned CG (Jacobi or incomplete Cholesky) with warm
 /// start (isph.md §8). The matrix is assembled by the caller straight into CSR arrays.
 #include <Eigen/Sparse>
+#include <memory>
+#include <vector>
 
 #include "settings.h"
 
 namespace nigori {
+
+class AmgPreconditioner;  // amg_preconditioner.h
 
 class PressureSolver {
   public:
@@ -28,14 +32,31 @@ class PressureSolver {
     Vector b;  ///< right-hand side
     Vector x;  ///< initial guess on entry, solution on exit
 
+    PressureSolver();
+    ~PressureSolver();
+
     /// Solve A x = b with CG (symmetric A) or BiCGSTAB. Inner indices of every row must be
-    /// sorted ascending.
-    Result Solve(const PressureSettings& s, bool symmetric);
+    /// sorted ascending. With the multigrid preconditioner, the hierarchy of an earlier solve
+    /// is kept (AmgPreconditioner::Refresh) unless `rebuild` is set or HierarchyDue(s);
+    /// oldRow[r] is the row of the last solve that row r continues (-1: none), nullptr when
+    /// the rows do not continue the last solve's (then it is built anew).
+    Result Solve(const PressureSettings& s, bool symmetric, bool rebuild = true,
+                 const std::vector<int>* oldRow = nullptr);
+    /// Whether the next Solve() builds its preconditioner anew whatever its arguments: no
+    /// hierarchy is kept, it has served pressure.amg_reuse solves, or the last solve took
+    /// more than AmgReuseMargin iterations beyond the first one with it.
+    bool HierarchyDue(const PressureSettings& s) const;
+    /// Drops the kept hierarchy.
+    void ForgetHierarchy();
 
     const SpMat& Matrix() const { return A; }
 
   private:
     SpMat A;
+    std::unique_ptr<AmgPreconditioner> amg;  ///< the kept hierarchy (null: none)
+    int served = 0;                          ///< solves the kept hierarchy has served
+    int builtIterations = 0;                 ///< iterations of the solve that built it
+    int lastIterations = 0;                  ///< iterations of the last solve with it
 };
 
 }  // namespace nigori

@@ -51,7 +51,11 @@ class Projection {
     void Assemble(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p, Real dt);
     /// Solve the assembled PPE (warm start from p.p), write p.p (clamped if asked) and the
     /// extrapolated wall and dummy pressures.
-    PpeReport Solve(const SimulationSettings& s, ParticleArrays& p);
+    /// The multigrid hierarchy of the last solve is kept for this one (its rows mapped
+    /// through the particles) unless `rebuild` is set (PressureSolver::Solve).
+    PpeReport Solve(const SimulationSettings& s, ParticleArrays& p, bool rebuild = true);
+    /// Whether the next Solve() builds its preconditioner anew whatever `rebuild` says.
+    bool PreconditionerDue(const SimulationSettings& s) const;
     /// u^{n+1} = u* - dt <(1/rho) grad p> (GC, isph.md §9.3), r^{n+1} = r* + dt (u^{n+1} - u*).
     void Correct(const StageContext& ctx, ParticleArrays& p, Real dt);
 
@@ -130,6 +134,8 @@ class Projection {
     /// or with too few neighbours.
     std::vector<std::uint8_t> surfaceCandidate;
     std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
+    std::vector<int> solvedIndex;           ///< unknownIndex of the last Solve()
+    std::vector<int> oldRow;                ///< row of the last Solve() each row continues
     std::vector<std::int32_t> rowParticle;  ///< particle of each PPE row
     /// Rows of the solver: rowParticle's size, less the held particle of a closed flow, whose
     /// row is assembled last (for the source's mean) but not solved.

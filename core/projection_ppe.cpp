@@ -202,10 +202,17 @@ void Projection::FillSolver(const ParticleArrays& p) {
     }
 }
 
-PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p) {
+PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p, bool rebuild) {
     const bool extrapolate = s.pressure.wall == WallPressure::Extrapolated;
-    const PressureSolver::Result res = solver->Solve(s.pressure, !extrapolate);
     const int rows = solvedRows;
+    // Each row's row in the last solve, through its particle (particles are only appended).
+    oldRow.resize(static_cast<std::size_t>(rows));
+    for (int r = 0; r < rows; ++r) {
+        const auto i = static_cast<std::size_t>(rowParticle[static_cast<std::size_t>(r)]);
+        oldRow[static_cast<std::size_t>(r)] = i < solvedIndex.size() ? solvedIndex[i] : -1;
+    }
+    const PressureSolver::Result res = solver->Solve(s.pressure, !extrapolate, rebuild, &oldRow);
+    solvedIndex = unknownIndex;
     const bool clamp = s.pressure.clampNegative;
     for (int r = 0; r < rows; ++r) {
         Real pv = solver->x[r];
@@ -214,6 +221,10 @@ PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p) {
     }
     if (extrapolate) ExtrapolateWallPressure(p);
     return PpeReport{res.iterations, res.residual, res.converged};
+}
+
+bool Projection::PreconditionerDue(const SimulationSettings& s) const {
+    return solver->HierarchyDue(s.pressure);
 }
 
 /// p_b = sum_f w_bf p_f + c_b for every wall, dummy and inlet buffer particle (isph.md §3.3).

@@ -362,13 +362,25 @@ constexpr int AutoAmgRows = 1;
 /// fronts within 0.5 % of each other. (1 - cfl) itself: set scheme.ds_threshold to it.
 constexpr Real AutoDsThreshold = 0.9;
 
+/// Iterations beyond those of the solve that built the kept multigrid hierarchy from which
+/// the next solve builds it anew (PressureSettings::amgReuse).
+constexpr int AmgReuseMargin = 2;
+
 struct PressureSettings {
     Preconditioner preconditioner = Preconditioner::Auto;  ///< case key pressure.preconditioner
     Real tolerance = 1.0e-8;                               ///< 1; case key pressure.tolerance
     int maxIterations = 2000;                              ///< case key pressure.max_iterations
     bool warmStart = true;                                 ///< case key pressure.warm_start
     bool clampNegative = false;                            ///< case key pressure.clamp_negative
-    WallPressure wall = WallPressure::Extrapolated;        ///< case key pressure.wall
+    /// Solves (time steps) one multigrid hierarchy serves; case key pressure.amg_reuse. The
+    /// finest level always takes the step's matrix (AmgPreconditioner::Refresh); the coarse
+    /// levels are built anew after this many solves, after an output time, at a restart
+    /// point (Simulation::AtRestartPoint) and when the iterations grow by more than
+    /// AmgReuseMargin. 1: built every step. Measured on the K&O dam break at 12.8 k fluid
+    /// particles (nigori_bench, 2 threads): the solve 0.39 s against 0.24 s over 50 steps at
+    /// 10, with 5.3 iterations against 5.0.
+    int amgReuse = 10;
+    WallPressure wall = WallPressure::Extrapolated;  ///< case key pressure.wall
     /// Extrapolated walls: acceleration a_f in p_b = <p_f + rho_f a_f . (r_b - r_f)>; case key
     /// pressure.wall_acceleration.
     enum class WallAcceleration {

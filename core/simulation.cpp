@@ -81,6 +81,7 @@ void Simulation::SolveInitialPressure() {
     projection.Predict(ctx, ref, particles, dt, false);
     projection.Assemble(ctx, ref, particles, dt);
     projection.Solve(settings, particles);
+    freshCaches = true;
     particles.x = x0;
     particles.u = u0;
     BuildLevelNeighbours();
@@ -94,6 +95,7 @@ void Simulation::SelectModels() {
 void Simulation::SetSettings(const SimulationSettings& s) {
     const bool hadTurbulence = settings.turbulence.model != TurbulenceModelKind::None;
     settings = s;
+    freshCaches = true;
     wallPoints0.clear();
     wallPaths.clear();
     for (const WallPolyline& w : settings.walls) {
@@ -109,8 +111,13 @@ void Simulation::SetSettings(const SimulationSettings& s) {
 
 const char* Simulation::SettlingModelName() const { return sediment.Model().Name(); }
 
+bool Simulation::AtRestartPoint() const {
+    return freshCaches || projection.PreconditionerDue(settings);
+}
+
 void Simulation::Restore(const SimulationCounters& c) {
     ctr = c;
+    freshCaches = true;
     SetInletNormals();
     PlaceWalls(ctr.time);
     BuildLevelNeighbours();
@@ -328,7 +335,8 @@ StepStatus Simulation::Step(Real dtCap) {
     }
     {
         StageTimer t(timers, Stage::PpeSolve);
-        const PpeReport r = projection.Solve(settings, particles);
+        const PpeReport r = projection.Solve(settings, particles, freshCaches);
+        freshCaches = dtCap > 0 && dt == dtCap;  // a stop: where a run may end and resume
         ctr.lastIterations = r.iterations;
         ctr.lastResidual = r.residual;
         ctr.lastConverged = r.converged;

@@ -104,6 +104,15 @@ class Simulation {
     const DomainBox& Domain() const { return domain; }
     int NumFluid() const;
 
+    /// Whether the next Step() builds every cache that carries over between steps anew (the
+    /// PPE's multigrid hierarchy, pressure.amg_reuse), so that a state saved now and
+    /// restored continues bit for bit as this simulation does. The run layer takes its
+    /// checkpoints only there (at most amg_reuse - 1 steps after their time).
+    bool AtRestartPoint() const;
+    /// Makes the current state a restart point (CaptureCheckpoint calls it): the next Step()
+    /// builds its caches anew, as a simulation restored from this state does.
+    void MarkRestartPoint() const { freshCaches = true; }
+
     /// FNV-1a hash over the raw bits of every State field and of the counters.
     std::uint64_t StateHash() const;
 
@@ -182,6 +191,10 @@ class Simulation {
     SedimentStage sediment;
     StageTimers timers;
     Stage nonFiniteStage = Stage::Count;  ///< NonFiniteStage(); not state
+    /// The next Step() builds the PPE preconditioner anew: set at the start, on Restore(),
+    /// SetSettings(), MarkRestartPoint() and after a step that reached a stop (an output
+    /// time, where a run may end and be resumed). Not state: a cache's validity.
+    mutable bool freshCaches = true;
 
     SimulationCounters ctr;
 };

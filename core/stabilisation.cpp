@@ -116,8 +116,10 @@ bool UniformOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
     Real v = 0;
     for (std::size_t i = 0; i < p.Size(); ++i) {
         if (!IsFluidType(p.type[i])) continue;
-        if (first) v = f[i], first = false;
-        else if (f[i] != v) return false;
+        if (first)
+            v = f[i], first = false;
+        else if (f[i] != v)
+            return false;
     }
     return true;
 }
@@ -149,8 +151,8 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     // exactly zero) or every concentration is zero (the Taylor correction is then exactly
     // zero), those neighbour walks are skipped: the same bits, a third of the stage's cost
     // in a flow of clear water.
-    const bool interfaceTangential = scheme.shiftingInterface == ShiftingInterface::Tangential &&
-                                     !UniformOverFluid(p, p.rho);
+    const bool interfaceTangential =
+        scheme.shiftingInterface == ShiftingInterface::Tangential && !UniformOverFluid(p, p.rho);
     const Real sharp = scheme.shiftingInterfaceThreshold * ctx.settings.fluid.rho0;
     const std::size_t K = p.Classes();  // grain-size classes: each C corrected on its own
     bool anyC = false;

@@ -388,6 +388,7 @@ std::uint64_t Checksum(const void* data, std::size_t bytes) {
 
 Checkpoint CaptureCheckpoint(const Simulation& sim, std::string caseText,
                              std::optional<CheckpointParent> parent) {
+    sim.MarkRestartPoint();
     Checkpoint c;
     c.formatVersion = CheckpointFormatVersion;
     c.writer = ThisWriter();

@@ -79,7 +79,9 @@ struct Checkpoint {
     std::uint64_t checksum = 0;       ///< the file's trailer (set by Encode/Decode)
 };
 
-/// The state of sim as a checkpoint (writer = this nigori).
+/// The state of sim as a checkpoint (writer = this nigori). It makes the state a restart
+/// point (Simulation::MarkRestartPoint), so that sim and a simulation restored from the
+/// checkpoint take the same next step; the run layer captures only where sim already is one.
 Checkpoint CaptureCheckpoint(const Simulation& sim, std::string caseText,
                              std::optional<CheckpointParent> parent = std::nullopt);
 

@@ -20,7 +20,9 @@ DriveResult Drive(RunContext& run, StepSchedule& schedule,
     r.t0 = sim.Time();
     const auto interrupted = [&] { return limits.interrupted && limits.interrupted(); };
     ThreadGovernor threads(omp_get_max_threads(), omp_get_num_procs());
-    while (!interrupted()) {
+    // An interrupt ends the run at the next restart point (Simulation::AtRestartPoint, at
+    // most pressure.amg_reuse - 1 steps on), where its checkpoint continues bit for bit.
+    while (!interrupted() || !sim.AtRestartPoint()) {
         const double t = sim.Time();
         if (limits.maxSteps >= 0 && r.steps >= limits.maxSteps) break;
         if (std::isfinite(limits.tEnd) && schedule.Tol().Reached(t, limits.tEnd)) break;

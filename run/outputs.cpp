@@ -237,12 +237,17 @@ CheckpointOutput::CheckpointOutput(const RunDirectory& dir_, RunContext& run, St
       newestTime(run.sim.Time()) {}
 
 void CheckpointOutput::AfterStep(RunContext& run) {
-    // Checkpoints never shorten a step: they are taken after the step that reaches their
-    // time, so their settings do not change the trajectory.
+    // Checkpoints never shorten a step: they are taken after the first step that reaches
+    // their time and leaves a restart point (Simulation::AtRestartPoint: at most
+    // pressure.amg_reuse - 1 steps later), so their settings do not change the trajectory.
     if (clock.Tick(run.sim.Time())) {
-        Write(run, "output.checkpoint_every");
-    } else if (wallSeconds > 0 && Since(lastWall) >= wallSeconds) {
-        Write(run, "output.checkpoint_wall_minutes");
+        pending = "output.checkpoint_every";
+    } else if (!pending && wallSeconds > 0 && Since(lastWall) >= wallSeconds) {
+        pending = "output.checkpoint_wall_minutes";
+    }
+    if (pending && run.sim.AtRestartPoint()) {
+        Write(run, pending);
+        pending = nullptr;
     }
 }
 

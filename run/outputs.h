@@ -109,6 +109,7 @@ class CheckpointOutput final : public Output {
     std::optional<CheckpointParent> parent;
     std::string caseText;
     OutputClock clock;
+    const char* pending = nullptr;  ///< a checkpoint due, waiting for a restart point
     double wallSeconds;
     std::chrono::steady_clock::time_point lastWall;
     std::int64_t lastStep;

@@ -26,6 +26,12 @@ void AddPressureKeys(std::vector<KeyDef>& keys) {
                         NIGORI_FIELD(c.sim.pressure.warmStart)));
     keys.push_back(Flag("pressure.clamp_negative", "set negative pressure to 0 after the solve",
                         NIGORI_FIELD(c.sim.pressure.clampNegative)));
+    keys.push_back(Integer(
+        "pressure.amg_reuse", AtLeast(1),
+        "time steps one multigrid hierarchy serves (amg preconditioner): the finest level takes "
+        "each step's matrix, the coarse levels are built anew after this many steps, after an "
+        "output time and when the iterations grow by more than 2; 1: built every step",
+        NIGORI_FIELD(c.sim.pressure.amgReuse)));
     keys.push_back(Choice<WallPressure>(
         "pressure.wall",
         "wall pressure: extrapolated from the fluid (Neumann, BiCGSTAB) or ppe_rows (wall "

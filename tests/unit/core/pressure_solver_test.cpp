@@ -68,5 +68,88 @@ TEST(PressureSolver, WarmStartFromSolutionNeedsNoIterations) {
     EXPECT_LT(r.residual, 1e-8);
 }
 
+/// Rows of an m x m grid's problem kept in the (m, m - 1) grid: the same numbering b m + a.
+std::vector<int> Identity(int rows) {
+    std::vector<int> map(static_cast<std::size_t>(rows));
+    for (int r = 0; r < rows; ++r) map[static_cast<std::size_t>(r)] = r;
+    return map;
+}
+
+TEST(PressureSolver, AKeptHierarchyGivesTheBitsOfAFreshOneOnTheSameMatrix) {
+    PressureSettings ps;
+    ps.preconditioner = Preconditioner::Amg;
+    for (Real skew : {0.0, 0.2}) {
+        PressureSolver kept, fresh;
+        PressureSolver::Vector exact;
+        Assemble(kept, 40, skew, exact);
+        Assemble(fresh, 40, skew, exact);
+        kept.x.setZero();
+        kept.Solve(ps, skew == 0);  // builds
+        EXPECT_FALSE(kept.HierarchyDue(ps));
+        kept.x.setZero();
+        fresh.x.setZero();
+        const std::vector<int> map = Identity(40 * 40);
+        const auto a = kept.Solve(ps, skew == 0, false, &map);
+        const auto b = fresh.Solve(ps, skew == 0);
+        EXPECT_EQ(a.iterations, b.iterations);
+        EXPECT_EQ(kept.x, fresh.x);  // bit for bit
+    }
+}
+
+TEST(PressureSolver, AKeptHierarchySolvesAChangedSystemAndIsBuiltAgainWhenDue) {
+    PressureSettings ps;
+    ps.preconditioner = Preconditioner::Amg;
+    ps.amgReuse = 3;
+    PressureSolver s;
+    PressureSolver::Vector exact;
+    Assemble(s, 40, 0.2, exact);
+    s.x.setZero();
+    const auto built = s.Solve(ps, false);
+    ASSERT_TRUE(built.converged);
+    // The next system, as a time step changes it: the grid's top row gone (its rows are not
+    // in the map) and the couplings 1-2 % off, solved with the kept coarse levels.
+    PressureSolver::Vector exactSmaller;
+    {
+        // 40 x 39: a grid one row shorter has the same numbering for the rows it keeps.
+        const int m = 40, rows = m * (m - 1);
+        std::vector<int> counts(static_cast<std::size_t>(rows));
+        for (int b = 0; b < m - 1; ++b)
+            for (int a = 0; a < m; ++a)
+                counts[static_cast<std::size_t>(b * m + a)] =
+                    1 + (a > 0) + (a < m - 1) + (b > 0) + (b < m - 2);
+        s.Reserve(rows, counts);
+        for (int b = 0; b < m - 1; ++b)
+            for (int a = 0; a < m; ++a) {
+                int at = s.OuterIndex()[b * m + a];
+                auto put = [&](int c, Real v) { s.InnerIndex()[at] = c, s.Values()[at] = v, ++at; };
+                if (b > 0) put((b - 1) * m + a, -1);
+                if (a > 0) put(b * m + a - 1, -1.22);
+                put(b * m + a, 4.04);
+                if (a < m - 1) put(b * m + a + 1, -0.79);
+                if (b < m - 2) put((b + 1) * m + a, -1);
+            }
+        exactSmaller.resize(rows);
+        for (int r = 0; r < rows; ++r) exactSmaller[r] = 100 * std::cos(0.01 * r);
+        s.b = s.Matrix() * exactSmaller;
+    }
+    EXPECT_FALSE(s.HierarchyDue(ps));
+    const std::vector<int> map = Identity(40 * 39);
+    s.x.setZero();
+    const auto second = s.Solve(ps, false, false, &map);
+    EXPECT_TRUE(second.converged);
+    EXPECT_LT(second.residual, 1e-8);
+    EXPECT_LT((s.x - exactSmaller).norm() / exactSmaller.norm(), 1e-6);
+    EXPECT_LE(second.iterations, built.iterations + 2) << "the kept levels still precondition";
+    const bool grew = second.iterations > built.iterations + AmgReuseMargin;
+    EXPECT_EQ(s.HierarchyDue(ps), grew);
+    if (!grew) {
+        s.x.setZero();
+        s.Solve(ps, false, false, &map);
+        EXPECT_TRUE(s.HierarchyDue(ps)) << "served amg_reuse = 3 solves";
+    }
+    s.ForgetHierarchy();
+    EXPECT_TRUE(s.HierarchyDue(ps));
+}
+
 }  // namespace
 }  // namespace nigori

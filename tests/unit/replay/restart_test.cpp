@@ -171,6 +171,42 @@ TEST_P(ReplayRestart, OneAndTwoThreadsGiveTheSameStateHash) {
     EXPECT_EQ(energy[0], energy[1]);
 }
 
+/// A checkpoint taken at the first restart point the run reaches by itself (no capture has
+/// made it one: CaptureCheckpoint's mark is then a no-op) continues as a run that took no
+/// checkpoint at all: the multigrid hierarchy kept between steps (pressure.amg_reuse) is
+/// built anew there in both.
+TEST_P(ReplayRestart, ANaturalRestartPointContinuesAsARunThatTookNoCheckpoint) {
+    const RestartCase& c = GetParam();
+    const Threads scope(2);
+    std::uint64_t straight = 0;
+    {
+        Simulation sim(c.settings);
+        for (int i = 0; i < c.endStep; ++i) StepTo(sim);
+        straight = sim.StateHash();
+    }
+    std::string bytes;
+    int kept = 0;  // steps after which the hierarchy was kept: else the test proves nothing
+    std::int64_t at = -1;
+    {
+        Simulation sim(c.settings);
+        for (int i = 0; i < c.endStep; ++i) {
+            if (i >= c.restartStep && at < 0 && sim.AtRestartPoint()) {
+                bytes = EncodeCheckpoint(CaptureCheckpoint(sim, "case text"));
+                at = sim.StepCount();
+            }
+            if (!sim.AtRestartPoint()) ++kept;
+            StepTo(sim);
+        }
+        EXPECT_EQ(sim.StateHash(), straight);
+    }
+    ASSERT_GE(at, 0) << "no restart point from step " << c.restartStep;
+    EXPECT_GT(kept, 0);
+    Simulation sim(c.settings);
+    RestoreCheckpoint(DecodeCheckpoint(bytes, c.name), sim, c.name);
+    while (sim.StepCount() < c.endStep) StepTo(sim);
+    EXPECT_EQ(sim.StateHash(), straight);
+}
+
 INSTANTIATE_TEST_SUITE_P(Cases, ReplayRestart, ::testing::ValuesIn(RestartCases()),
                          [](const ::testing::TestParamInfo<RestartCase>& param) {
                              return param.param.name;

@@ -30,13 +30,13 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "249d7b9f2f134aed";
+    static constexpr const char* turbidRun = "ccf61b2f24033552";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "6bd14dcb5bdb6bc7";
+    static constexpr const char* turbidBranch = "e3019523c914d3a5";
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
-    static constexpr const char* lockRun = "ae2e2dfce0eb46c0";
+    static constexpr const char* lockRun = "621cd5f5a570c77b";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
-    static constexpr const char* damRun = "5ae7b11416519324";
+    static constexpr const char* damRun = "c497dd777627eb43";
 };
 
 /// State hash of the newest checkpoint of a run directory.

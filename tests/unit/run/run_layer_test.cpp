@@ -235,7 +235,11 @@ TEST(Driver, StopsAfterMaxStepsAndOnAnInterrupt) {
     DriveLimits interrupted;
     interrupted.interrupted = [&] { return ++polls > 2; };
     d = DriveSmall(sim, c, interrupted);
-    EXPECT_EQ(d.r.steps, 2);
+    // It ends at the first restart point from the interrupt on (within amg_reuse - 1 steps),
+    // where a checkpoint continues bit for bit.
+    EXPECT_GE(d.r.steps, 2);
+    EXPECT_LE(d.r.steps, 2 + c.sim.pressure.amgReuse - 1);
+    EXPECT_TRUE(sim.AtRestartPoint());
     EXPECT_TRUE(d.r.interrupted);
     EXPECT_EQ(d.spy->finishes, 1);
     EXPECT_TRUE(d.spy->interrupted);
