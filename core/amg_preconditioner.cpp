@@ -241,21 +241,62 @@ bool AmgPreconditioner::Refresh(const SpMat& a, const std::vector<int>& oldRow) 
     return true;
 }
 
+namespace {
+
+/// Rows from which a level's sweeps run on several threads (Eigen's own threshold for its
+/// sparse products is 20 000 entries): below it, a parallel region costs more than it saves.
+constexpr int ParallelRows = 4000;
+
+/// (A x)_i: the row's sum in the order of its entries, from 0, as Eigen's sparse product
+/// forms it (so the fused sweeps below give Eigen's bits).
+inline Real RowTimes(const int* outer, const int* inner, const Real* val, const Real* x, int i) {
+    Real sum = 0;
+    for (int k = outer[i]; k < outer[i + 1]; ++k) sum += val[k] * x[inner[k]];
+    return sum;
+}
+
+/// out = x + invDiag .* (b - A x): one damped-Jacobi sweep in one pass over A (out != x).
+void JacobiSweep(const Op& a, const AmgPreconditioner::Vector& invDiag,
+                 const AmgPreconditioner::Vector& b, const AmgPreconditioner::Vector& x,
+                 AmgPreconditioner::Vector& out) {
+    const int n = static_cast<int>(a.rows());
+    const int* outer = a.outerIndexPtr();
+    const int* inner = a.innerIndexPtr();
+    const Real* val = a.valuePtr();
+    out.resize(n);
+#pragma omp parallel for schedule(static) if (n >= ParallelRows)
+    for (int i = 0; i < n; ++i)
+        out[i] = x[i] + invDiag[i] * (b[i] - RowTimes(outer, inner, val, x.data(), i));
+}
+
+/// res = b - A x.
+void Residual(const Op& a, const AmgPreconditioner::Vector& b, const AmgPreconditioner::Vector& x,
+              AmgPreconditioner::Vector& res) {
+    const int n = static_cast<int>(a.rows());
+    const int* outer = a.outerIndexPtr();
+    const int* inner = a.innerIndexPtr();
+    const Real* val = a.valuePtr();
+    res.resize(n);
+#pragma omp parallel for schedule(static) if (n >= ParallelRows)
+    for (int i = 0; i < n; ++i) res[i] = b[i] - RowTimes(outer, inner, val, x.data(), i);
+}
+
+}  // namespace
+
 AmgPreconditioner::Vector AmgPreconditioner::Cycle(std::size_t l, const Vector& b) const {
     const Level& lv = levels[l];
     if (l + 1 == levels.size()) return coarse.solve(b);
     const Op a = Operator(l);
-    // Pre-smoothing from x = 0, then coarse correction, then post-smoothing.
+    // Pre-smoothing from x = 0 (two sweeps), coarse correction, post-smoothing (two sweeps),
+    // each sweep one fused pass (the bits of x += D^-1 (b - A x) in Eigen's expressions).
     Vector x = lv.invDiag.cwiseProduct(b);
-    Vector res = b - a * x;
-    x += lv.invDiag.cwiseProduct(res);
-    res = b - a * x;
-    x += lv.p * Cycle(l + 1, Vector(lv.r * res));
-    for (int s = 0; s < 2; ++s) {
-        res = b - a * x;
-        x += lv.invDiag.cwiseProduct(res);
-    }
-    return x;
+    Vector y, res;
+    JacobiSweep(a, lv.invDiag, b, x, y);
+    Residual(a, b, y, res);
+    y += lv.p * Cycle(l + 1, Vector(lv.r * res));
+    JacobiSweep(a, lv.invDiag, b, y, x);
+    JacobiSweep(a, lv.invDiag, b, x, y);
+    return y;
 }
 
 }  // namespace nigori
