@@ -103,6 +103,11 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
     const Real r2 = radius * radius;
     offset.assign(n + 1, 0);
     const bool wrapX = periodic.period.x() > 0, wrapY = periodic.period.y() > 0;
+    // The positions in cell order, so that a cell's candidates are read contiguously.
+    sortedX.resize(sorted.size());
+#pragma omp parallel for schedule(static)
+    for (std::size_t k = 0; k < sorted.size(); ++k)
+        sortedX[k] = x[static_cast<std::size_t>(sorted[k])];
     auto scan = [&](std::size_t i, auto&& emit) {
         const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
         const Vec2 xi = x[i];
@@ -110,9 +115,11 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
             ForAround(cx, 1, nx, wrapX, [&](int xx) {
                 const int c = yy * nx + xx;
                 for (std::int32_t k = cellStart[c]; k < cellStart[c + 1]; ++k) {
+                    if (!(periodic.Separation(sortedX[static_cast<std::size_t>(k)], xi)
+                              .squaredNorm() < r2))
+                        continue;
                     const std::int32_t j = sorted[k];
-                    if (static_cast<std::size_t>(j) == i) continue;
-                    if (periodic.Separation(x[j], xi).squaredNorm() < r2) emit(j);
+                    if (static_cast<std::size_t>(j) != i) emit(j);
                 }
             });
         });

@@ -74,6 +74,7 @@ class NeighbourGrid {
     Periodicity periodic;
     std::vector<std::int32_t> cellStart;  ///< size nx*ny+1
     std::vector<std::int32_t> sorted;     ///< particle indices ordered by cell
+    std::vector<Vec2> sortedX;            ///< BuildLists: their positions, in that order
     std::vector<std::int32_t> cellOf;     ///< cell index of each particle
     std::vector<std::int64_t> offset;     ///< size N+1
     std::vector<std::int32_t> list;

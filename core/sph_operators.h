@@ -169,11 +169,13 @@ struct ShiftingGradients {
 
 /// grad C_i of the kernel sum C_i = sum_j V0 W_ij, plain and with Lind's anti-clumping
 /// factor 1 + R (W_ij / W(d0))^n (R = 0.2, n = 4), which gives close pairs extra weight.
-template <class Use>
+/// also(j, r_ji, r) is called for each neighbour it sums (within the support), so that
+/// another sum over the same pairs shares the walk.
+template <class Use, class Also>
 ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, const Points& x,
                                      std::size_t i, const std::int32_t* begin,
-                                     const std::int32_t* end, Use use, Real tensileR = 0.2,
-                                     int tensileN = 4) {
+                                     const std::int32_t* end, Use use, Also also,
+                                     Real tensileR = 0.2, int tensileN = 4) {
     ShiftingGradients out;
     const Real re = k.Support();
     const Real wd0 = k.W(d0);
@@ -182,6 +184,7 @@ ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, 
         const Vec2 rji = x.Rji(*p, i);
         const Real r = rji.norm();
         if (r >= re) continue;
+        also(*p, rji, r);
         const Vec2 gradW = -k.dWOverR(r) * rji;  // grad_i W = W'(r) r_ij / r
         const Real ratio = k.W(r) / wd0;
         Real factor = 1;
@@ -191,6 +194,39 @@ ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, 
     }
     return out;
 }
+
+template <class Use>
+ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, const Points& x,
+                                     std::size_t i, const std::int32_t* begin,
+                                     const std::int32_t* end, Use use, Real tensileR = 0.2,
+                                     int tensileN = 4) {
+    return ShiftingGradientAt(
+        k, v0, d0, x, i, begin, end, use, [](std::int32_t, const Vec2&, Real) {}, tensileR,
+        tensileN);
+}
+
+/// The GC gradients of both components of u summed pair by pair, alongside another walk
+/// (the bits of VectorGradientAt over the pairs Add() is given, in the same order).
+struct VectorGradientSum {
+    Vec2 gx = Vec2::Zero(), gy = Vec2::Zero();
+    Mat2 m = Mat2::Zero();
+    int count = 0;
+    /// The pair (i, j) at r_ji, r < r_e.
+    void Add(const WendlandKernel& k, Real v0, const Vec2* u, std::size_t i, std::int32_t j,
+             const Vec2& rji, Real r) {
+        const Real w = k.dWOverR(r);
+        gx -= v0 * Real(1) * (u[j].x() - u[i].x()) * w * rji;
+        gy -= v0 * Real(1) * (u[j].y() - u[i].y()) * w * rji;
+        m -= v0 * w * rji * rji.transpose();
+        ++count;
+    }
+    /// {grad u_x, grad u_y}, premultiplied by M^-1 as GcNeighbourSum decides.
+    std::pair<Vec2, Vec2> Result(bool gc, Real detLimit) const {
+        if (!(gc && count >= 6 && m.determinant() > detLimit)) return {gx, gy};
+        const Mat2 l = m.inverse();
+        return {l * gx, l * gy};
+    }
+};
 
 /// Fickian shift dr = -D grad C, its length capped at maxLength; with a (unit) free-surface
 /// normal, only the part tangential to the surface is kept (Lind et al. 2012).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "geometry.h"
 #include "sediment/grain_classes.h"
@@ -182,13 +183,23 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const auto present = [&](std::int32_t j) {
         return type[j] != static_cast<std::uint8_t>(ParticleType::Retired);
     };
+    const auto use = [&](std::int32_t j) { return IsSolvedType(type[j]) || IsInflowType(type[j]); };
+    // Lind's gradients and the velocity gradient of the Taylor correction in one walk (the
+    // velocity's neighbours, solved and inflow particles, are among the present ones).
+    gradUx.resize(n);
+    gradUy.resize(n);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
+        VectorGradientSum gu;
         const ShiftingGradients g = ShiftingGradientAt(
-            kernel, v0, d0, grid.View(x), i, list + grid.Begin(i), list + grid.End(i), present);
+            kernel, v0, d0, grid.View(x), i, list + grid.Begin(i), list + grid.End(i), present,
+            [&](std::int32_t j, const Vec2& rji, Real r) {
+                if (use(j)) gu.Add(kernel, v0, u.data(), i, j, rji, r);
+            });
         gradShift[i] = g.tensile;
         gradC[i] = g.plain;
+        std::tie(gradUx[i], gradUy[i]) = gu.Result(true, detLimit);
     }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
@@ -223,14 +234,8 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
                 d -= d.dot(e) * e;
             }
         }
-        const auto use = [&](std::int32_t j) {
-            return IsSolvedType(type[j]) || IsInflowType(type[j]);
-        };
-        const auto [gx, gy] =
-            VectorGradientAt(kernel, v0, grid.View(x), u.data(), i, list + grid.Begin(i),
-                             list + grid.End(i), use, true, detLimit);
         dr[i] = d;
-        du[i] = Vec2(gx.dot(d), gy.dot(d));
+        du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
             const auto taylor = [&](const std::vector<Real>& c) {
