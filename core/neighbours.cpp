@@ -81,4 +81,31 @@ void ComputeRate(const WendlandKernel& kernel, const NeighbourGrid& g, const Par
     }
 }
 
+void ComputeNumberDensityAndRate(const WendlandKernel& kernel, const NeighbourGrid& g,
+                                 const ParticleArrays& p, const std::vector<Vec2>& pos,
+                                 const std::vector<Vec2>& vel, std::vector<Real>& n,
+                                 std::vector<Real>& rate, bool fluidOnly) {
+    const std::size_t count = p.Size();
+    const std::uint8_t* type = p.type.data();
+    const std::int32_t* list = g.Data();
+    const Points x = g.View(pos);
+    const Vec2* u = vel.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < count; ++i) {
+        if (!IsSolvedType(type[i])) continue;
+        // NumberDensityAt over every neighbour and NumberDensityRateAt over the used ones.
+        Real sum = kernel.W(0), r = 0;
+        for (auto q = g.Begin(i); q < g.End(i); ++q) {
+            const std::int32_t j = list[q];
+            const Vec2 rji = x.Rji(j, i);
+            const Real dist = rji.norm();
+            sum += kernel.W(dist);
+            if (!fluidOnly || IsFluidType(type[j]))
+                r += kernel.dWOverR(dist) * rji.dot(u[j] - u[i]);
+        }
+        n[i] = sum;
+        rate[i] = r;
+    }
+}
+
 }  // namespace nigori

@@ -65,4 +65,10 @@ void ComputeRate(const WendlandKernel& kernel, const NeighbourGrid& g, const Par
                  const std::vector<Vec2>& pos, const std::vector<Vec2>& vel, std::vector<Real>& out,
                  bool fluidOnly);
 
+/// ComputeNumberDensity and ComputeRate at the same positions in one walk (the same bits).
+void ComputeNumberDensityAndRate(const WendlandKernel& kernel, const NeighbourGrid& g,
+                                 const ParticleArrays& p, const std::vector<Vec2>& pos,
+                                 const std::vector<Vec2>& vel, std::vector<Real>& n,
+                                 std::vector<Real>& rate, bool fluidOnly);
+
 }  // namespace nigori

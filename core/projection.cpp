@@ -19,9 +19,8 @@ Projection::~Projection() = default;
 
 void Projection::MeasureLevelN(const StageContext& ctx, ParticleArrays& p) {
     rateN.resize(p.Size());
-    ComputeNumberDensity(ctx.kernel, ctx.grid, p, p.x, p.n);
-    ComputeRate(ctx.kernel, ctx.grid, p, p.x, p.u, rateN,
-                ctx.settings.pressure.wall == WallPressure::Extrapolated);
+    ComputeNumberDensityAndRate(ctx.kernel, ctx.grid, p, p.x, p.u, p.n, rateN,
+                                ctx.settings.pressure.wall == WallPressure::Extrapolated);
 }
 
 void Projection::Predict(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p,
@@ -223,15 +222,19 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
     const Real lowest = fs.betaMin * lat.n0;
     const Real offset = fs.asymmetry * ctx.d0;
     surfaceCandidate.assign(n, 0);
+    // The HS rate at r* (the PPE's source, ComputeRate's sum): with extrapolated wall
+    // pressure the wall enters through the boundary pressures, so fluid neighbours only.
+    const bool fluidRate = ctx.settings.pressure.wall == WallPressure::Extrapolated;
+    rateStar.resize(n);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) {
             p.surface[i] = 0;
             continue;
         }
-        // One pass: n* (all neighbours, isph.md §2.3), the non-dummy neighbour count and the
-        // kernel-weighted moment of the neighbourhood, sum_j (r_j - r_i) W_ij.
-        Real sum = kernel.W(0);
+        // One pass: n* (all neighbours, isph.md §2.3), the non-dummy neighbour count, the
+        // kernel-weighted moment of the neighbourhood, sum_j (r_j - r_i) W_ij, and the rate.
+        Real sum = kernel.W(0), rate = 0;
         int count = 0;
         Vec2 moment = Vec2::Zero();
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
@@ -242,8 +245,11 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
             sum += w;
             moment += w * rji;
             if ((IsSolvedType(type[j]) || IsInflowType(type[j])) && r < re) ++count;
+            if (!fluidRate || IsFluidType(type[j]))
+                rate += kernel.dWOverR(r) * rji.dot(uStar[j] - uStar[i]);
         }
         nStar[i] = sum;
+        rateStar[i] = rate;
         // Free surface: n* short of the lattice's and, with SurfaceDetection::Asymmetric, the
         // neighbours to one side (or n* below a flat surface's own): a particle with
         // neighbours all round a small gap in the fluid is not one. Given p = 0, such a

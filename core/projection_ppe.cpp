@@ -45,10 +45,7 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     k.n0 = lat.n0;
     k.invN0 = 1 / lat.n0;
     k.relax = settings.scheme.densityRelaxation;
-    // HS rate at r*: with extrapolated wall pressure the wall enters through the boundary
-    // pressures, so fluid rows count fluid neighbours only.
-    rateStar.resize(p.Size());
-    ComputeRate(ctx.kernel, ctx.grid, p, xStar, uStar, rateStar, k.extrapolate);
+    // The HS rate at r* (rateStar) was summed with n* in DetectFreeSurface.
     const bool meanFree =
         settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;
     NumberRows(k.extrapolate, meanFree, p);
