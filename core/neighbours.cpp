@@ -58,7 +58,7 @@ void ComputeNumberDensity(const WendlandKernel& kernel, const NeighbourGrid& g,
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
     const std::int32_t* list = g.Data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) continue;
         out[i] = NumberDensityAt(kernel, g.View(pos), i, list + g.Begin(i), list + g.End(i),
@@ -72,7 +72,7 @@ void ComputeRate(const WendlandKernel& kernel, const NeighbourGrid& g, const Par
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
     const std::int32_t* list = g.Data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) continue;
         out[i] = NumberDensityRateAt(
@@ -90,7 +90,7 @@ void ComputeNumberDensityAndRate(const WendlandKernel& kernel, const NeighbourGr
     const std::int32_t* list = g.Data();
     const Points x = g.View(pos);
     const Vec2* u = vel.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < count; ++i) {
         if (!IsSolvedType(type[i])) continue;
         // NumberDensityAt over every neighbour and NumberDensityRateAt over the used ones.

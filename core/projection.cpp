@@ -51,7 +51,7 @@ void Projection::BuildViscousPartners(const StageContext& ctx, const ParticleArr
     const bool ghost = ctx.settings.scheme.wallVelocity == WallVelocity::Ghost;
     uViscous.resize(n);
     viscousPartner.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         uViscous[i] = p.u[i];
         const bool boundary = IsWallType(type[i]) || IsDummyType(type[i]);
@@ -100,7 +100,7 @@ void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference
     const bool local = scale == ViscousScale::Local && nu > 0;
     if (local) {
         lambda.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
         for (std::size_t i = 0; i < n; ++i) {
             lambda[i] = lambdaLattice;
             if (!IsFluidType(type[i])) continue;
@@ -110,7 +110,7 @@ void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference
                                           list + grid.Begin(i), list + grid.End(i), usePartner));
         }
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) {
             xStar[i] = x[i];
@@ -144,7 +144,7 @@ void Projection::AddTurbulentStress(const StageContext& ctx, const ParticleArray
     const auto& x = p.x;
     const auto& u = p.u;
     const auto& nut = p.nut;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         Vec2 acc = Vec2::Zero();
@@ -174,7 +174,7 @@ void Projection::UpdateWallDensity(const StageContext& ctx, const ParticleArrays
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const bool nearest = ctx.settings.scheme.pairDensity == PairDensity::Path;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (IsFluidType(type[i]) || IsInflowType(type[i])) {
             rhoMix[i] = p.rho[i];
@@ -226,7 +226,7 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
     // pressure the wall enters through the boundary pressures, so fluid neighbours only.
     const bool fluidRate = ctx.settings.pressure.wall == WallPressure::Extrapolated;
     rateStar.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) {
             p.surface[i] = 0;
@@ -263,7 +263,7 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
     // a lone one is a small gap inside the fluid (a stratified shear layer at 5 mm drew one at
     // n* = 0.970 n0 with its moment 0.061 d0, against 0.067 d0 and more at the dam break's
     // surge tip).
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) continue;
         std::uint8_t flag = surfaceCandidate[i] != 0;
@@ -291,7 +291,7 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const bool withDummies = ctx.settings.pressure.wall == WallPressure::Extrapolated;
     const Real detLimit = Real(0.1) * ctx.detM0;
     const auto& pres = p.p;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) {
             p.x[i] = xStar[i];
@@ -340,7 +340,7 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
     // Each pair once, from its lower index: the other row copies it (PathDensity is symmetric).
     // Pairs of nearly one density and entries beyond the support (the list's skin, never used)
     // keep the mean.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
         thread_local PathRow row;
@@ -361,7 +361,7 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
             }
         }
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
         for (auto q = grid.Begin(i); q < grid.End(i); ++q) {

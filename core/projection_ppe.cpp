@@ -269,7 +269,7 @@ void Projection::BuildBoundaryExtrapolation(const StageContext& ctx, const Parti
     bndFluid.resize(static_cast<std::size_t>(bndOffset[n]));
     bndWeight.resize(bndFluid.size());
     bndConst.assign(n, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t j = 0; j < n; ++j) {
         if (!IsBoundaryType(type[j])) continue;
         Real sw = 0, sc = 0;

@@ -22,7 +22,7 @@ void NearSurface(const StageContext& ctx, const ParticleArrays& p, int rings,
     next.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) mark[i] = IsFluidType(type[i]) && p.surface[i];
     for (int ring = 0; ring < rings; ++ring) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
         for (std::size_t i = 0; i < n; ++i) {
             next[i] = mark[i];
             if (!IsFluidType(type[i]) || mark[i]) continue;
@@ -68,7 +68,7 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
     du.assign(n, Vec2::Zero());
     const bool zoned = ctx.settings.scheme.dsZone == DsZone::FreeSurface;
     if (zoned) NearSurface(ctx, p, 2, zone, zoneNext);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i]) || (zoned && !zone[i])) continue;
         Vec2 acc = Vec2::Zero();
@@ -188,7 +188,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     // velocity's neighbours, solved and inflow particles, are among the present ones).
     gradUx.resize(n);
     gradUy.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         VectorGradientSum gu;
@@ -201,7 +201,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         gradC[i] = g.plain;
         std::tie(gradUx[i], gradUy[i]) = gu.Result(true, detLimit);
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i]) || (fixedSurface && p.surface[i])) continue;
         const bool nearSurface = near[i] != 0;

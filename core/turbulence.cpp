@@ -53,7 +53,7 @@ class KEpsilon final : public TurbulenceModel {
         for (std::size_t i = 0; i < n; ++i)
             p.nut[i] = IsFluidType(type[i]) ? EddyViscosity(t, p.k[i], p.eps[i]) : Real(0);
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
         for (std::size_t i = 0; i < n; ++i) {
             if (!IsFluidType(type[i])) continue;
             // Velocity gradient (du_a/dx_b) with GC over fluid and wall neighbours (§9.3).

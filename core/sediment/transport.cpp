@@ -131,12 +131,12 @@ void UpdateFilteredAcceleration(const StageContext& ctx, const std::vector<Vec2>
     //    branch that switches to Model-2 starts from the filter state it finds and relaxes
     //    within a few filter times).
     w.acc.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i)
         w.acc[i] = IsFluidType(type[i]) ? Vec2((p.u[i] - uOld[i]) / dt) : Vec2(Vec2::Zero());
     std::vector<Vec2>& smooth = w.us0;  // reused as scratch before Velocities()
     smooth.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) {
             smooth[i].setZero();
@@ -258,7 +258,7 @@ void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
         const Real nu = s.fluid.nu;
         w.pick.assign(n, 0);
         w.sumW.assign(n, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
         for (std::size_t b = 0; b < n; ++b) {
             if (!IsWallType(type[b])) continue;
             Real sw = 0, su = 0, sy = 0;
@@ -290,7 +290,7 @@ void AdvanceSedimentClass(const StageContext& ctx, const SettlingModel& model,
             }
             w.pick[b] = std::min(p.deposit[b], ctx.d0 * ps * dt);  // A_b = d0 per metre
         }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
         for (std::size_t i = 0; i < n; ++i) {
             if (!IsFluidType(type[i])) continue;
             Real gain = 0;
