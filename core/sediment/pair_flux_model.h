@@ -3,8 +3,10 @@
 /// template on the model's pair flux F_ab, and the base class that wires a model's flux
 /// functor into SettlingModel's pair hooks. Include it from a model's file only.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "core/sediment/settling_model.h"
 
@@ -45,7 +47,46 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
     w.wallT.assign(n, 0);
     w.wallPos.assign(n, 0);
     const Real pairCoef = setup.pairCoef;
-#pragma omp parallel for schedule(dynamic, 256)
+    // Into a (a < b) across the fluid pair (a, b) at distance r < r_e.
+    const auto intoA = [&](std::size_t a, std::size_t b, Real r) {
+        Real ta = 0;
+        if (settling) {
+            const Vec2 gradA = kern.dWOverR(r) * ctx.Sep(x[a], x[b]);
+            ta = pairCoef * pairFlux(a, b).dot(gradA);
+            // Acceptance blocked at saturation.
+            if ((ta > 0 && cSat[a] >= cMax) || (ta < 0 && cSat[b] >= cMax)) ta = 0;
+        }
+        const Real da = diff(a), db = diff(b);
+        if (da + db > 0) {
+            const Real dab = 2 * da * db / (da + db);
+            ta += v0 * dNorm * Real(0.5) * v0 * kern.Khl(r) * dab * (p.c[b] - p.c[a]);
+        }
+        return ta;
+    };
+    // Pass 1: each fluid pair once, from its lower index, into both list entries (the other
+    // entry found in the higher one's list; the lists are symmetric). A pair's transfer is
+    // the same bits from either side, so this is the per-side loop's result at half the cost.
+    std::fill(w.pairT.begin(), w.pairT.end(), std::numeric_limits<Real>::quiet_NaN());
+#pragma omp parallel for schedule(dynamic, 64)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
+            const auto j = static_cast<std::size_t>(list[q]);
+            if (!IsFluidType(type[j])) {
+                w.pairT[static_cast<std::size_t>(q)] = 0;
+                continue;
+            }
+            if (j < i) continue;  // written from j
+            const Real r = ctx.Sep(x[j], x[i]).norm();
+            const Real ta = r < re ? intoA(i, j, r) : Real(0);
+            w.pairT[static_cast<std::size_t>(q)] = ta;
+            auto m = ctx.grid.Begin(j);
+            while (m < ctx.grid.End(j) && static_cast<std::size_t>(list[m]) != i) ++m;
+            if (m < ctx.grid.End(j)) w.pairT[static_cast<std::size_t>(m)] = -ta;
+        }
+    }
+    // Pass 2: per particle, in list order, the limiter's outflow and the bed terms.
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         Real out = 0, pos = 0;
@@ -53,31 +94,21 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
         const Vec2 fi = p.c[i] * p.us[i];
         for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q) {
             const auto j = static_cast<std::size_t>(list[q]);
-            Real t = 0;
-            const Real r = ctx.Sep(x[j], x[i]).norm();
-            if (r < re) {
-                if (IsFluidType(type[j])) {
-                    const std::size_t a = std::min(i, j), b = std::max(i, j);
-                    Real ta = 0;  // into a
-                    if (settling) {
-                        const Vec2 gradA = kern.dWOverR(r) * ctx.Sep(x[a], x[b]);
-                        ta = pairCoef * pairFlux(a, b).dot(gradA);
-                        // Acceptance blocked at saturation.
-                        if ((ta > 0 && cSat[a] >= cMax) || (ta < 0 && cSat[b] >= cMax)) ta = 0;
-                    }
-                    const Real da = diff(a), db = diff(b);
-                    if (da + db > 0) {
-                        const Real dab = 2 * da * db / (da + db);
-                        ta += v0 * dNorm * Real(0.5) * v0 * kern.Khl(r) * dab * (p.c[b] - p.c[a]);
-                    }
-                    t = i == a ? ta : -ta;
-                } else if (settling && (IsWallType(type[j]) || IsDummyType(type[j]))) {
+            Real& t = w.pairT[static_cast<std::size_t>(q)];
+            if (IsFluidType(type[j]) && j < i && std::isnan(t)) {
+                // Not written from j (NaN: j's list without i, not met, kept for safety).
+                const Real r = ctx.Sep(x[j], x[i]).norm();
+                t = r < re ? -intoA(j, i, r) : Real(0);
+            }
+            if (!IsFluidType(type[j]) && settling &&
+                (IsWallType(type[j]) || IsDummyType(type[j]))) {
+                const Real r = ctx.Sep(x[j], x[i]).norm();
+                if (r < re) {
                     const Vec2 gradI = kern.dWOverR(r) * ctx.Sep(x[i], x[j]);
                     gsum += gradI;
                     pos += std::max(Real(0), -pairCoef * fi.dot(gradI));
                 }
             }
-            w.pairT[static_cast<std::size_t>(q)] = t;
             if (t < 0) out -= t;
         }
         const Real tw = std::min(Real(0), pairCoef * fi.dot(gsum));
