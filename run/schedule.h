@@ -72,8 +72,9 @@ class OutputClock {
 };
 
 /// The landing times of a case from time t on: output.field_every, output.diagnostics_every,
-/// output.frame_every. Checkpoints never shorten a step (they are taken after the step that
-/// reaches their time), so their settings do not change the trajectory.
+/// output.frame_every. Checkpoints never shorten a step (they are taken after the first step
+/// that reaches their time and leaves a restart point, CheckpointOutput), so their settings do
+/// not change the trajectory.
 class StepSchedule {
   public:
     StepSchedule(const Case& c, double t)

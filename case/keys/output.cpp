@@ -46,8 +46,9 @@ void AddFileKeys(std::vector<KeyDef>& keys) {
         false));
     keys.push_back(OutputInterval(
         Number("output.checkpoint_every", "s", AtLeast(0),
-               "simulated time between checkpoints in OUT/checkpoints (taken after the step that "
-               "reaches it); 0: only at the end and on SIGINT/SIGTERM",
+               "simulated time between checkpoints in OUT/checkpoints (taken after the first "
+               "step that reaches it and leaves a restart point, at most pressure.amg_reuse - 1 "
+               "steps later); 0: only at the end and on SIGINT/SIGTERM",
                NIGORI_FIELD(c.output.checkpointEvery)),
         true));
     keys.push_back(Number("output.checkpoint_wall_minutes", "min", AtLeast(0),
