@@ -44,8 +44,6 @@ bool PressureSolver::HierarchyDue(const PressureSettings& s) const {
     return !amg || served >= s.amgReuse || lastIterations > builtIterations + AmgReuseMargin;
 }
 
-void PressureSolver::ForgetHierarchy() { amg.reset(); }
-
 void PressureSolver::Reserve(int rows, const std::vector<int>& rowCounts) {
     A.resize(rows, rows);
     A.data().clear();

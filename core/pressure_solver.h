@@ -46,8 +46,6 @@ class PressureSolver {
     /// hierarchy is kept, it has served pressure.amg_reuse solves, or the last solve took
     /// more than AmgReuseMargin iterations beyond the first one with it.
     bool HierarchyDue(const PressureSettings& s) const;
-    /// Drops the kept hierarchy.
-    void ForgetHierarchy();
 
     const SpMat& Matrix() const { return A; }
 

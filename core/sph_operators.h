@@ -84,6 +84,15 @@ Real LaplacianScaleAt(const WendlandKernel& k, bool hl, Real kappa, Real v0, con
     return sum;
 }
 
+/// Whether a GC gradient is premultiplied by L_i = M_i^{-1} (into l): gc is set and M_i, summed
+/// over `count` neighbours, is well conditioned (det M_i > detLimit) with at least 6 of them
+/// (isph.md §9.3, §9.5).
+inline bool GcInverse(bool gc, int count, const Mat2& m, Real detLimit, Mat2& l) {
+    if (!(gc && count >= 6 && m.determinant() > detLimit)) return false;
+    l = m.inverse();
+    return true;
+}
+
 /// The neighbour loop of the GC gradients: visit(j, w, r_ji) for every used neighbour j within
 /// the support (grad_i W = -w r_ji), with M_i = -sum_j V0 w r_ji (x) r_ji summed alongside.
 /// Returns whether to premultiply by L_i = M_i^{-1} (into l): gc is set and M_i is well
@@ -109,9 +118,7 @@ bool GcNeighbourSum(const WendlandKernel& k, Real v0, const Points& x, std::size
         m -= v0 * w * rji * rji.transpose();
         ++count;
     }
-    if (!(gc && count >= 6 && m.determinant() > detLimit)) return false;
-    l = m.inverse();
-    return true;
+    return GcInverse(gc, count, m, detLimit, l);
 }
 
 /// Gradient of f at i: sum_j V0 s_ij (f_j - f_i) grad_i W, premultiplied by L_i = M_i^{-1}
@@ -134,22 +141,6 @@ Vec2 GradientAt(const WendlandKernel& k, Real v0, const Points& x, const Real* f
     };
     if (GcNeighbourSum(k, v0, x, i, begin, end, use, gc, detLimit, add, l)) return l * grad;
     return grad;
-}
-
-/// Gradients of both components of a vector field u at i in one pass (GradientAt of u_x and of
-/// u_y with the same neighbours, bit for bit): {grad u_x, grad u_y}.
-template <class Use>
-std::pair<Vec2, Vec2> VectorGradientAt(const WendlandKernel& k, Real v0, const Points& x,
-                                       const Vec2* u, std::size_t i, const std::int32_t* begin,
-                                       const std::int32_t* end, Use use, bool gc, Real detLimit) {
-    Vec2 gx = Vec2::Zero(), gy = Vec2::Zero();
-    Mat2 l;
-    const auto add = [&](std::int32_t j, Real w, const Vec2& rji) {
-        gx -= v0 * Real(1) * (u[j].x() - u[i].x()) * w * rji;
-        gy -= v0 * Real(1) * (u[j].y() - u[i].y()) * w * rji;
-    };
-    if (GcNeighbourSum(k, v0, x, i, begin, end, use, gc, detLimit, add, l)) return {l * gx, l * gy};
-    return {gx, gy};
 }
 
 /// Plain (unscaled) gradient.
@@ -206,7 +197,7 @@ ShiftingGradients ShiftingGradientAt(const WendlandKernel& k, Real v0, Real d0, 
 }
 
 /// The GC gradients of both components of u summed pair by pair, alongside another walk
-/// (the bits of VectorGradientAt over the pairs Add() is given, in the same order).
+/// (GcNeighbourSum's sums over the pairs Add() is given, in the same order).
 struct VectorGradientSum {
     Vec2 gx = Vec2::Zero(), gy = Vec2::Zero();
     Mat2 m = Mat2::Zero();
@@ -222,9 +213,9 @@ struct VectorGradientSum {
     }
     /// {grad u_x, grad u_y}, premultiplied by M^-1 as GcNeighbourSum decides.
     std::pair<Vec2, Vec2> Result(bool gc, Real detLimit) const {
-        if (!(gc && count >= 6 && m.determinant() > detLimit)) return {gx, gy};
-        const Mat2 l = m.inverse();
-        return {l * gx, l * gy};
+        Mat2 l;
+        if (GcInverse(gc, count, m, detLimit, l)) return {l * gx, l * gy};
+        return {gx, gy};
     }
 };
 

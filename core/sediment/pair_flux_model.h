@@ -100,8 +100,7 @@ void SettlingPairTransfers(const StageContext& ctx, const PairTransferSetup& set
                 const Real r = ctx.Sep(x[j], x[i]).norm();
                 t = r < re ? -intoA(j, i, r) : Real(0);
             }
-            if (!IsFluidType(type[j]) && settling &&
-                (IsWallType(type[j]) || IsDummyType(type[j]))) {
+            if (settling && (IsWallType(type[j]) || IsDummyType(type[j]))) {
                 const Real r = ctx.Sep(x[j], x[i]).norm();
                 if (r < re) {
                     const Vec2 gradI = kern.dWOverR(r) * ctx.Sep(x[i], x[j]);

@@ -9,31 +9,37 @@
 namespace nigori {
 namespace {
 
-void Assemble(PressureSolver& s, int m, Real skew, PressureSolver::Vector& exact) {
-    const int rows = m * m;
+/// The 5-point matrix of an m x my grid (row b m + a), couplings west / centre / east along a
+/// and -1 along b.
+void AssembleGrid(PressureSolver& s, int m, int my, Real west, Real centre, Real east) {
+    const int rows = m * my;
     std::vector<int> counts(static_cast<std::size_t>(rows));
     auto id = [m](int a, int b) { return b * m + a; };
-    for (int b = 0; b < m; ++b)
+    for (int b = 0; b < my; ++b)
         for (int a = 0; a < m; ++a)
             counts[static_cast<std::size_t>(id(a, b))] =
-                1 + (a > 0) + (a < m - 1) + (b > 0) + (b < m - 1);
+                1 + (a > 0) + (a < m - 1) + (b > 0) + (b < my - 1);
     s.Reserve(rows, counts);
     int* inner = s.InnerIndex();
     Real* val = s.Values();
-    for (int b = 0; b < m; ++b)
+    for (int b = 0; b < my; ++b)
         for (int a = 0; a < m; ++a) {
             int at = s.OuterIndex()[id(a, b)];
             auto put = [&](int c, Real v) { inner[at] = c, val[at] = v, ++at; };
             if (b > 0) put(id(a, b - 1), -1);
-            if (a > 0) put(id(a - 1, b), -1 - skew);
-            put(id(a, b), 4);
-            if (a < m - 1) put(id(a + 1, b), -1 + skew);
-            if (b < m - 1) put(id(a, b + 1), -1);
+            if (a > 0) put(id(a - 1, b), west);
+            put(id(a, b), centre);
+            if (a < m - 1) put(id(a + 1, b), east);
+            if (b < my - 1) put(id(a, b + 1), -1);
         }
-    exact.resize(rows);
+}
+
+void Assemble(PressureSolver& s, int m, Real skew, PressureSolver::Vector& exact) {
+    AssembleGrid(s, m, m, -1 - skew, 4, -1 + skew);
+    exact.resize(m * m);
     for (int b = 0; b < m; ++b)
         for (int a = 0; a < m; ++a)
-            exact[id(a, b)] =
+            exact[b * m + a] =
                 1000 * std::sin(Pi * (a + 1) / (m + 1)) * std::sin(Pi * (b + 1) / (m + 1));
     s.b = s.Matrix() * exact;
 }
@@ -108,30 +114,11 @@ TEST(PressureSolver, AKeptHierarchySolvesAChangedSystemAndIsBuiltAgainWhenDue) {
     ASSERT_TRUE(built.converged);
     // The next system, as a time step changes it: the grid's top row gone (its rows are not
     // in the map) and the couplings 1-2 % off, solved with the kept coarse levels.
-    PressureSolver::Vector exactSmaller;
-    {
-        // 40 x 39: a grid one row shorter has the same numbering for the rows it keeps.
-        const int m = 40, rows = m * (m - 1);
-        std::vector<int> counts(static_cast<std::size_t>(rows));
-        for (int b = 0; b < m - 1; ++b)
-            for (int a = 0; a < m; ++a)
-                counts[static_cast<std::size_t>(b * m + a)] =
-                    1 + (a > 0) + (a < m - 1) + (b > 0) + (b < m - 2);
-        s.Reserve(rows, counts);
-        for (int b = 0; b < m - 1; ++b)
-            for (int a = 0; a < m; ++a) {
-                int at = s.OuterIndex()[b * m + a];
-                auto put = [&](int c, Real v) { s.InnerIndex()[at] = c, s.Values()[at] = v, ++at; };
-                if (b > 0) put((b - 1) * m + a, -1);
-                if (a > 0) put(b * m + a - 1, -1.22);
-                put(b * m + a, 4.04);
-                if (a < m - 1) put(b * m + a + 1, -0.79);
-                if (b < m - 2) put((b + 1) * m + a, -1);
-            }
-        exactSmaller.resize(rows);
-        for (int r = 0; r < rows; ++r) exactSmaller[r] = 100 * std::cos(0.01 * r);
-        s.b = s.Matrix() * exactSmaller;
-    }
+    // 40 x 39: a grid one row shorter has the same numbering for the rows it keeps.
+    AssembleGrid(s, 40, 39, -1.22, 4.04, -0.79);
+    PressureSolver::Vector exactSmaller(40 * 39);
+    for (int r = 0; r < 40 * 39; ++r) exactSmaller[r] = 100 * std::cos(0.01 * r);
+    s.b = s.Matrix() * exactSmaller;
     EXPECT_FALSE(s.HierarchyDue(ps));
     const std::vector<int> map = Identity(40 * 39);
     s.x.setZero();
@@ -147,8 +134,6 @@ TEST(PressureSolver, AKeptHierarchySolvesAChangedSystemAndIsBuiltAgainWhenDue) {
         s.Solve(ps, false, false, &map);
         EXPECT_TRUE(s.HierarchyDue(ps)) << "served amg_reuse = 3 solves";
     }
-    s.ForgetHierarchy();
-    EXPECT_TRUE(s.HierarchyDue(ps));
 }
 
 }  // namespace
