@@ -76,24 +76,20 @@ SpMat Multiply(const Op& a, const Op& b) {
     const int* bOuter = b.outerIndexPtr();
     const int* bInner = b.innerIndexPtr();
     const Real* bVal = b.valuePtr();
-    std::vector<std::vector<int>> bufCol;
-    std::vector<std::vector<Real>> bufVal;
     std::vector<int> outer(static_cast<std::size_t>(rows) + 1, 0);
     SpMat c(rows, cols);
     int teams = 1;
 #pragma omp parallel
     {
 #pragma omp single
-        {
-            teams = omp_get_num_threads();
-            bufCol.resize(static_cast<std::size_t>(teams));
-            bufVal.resize(static_cast<std::size_t>(teams));
-        }
+        teams = omp_get_num_threads();
         const int t = omp_get_thread_num();
         const int r0 = static_cast<int>(static_cast<long long>(rows) * t / teams);
         const int r1 = static_cast<int>(static_cast<long long>(rows) * (t + 1) / teams);
-        std::vector<int>& oc = bufCol[static_cast<std::size_t>(t)];
-        std::vector<Real>& ov = bufVal[static_cast<std::size_t>(t)];
+        // The thread's own buffers (vectors of one array, their headers shared cache lines
+        // and each push_back invalidated the other thread's: see NeighbourGrid::BuildLists).
+        std::vector<int> oc;
+        std::vector<Real> ov;
         {
             std::vector<Real> acc(static_cast<std::size_t>(cols), 0);
             std::vector<int> mark(static_cast<std::size_t>(cols), -1);

@@ -135,7 +135,10 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
         const std::size_t i0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(teams);
         const std::size_t i1 =
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(teams);
-        std::vector<std::int32_t>& buf = blocks[static_cast<std::size_t>(t)];
+        // The buffer is moved out while it grows: the threads' vector headers sit side by side
+        // in `blocks`, and a push_back on each thread's header in one cache line made the
+        // scan no faster on two threads than on one (false sharing).
+        std::vector<std::int32_t> buf = std::move(blocks[static_cast<std::size_t>(t)]);
         buf.clear();
         for (std::size_t i = i0; i < i1; ++i) {
             if (!centre[i] || cellOf[i] < 0) continue;
@@ -150,6 +153,7 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
             list.resize(static_cast<std::size_t>(offset[n]));
         }
         std::copy(buf.begin(), buf.end(), list.begin() + offset[i0]);
+        blocks[static_cast<std::size_t>(t)] = std::move(buf);
     }
 }
 

@@ -65,7 +65,9 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
                     static_cast<int>(static_cast<long long>(rows) * t / teams);
         }
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        std::vector<std::pair<int, Real>>& block = blockEntries[t];
+        // Moved out while it grows (the threads' headers share cache lines in blockEntries:
+        // see NeighbourGrid::BuildLists).
+        std::vector<std::pair<int, Real>> block = std::move(blockEntries[t]);
         block.clear();
         std::vector<std::pair<int, Real>> e;
         for (int r = blockFirstRow[t]; r < blockFirstRow[t + 1]; ++r) {
@@ -73,6 +75,7 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
             rowCount[static_cast<std::size_t>(r)] = static_cast<int>(e.size());
             block.insert(block.end(), e.begin(), e.end());
         }
+        blockEntries[t] = std::move(block);
     }
     if (solvedRows < rows) {
         // Closed flow: the rows' sum of A p is zero for every p (the held row included), so
