@@ -239,9 +239,11 @@ bool AmgPreconditioner::Refresh(const SpMat& a, const std::vector<int>& oldRow) 
 
 namespace {
 
-/// Rows from which a level's sweeps run on several threads (Eigen's own threshold for its
-/// sparse products is 20 000 entries): below it, a parallel region costs more than it saves.
-constexpr int ParallelRows = 4000;
+/// Entries from which a level's sweeps and transfers run on several threads (Eigen's own
+/// threshold for its sparse products is 20 000): below it, a parallel region costs more than
+/// it saves. Measured at 12.8 k particles (levels of 12.6 k, 1.4 k and 170 rows): the second
+/// level's sweeps on two threads save 20 % of its serial time, the third's would lose.
+constexpr int ParallelEntries = 10000;
 
 /// (A x)_i: the row's sum in the order of its entries, from 0, as Eigen's sparse product
 /// forms it (so the fused sweeps below give Eigen's bits).
@@ -260,7 +262,7 @@ void JacobiSweep(const Op& a, const AmgPreconditioner::Vector& invDiag,
     const int* inner = a.innerIndexPtr();
     const Real* val = a.valuePtr();
     out.resize(n);
-#pragma omp parallel for schedule(static) if (n >= ParallelRows)
+#pragma omp parallel for schedule(static) if (a.nonZeros() >= ParallelEntries)
     for (int i = 0; i < n; ++i)
         out[i] = x[i] + invDiag[i] * (b[i] - RowTimes(outer, inner, val, x.data(), i));
 }
@@ -273,8 +275,33 @@ void Residual(const Op& a, const AmgPreconditioner::Vector& b, const AmgPrecondi
     const int* inner = a.innerIndexPtr();
     const Real* val = a.valuePtr();
     res.resize(n);
-#pragma omp parallel for schedule(static) if (n >= ParallelRows)
+#pragma omp parallel for schedule(static) if (a.nonZeros() >= ParallelEntries)
     for (int i = 0; i < n; ++i) res[i] = b[i] - RowTimes(outer, inner, val, x.data(), i);
+}
+
+/// out = m x (add: out += m x), row by row as Eigen's sparse product forms it (the same bits),
+/// on several threads from ParallelEntries: Eigen ran the restriction and the prolongation on
+/// one thread (their 12.8 k level took the same time on one thread and two).
+template <class M>
+void Times(const M& m, const AmgPreconditioner::Vector& x, AmgPreconditioner::Vector& out,
+           bool add) {
+    if (!m.isCompressed()) {  // not met: P and R are built compressed; kept correct anyway
+        if (add)
+            out += m * x;
+        else
+            out = m * x;
+        return;
+    }
+    const int n = static_cast<int>(m.rows());
+    const int* outer = m.outerIndexPtr();
+    const int* inner = m.innerIndexPtr();
+    const Real* val = m.valuePtr();
+    if (!add) out.resize(n);
+#pragma omp parallel for schedule(static) if (m.nonZeros() >= ParallelEntries)
+    for (int i = 0; i < n; ++i) {
+        const Real sum = RowTimes(outer, inner, val, x.data(), i);
+        out[i] = add ? out[i] + sum : sum;
+    }
 }
 
 }  // namespace
@@ -286,10 +313,11 @@ AmgPreconditioner::Vector AmgPreconditioner::Cycle(std::size_t l, const Vector& 
     // Pre-smoothing from x = 0 (two sweeps), coarse correction, post-smoothing (two sweeps),
     // each sweep one fused pass (the bits of x += D^-1 (b - A x) in Eigen's expressions).
     Vector x = lv.invDiag.cwiseProduct(b);
-    Vector y, res;
+    Vector y, res, coarseRes;
     JacobiSweep(a, lv.invDiag, b, x, y);
     Residual(a, b, y, res);
-    y += lv.p * Cycle(l + 1, Vector(lv.r * res));
+    Times(lv.r, res, coarseRes, false);
+    Times(lv.p, Cycle(l + 1, coarseRes), y, true);
     JacobiSweep(a, lv.invDiag, b, y, x);
     JacobiSweep(a, lv.invDiag, b, x, y);
     return y;
