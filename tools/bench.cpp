@@ -4,12 +4,14 @@
 // Loads cases/dambreak_ko1996.toml (or --case), sets particles.spacing so the column holds
 // about 3 k, 13 k and 50 k fluid particles, runs warm-up steps, then times a fixed number of
 // steps and prints ms per step, fluid-particle-steps per second, the split by stage, the
-// mean PPE iterations and the peak memory (resident set) per particle.
+// mean PPE iterations and the peak memory (resident set) per particle; --samples N repeats
+// each size N times from a fresh simulation and prints the median.
 #include <fmt/format.h>
 #include <omp.h>
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -89,6 +91,13 @@ int main(int argc, char** argv) {
     app.add_flag("--turbid", turbid,
                  "turbid column: concentration 0.1, sediment.model = model_2, k-epsilon, "
                  "pick-up on (prints the sediment + turbulence share of the step)");
+    int samples = 1;
+    app.add_option("--samples", samples,
+                   "time each size this many times, each a fresh simulation with the same "
+                   "warm-up and timed steps, and print the median (the spread beside it): the "
+                   "figure to compare on a shared machine, whose load moves single runs by "
+                   "10-20 %")
+        ->check(CLI::PositiveNumber);
     int classes = 0;
     app.add_option("--classes", classes,
                    "with --turbid: this many grain-size classes (log-normal around d50 = 110 um, "
@@ -153,29 +162,54 @@ int main(int argc, char** argv) {
         o.push_back(fmt::format("particles.spacing={:.17g}", 0.146 / c));
         Case cs = LoadCaseFile(casePath, o);
         if (classes >= 2) cs.sim.sediment.classes = LognormalClasses(110e-6, 1.3, classes);
-        Simulation sim(cs.sim);
-        for (int k = 0; k < warmup; ++k) sim.Step();
-        sim.Timers().Reset();
-        long iterations = 0;
-        const auto t0 = std::chrono::steady_clock::now();
-        for (int k = 0; k < steps; ++k) {
-            sim.Step();
-            iterations += sim.LastPpeIterations();
+        // One sample: a fresh simulation, warm-up, timed steps (every sample takes the same
+        // steps, so they differ by the machine's load only).
+        struct Sample {
+            double wall = 0;
+            long iterations = 0;
+            StageTimers timers;
+        };
+        std::vector<Sample> runs;
+        int nf = 0;
+        std::size_t total = 0;
+        for (int r = 0; r < samples; ++r) {
+            Simulation sim(cs.sim);
+            for (int k = 0; k < warmup; ++k) sim.Step();
+            sim.Timers().Reset();
+            Sample one;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int k = 0; k < steps; ++k) {
+                sim.Step();
+                one.iterations += sim.LastPpeIterations();
+            }
+            one.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            one.timers = sim.Timers();
+            runs.push_back(one);
+            nf = sim.NumFluid();
+            total = sim.Particles().Size();
         }
-        const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<Sample> sorted = runs;
+        std::sort(sorted.begin(), sorted.end(),
+                  [](const Sample& a, const Sample& b) { return a.wall < b.wall; });
+        const Sample& median = sorted[sorted.size() / 2];
+        const double wall = median.wall;
         const double ms = 1e3 * wall / steps;
-        const int nf = sim.NumFluid();
         std::string split;
         for (int s = 0; s < static_cast<int>(Stage::Count); ++s) {
-            const double sec = sim.Timers().seconds[static_cast<std::size_t>(s)];
+            const double sec = median.timers.seconds[static_cast<std::size_t>(s)];
             split += fmt::format("{} {:.3f} ({:.0f}%)  ", StageName(static_cast<Stage>(s)), sec,
                                  100 * sec / wall);
         }
-        fmt::print("{:>7} {:>8} {:>9.2f} {:>12.3g} {:>8.1f} | {}\n", nf, sim.Particles().Size(), ms,
-                   nf * steps / wall, double(iterations) / steps, split);
-        const double extra = sim.Timers().seconds[static_cast<std::size_t>(Stage::Turbulence)] +
-                             sim.Timers().seconds[static_cast<std::size_t>(Stage::Sediment)];
+        fmt::print("{:>7} {:>8} {:>9.2f} {:>12.3g} {:>8.1f} | {}\n", nf, total, ms,
+                   nf * steps / wall, double(median.iterations) / steps, split);
+        if (samples > 1) {
+            std::string all;
+            for (const Sample& r : runs) all += fmt::format(" {:.2f}", 1e3 * r.wall / steps);
+            fmt::print("        median of {} samples; ms/step of each:{} (spread {:.0f} %)\n",
+                       samples, all, 100 * (sorted.back().wall - sorted.front().wall) / wall);
+        }
+        const double extra = median.timers.seconds[static_cast<std::size_t>(Stage::Turbulence)] +
+                             median.timers.seconds[static_cast<std::size_t>(Stage::Sediment)];
         if (extra > 0)
             fmt::print("        turbulence + sediment: {:.1f}% of the step\n", 100 * extra / wall);
         // Sizes run in the order given, so after the largest so far the peak is its own (plus
@@ -184,8 +218,7 @@ int main(int argc, char** argv) {
         fmt::print(
             "        peak memory {:.0f} MB: {:.2f} kB per particle, {:.2f} kB per fluid "
             "particle\n",
-            rss / 1048576, rss / 1024 / static_cast<double>(sim.Particles().Size()),
-            rss / 1024 / nf);
+            rss / 1048576, rss / 1024 / static_cast<double>(total), rss / 1024 / nf);
         if (prevN > 0)
             fmt::print("        cost growth exponent from {} to {} particles: {:.2f}\n", prevN, nf,
                        std::log(ms / prevMs) / std::log(nf / prevN));
