@@ -108,6 +108,36 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
 #pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < sorted.size(); ++k)
         sortedX[k] = x[static_cast<std::size_t>(sorted[k])];
+    // Without a periodic axis, the three cells of a row are one run of `sorted`: each run is
+    // tested in one loop without branches (the compiler vectorises it), in the same order as
+    // cell by cell, so the lists are the same.
+    auto scanRows = [&](std::size_t i, std::int32_t* out) {
+        const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
+        const Real xi = x[i].x(), yi = x[i].y();
+        const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
+        std::int32_t count = 0;
+        for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, ny - 1); ++yy) {
+            const std::int32_t k0 = cellStart[yy * nx + x0], k1 = cellStart[yy * nx + x1 + 1];
+            const Vec2* px = sortedX.data();
+            const std::int32_t* id = sorted.data();
+            for (std::int32_t k = k0; k < k1; ++k) {
+                const Vec2 d = px[k] - Vec2(xi, yi);
+                const std::int32_t j = id[k];
+                out[count] = j;
+                count += (d.squaredNorm() < r2) & (static_cast<std::size_t>(j) != i);
+            }
+        }
+        return count;
+    };
+    // The most candidates a centre can have: its 3 x 3 cells.
+    auto candidates = [&](std::size_t i) {
+        const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
+        const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
+        std::int32_t c = 0;
+        for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, ny - 1); ++yy)
+            c += cellStart[yy * nx + x1 + 1] - cellStart[yy * nx + x0];
+        return c;
+    };
     auto scan = [&](std::size_t i, auto&& emit) {
         const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
         const Vec2 xi = x[i];
@@ -140,11 +170,21 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
         // scan no faster on two threads than on one (false sharing).
         std::vector<std::int32_t> buf = std::move(blocks[static_cast<std::size_t>(t)]);
         buf.clear();
+        std::size_t used = 0;  // buf[0, used) holds the lists; beyond it, room to write into
         for (std::size_t i = i0; i < i1; ++i) {
             if (!centre[i] || cellOf[i] < 0) continue;
-            const std::size_t before = buf.size();
+            if (!wrapX && !wrapY) {
+                const auto room = static_cast<std::size_t>(candidates(i));
+                if (buf.size() < used + room) buf.resize(2 * (used + room));
+                const std::int32_t found = scanRows(i, buf.data() + used);
+                used += static_cast<std::size_t>(found);
+                offset[i + 1] = found;
+                continue;
+            }
+            buf.resize(used);
             scan(i, [&](std::int32_t j) { buf.push_back(j); });
-            offset[i + 1] = static_cast<std::int64_t>(buf.size() - before);
+            offset[i + 1] = static_cast<std::int64_t>(buf.size() - used);
+            used = buf.size();
         }
 #pragma omp barrier
 #pragma omp single
@@ -152,7 +192,8 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
             for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
             list.resize(static_cast<std::size_t>(offset[n]));
         }
-        std::copy(buf.begin(), buf.end(), list.begin() + offset[i0]);
+        std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(used),
+                  list.begin() + offset[i0]);
         blocks[static_cast<std::size_t>(t)] = std::move(buf);
     }
 }
