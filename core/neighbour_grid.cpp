@@ -97,6 +97,15 @@ void NeighbourGrid::Bin(const std::vector<Vec2>& x, const std::vector<std::uint8
     }
 }
 
+void NeighbourGrid::ListBuffer::Reserve(std::size_t used, std::size_t need) {
+    if (need <= capacity) return;
+    const std::size_t grown = std::max(need, capacity + capacity / 2);
+    auto bigger = std::make_unique_for_overwrite<std::int32_t[]>(grown);
+    std::copy(data.get(), data.get() + used, bigger.get());
+    data = std::move(bigger);
+    capacity = grown;
+}
+
 void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std::uint8_t>& centre,
                                Real radius) {
     const std::size_t n = x.size();
@@ -165,26 +174,26 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
         const std::size_t i0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(teams);
         const std::size_t i1 =
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(teams);
-        // The buffer is moved out while it grows: the threads' vector headers sit side by side
+        // The buffer is moved out while it grows: the threads' buffer headers sit side by side
         // in `blocks`, and a push_back on each thread's header in one cache line made the
         // scan no faster on two threads than on one (false sharing).
-        std::vector<std::int32_t> buf = std::move(blocks[static_cast<std::size_t>(t)]);
-        buf.clear();
-        std::size_t used = 0;  // buf[0, used) holds the lists; beyond it, room to write into
+        ListBuffer buf = std::move(blocks[static_cast<std::size_t>(t)]);
+        std::size_t used = 0;  // buf.data[0, used) holds the lists
         for (std::size_t i = i0; i < i1; ++i) {
             if (!centre[i] || cellOf[i] < 0) continue;
             if (!wrapX && !wrapY) {
-                const auto room = static_cast<std::size_t>(candidates(i));
-                if (buf.size() < used + room) buf.resize(2 * (used + room));
-                const std::int32_t found = scanRows(i, buf.data() + used);
+                buf.Reserve(used, used + static_cast<std::size_t>(candidates(i)));
+                const std::int32_t found = scanRows(i, buf.data.get() + used);
                 used += static_cast<std::size_t>(found);
                 offset[i + 1] = found;
                 continue;
             }
-            buf.resize(used);
-            scan(i, [&](std::int32_t j) { buf.push_back(j); });
-            offset[i + 1] = static_cast<std::int64_t>(buf.size() - used);
-            used = buf.size();
+            const std::size_t before = used;
+            scan(i, [&](std::int32_t j) {
+                buf.Reserve(used, used + 1);
+                buf.data[used++] = j;
+            });
+            offset[i + 1] = static_cast<std::int64_t>(used - before);
         }
 #pragma omp barrier
 #pragma omp single
@@ -192,8 +201,7 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
             for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
             list.resize(static_cast<std::size_t>(offset[n]));
         }
-        std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(used),
-                  list.begin() + offset[i0]);
+        std::copy(buf.data.get(), buf.data.get() + used, list.begin() + offset[i0]);
         blocks[static_cast<std::size_t>(t)] = std::move(buf);
     }
 }

@@ -7,6 +7,7 @@
 /// its order -- does not depend on the number of OpenMP threads.
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "base.h"
@@ -78,7 +79,15 @@ class NeighbourGrid {
     std::vector<std::int32_t> cellOf;     ///< cell index of each particle
     std::vector<std::int64_t> offset;     ///< size N+1
     std::vector<std::int32_t> list;
-    std::vector<std::vector<std::int32_t>> blocks;  ///< BuildLists: one list buffer a thread
+    /// A thread's list buffer in BuildLists: room beyond what is written stays untouched (not
+    /// resident), unlike a std::vector's resize, which at 1 M particles cost 0.1 kB a particle.
+    struct ListBuffer {
+        std::unique_ptr<std::int32_t[]> data;
+        std::size_t capacity = 0;
+        /// Room for `need` entries, keeping the first `used`.
+        void Reserve(std::size_t used, std::size_t need);
+    };
+    std::vector<ListBuffer> blocks;  ///< BuildLists: one list buffer a thread
 };
 
 }  // namespace nigori
