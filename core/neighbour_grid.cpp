@@ -99,7 +99,7 @@ void NeighbourGrid::Bin(const std::vector<Vec2>& x, const std::vector<std::uint8
 
 void NeighbourGrid::ListBuffer::Reserve(std::size_t used, std::size_t need) {
     if (need <= capacity) return;
-    const std::size_t grown = std::max(need, capacity + capacity / 2);
+    const std::size_t grown = std::max(need, 2 * capacity);
     auto bigger = std::make_unique_for_overwrite<std::int32_t[]>(grown);
     std::copy(data.get(), data.get() + used, bigger.get());
     data = std::move(bigger);
