@@ -281,17 +281,11 @@ void Residual(const Op& a, const AmgPreconditioner::Vector& b, const AmgPrecondi
 
 /// out = m x (add: out += m x), row by row as Eigen's sparse product forms it (the same bits),
 /// on several threads from ParallelEntries: Eigen ran the restriction and the prolongation on
-/// one thread (their 12.8 k level took the same time on one thread and two).
-template <class M>
-void Times(const M& m, const AmgPreconditioner::Vector& x, AmgPreconditioner::Vector& out,
+/// one thread (their 12.8 k level took the same time on one thread and two). m is a level's P
+/// or R, which Setup and Refresh build compressed.
+void Times(const SpMat& m, const AmgPreconditioner::Vector& x, AmgPreconditioner::Vector& out,
            bool add) {
-    if (!m.isCompressed()) {  // not met: P and R are built compressed; kept correct anyway
-        if (add)
-            out += m * x;
-        else
-            out = m * x;
-        return;
-    }
+    eigen_assert(m.isCompressed());
     const int n = static_cast<int>(m.rows());
     const int* outer = m.outerIndexPtr();
     const int* inner = m.innerIndexPtr();

@@ -119,33 +119,25 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
         sortedX[k] = x[static_cast<std::size_t>(sorted[k])];
     // Without a periodic axis, the three cells of a row are one run of `sorted`: each run is
     // tested in one loop without branches (the compiler vectorises it), in the same order as
-    // cell by cell, so the lists are the same.
-    auto scanRows = [&](std::size_t i, std::int32_t* out) {
+    // cell by cell, so the lists are the same. Every candidate is written into room reserved
+    // for the run, and only those within the radius are kept. Returns the count kept.
+    auto scanRows = [&](std::size_t i, ListBuffer& buf, std::size_t used) {
         const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
-        const Real xi = x[i].x(), yi = x[i].y();
+        const Vec2 xi = x[i];
         const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
-        std::int32_t count = 0;
+        std::size_t count = 0;
         for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, ny - 1); ++yy) {
             const std::int32_t k0 = cellStart[yy * nx + x0], k1 = cellStart[yy * nx + x1 + 1];
-            const Vec2* px = sortedX.data();
-            const std::int32_t* id = sorted.data();
+            buf.Reserve(used + count, used + count + static_cast<std::size_t>(k1 - k0));
+            std::int32_t* out = buf.data.get() + used;
             for (std::int32_t k = k0; k < k1; ++k) {
-                const Vec2 d = px[k] - Vec2(xi, yi);
-                const std::int32_t j = id[k];
+                const std::int32_t j = sorted[k];
                 out[count] = j;
-                count += (d.squaredNorm() < r2) & (static_cast<std::size_t>(j) != i);
+                count +=
+                    ((sortedX[k] - xi).squaredNorm() < r2) & (static_cast<std::size_t>(j) != i);
             }
         }
         return count;
-    };
-    // The most candidates a centre can have: its 3 x 3 cells.
-    auto candidates = [&](std::size_t i) {
-        const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
-        const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
-        std::int32_t c = 0;
-        for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, ny - 1); ++yy)
-            c += cellStart[yy * nx + x1 + 1] - cellStart[yy * nx + x0];
-        return c;
     };
     auto scan = [&](std::size_t i, auto&& emit) {
         const int cx = cellOf[i] % nx, cy = cellOf[i] / nx;
@@ -182,10 +174,9 @@ void NeighbourGrid::BuildLists(const std::vector<Vec2>& x, const std::vector<std
         for (std::size_t i = i0; i < i1; ++i) {
             if (!centre[i] || cellOf[i] < 0) continue;
             if (!wrapX && !wrapY) {
-                buf.Reserve(used, used + static_cast<std::size_t>(candidates(i)));
-                const std::int32_t found = scanRows(i, buf.data.get() + used);
-                used += static_cast<std::size_t>(found);
-                offset[i + 1] = found;
+                const std::size_t found = scanRows(i, buf, used);
+                used += found;
+                offset[i + 1] = static_cast<std::int64_t>(found);
                 continue;
             }
             const std::size_t before = used;
