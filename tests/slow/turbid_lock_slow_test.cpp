@@ -12,6 +12,7 @@
 #include "case/case_loader.h"
 #include "core/simulation.h"
 #include "tests/support/fit.h"
+#include "tests/support/step_to.h"
 
 namespace nigori {
 namespace {
@@ -28,12 +29,9 @@ LockRun RunTurbidLock(Real spacing, Real end) {
     Simulation sim(c.sim);
     LockRun r;
     for (int k = 1; k * Real(0.5) <= end + 1e-9; ++k) {
-        const Real stop = k * Real(0.5);
-        while (sim.Time() < stop - 1e-9) {
-            if (sim.Step(stop - sim.Time()) != StepOk) {
-                r.ok = false;
-                return r;
-            }
+        if (!testing::StepTo(sim, k * Real(0.5))) {
+            r.ok = false;
+            return r;
         }
         Real x = NAN;
         for (const auto& [key, value] : sim.Diagnose().probes)

@@ -10,6 +10,7 @@
 #include "case/case_loader.h"
 #include "core/simulation.h"
 #include "tests/support/fit.h"
+#include "tests/support/step_to.h"
 
 namespace nigori::testing {
 
@@ -43,12 +44,9 @@ inline InflowRun RunTurbidityInflow(Real end, const std::vector<std::string>& ov
         return Real(NAN);
     };
     for (int k = 1; k * Real(0.1) <= end + 1e-9; ++k) {
-        const Real stop = k * Real(0.1);
-        while (sim.Time() < stop - 1e-9) {
-            if (sim.Step(stop - sim.Time()) != StepOk) {
-                r.ok = false;
-                return r;
-            }
+        if (!StepTo(sim, k * Real(0.1))) {
+            r.ok = false;
+            return r;
         }
         const Diagnostics d = sim.Diagnose();
         r.worstSedimentError = std::max(r.worstSedimentError, std::abs(d.sedimentMassError));
