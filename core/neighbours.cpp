@@ -39,7 +39,7 @@ DomainBox ResolveDomain(const SimulationSettings& s, const ParticleArrays& p, Re
 
 Real NeighbourSkin(const SimulationSettings& s, Real d0, Real dt) {
     const Real g = s.fluid.gravity.norm();
-    return 2 * (s.time.cfl * d0 + g * dt * dt) + Real(0.1) * d0;
+    return 2 * (s.time.cfl * d0 + g * dt * dt) + (Real(0.1) + s.scheme.listSkin) * d0;
 }
 
 void BuildNeighbours(const ParticleArrays& p, const DomainBox& domain, const std::vector<Vec2>& pos,

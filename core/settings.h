@@ -302,7 +302,12 @@ struct SchemeSettings {
     /// half that (a relative weight). Pairs of one density cost nothing; the settling column
     /// (nearly every pair differs) costs about 10 % more a step than with the mean.
     Real pairDensityThreshold = 1e-3;
-    Real shiftingMax = 0.1;         ///< 1; case key scheme.shifting_max
+    Real shiftingMax = 0.1;  ///< 1; case key scheme.shifting_max
+    /// 1 (of d0); case key scheme.list_skin: neighbour-list radius beyond what the step needs
+    /// (NeighbourSkin). It changes only the grid's cell size, so the order in which each
+    /// particle's sums are taken: runs that differ in it differ in round-off alone, the
+    /// members of an ensemble (tools/study-lock --members).
+    Real listSkin = 0;
     Real densityRelaxation = 0.05;  ///< 1; case key scheme.density_relaxation (Asai et al. 2012)
 };
 

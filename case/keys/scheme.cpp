@@ -82,6 +82,12 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
                           "cap on a particle's shift per step, as a fraction of d0",
                           NIGORI_FIELD(c.sim.scheme.shiftingMax)));
+    keys.push_back(Number("scheme.list_skin", "", AtLeast(0),
+                          "extra radius of the neighbour lists, in d0: changes only the order "
+                          "of each particle's sums (round-off), so runs that differ in it are "
+                          "members of one ensemble (tools/study-lock --members); a little "
+                          "slower",
+                          NIGORI_FIELD(c.sim.scheme.listSkin)));
     keys.push_back(Choice<ShiftingInterface>(
         "scheme.shifting_interface",
         "shifting across a sharp density interface: tangential (its interface-normal part is "
