@@ -76,6 +76,8 @@ class Projection {
     /// Constants of one assembly.
     struct PpeConstants {
         Real v0, kappa, re, invN0, n0, relax;
+        bool fixedDensityTime;  ///< scheme.density_time = fixed
+        Real densityTau;        ///< s, its tau (FeedbackTimeScale)
         bool hl, extrapolate, hs, ecs;
     };
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);

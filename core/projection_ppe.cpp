@@ -10,6 +10,7 @@
 #include "pressure_solver.h"
 #include "projection.h"
 #include "sph_operators.h"
+#include "time_step.h"
 
 namespace nigori {
 namespace {
@@ -45,6 +46,8 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     k.n0 = lat.n0;
     k.invN0 = 1 / lat.n0;
     k.relax = settings.scheme.densityRelaxation;
+    k.fixedDensityTime = settings.scheme.densityTime == FeedbackTime::Fixed;
+    k.densityTau = FeedbackTimeScale(settings, settings.scheme.densityTime, ctx.d0, dt);
     // The HS rate at r* (rateStar) was summed with n* in DetectFreeSurface.
     const bool meanFree =
         settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;
@@ -162,10 +165,14 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
         src = rateStar[i];
         if (k.ecs && IsFluidType(type[i])) {
             const Real eps = (p.n[i] - k.n0) * k.invN0;
-            src += std::abs(eps) * rateN[i] + std::abs(rateN[i]) * eps;
+            // The second term is a spring of stiffness |Dn/Dt| / (n0 tau) (density_time).
+            const Real spring = std::abs(rateN[i]) * eps;
+            src += std::abs(eps) * rateN[i] +
+                   (k.fixedDensityTime ? spring * (dt / k.densityTau) : spring);
         }
         src *= k.invN0 / dt;
-        if (IsFluidType(type[i])) src += k.relax * (nStar[i] - k.n0) * k.invN0 / (dt * dt);
+        const Real tau2 = k.fixedDensityTime ? k.densityTau * k.densityTau : dt * dt;
+        if (IsFluidType(type[i])) src += k.relax * (nStar[i] - k.n0) * k.invN0 / tau2;
     } else {
         src = (nStar[i] - k.n0) * k.invN0 / (dt * dt);  // Shao & Lo density invariance
     }

@@ -195,6 +195,21 @@ enum class DsZone {
     FreeSurface  ///< only near the free surface (flagged particles and two rings below)
 };
 
+/// The time scale tau of a feedback on the particle spacing or the density error: DS's kick
+/// C_DS delta / (2 tau) (isph.md §10), or the PPE's density-error terms (§6.2, §7.4).
+enum class FeedbackTime {
+    /// tau = dt (Tsuruta et al. 2013 for DS, Asai et al. 2012 and Khayyer & Gotoh 2011 for
+    /// the PPE): DS pushes a pair C_DS of the way back to d_DS in every step, whatever its
+    /// length. As a force that is a spring of stiffness C_DS / dt^2 (the kick is one
+    /// symplectic-Euler step of it), so halving dt makes it four times stiffer; the PPE's
+    /// relaxation gamma eps / dt^2 likewise, and ECS's eps term twice.
+    Step,
+    /// tau = the step of a still fluid, min(time.max_dt, time.gravity_number sqrt(d0 / |g|)):
+    /// DS's kick is C_DS delta dt / (2 tau^2), the same spring whatever dt. Equal to Step
+    /// where dt = tau (a gravity_number-limited step), weaker per step by (dt / tau)^2 below.
+    Fixed
+};
+
 /// Scale of the laminar viscous Laplacian (isph.md §7.3).
 enum class ViscousScale {
     /// Divided by its value for |r|^2/4 on the square lattice (1 if the lattice sums were
@@ -270,15 +285,19 @@ enum class PairDensity {
 /// The five enhancements of ISPH-HS-HL-ECS-GC-DS; each can be switched off to compare
 /// with the plain scheme.
 struct SchemeSettings {
-    bool hs = true;                         ///< case key scheme.hs
-    bool ecs = true;                        ///< case key scheme.ecs
-    bool hl = true;                         ///< case key scheme.hl
-    bool gc = true;                         ///< case key scheme.gc
-    bool ds = true;                         ///< case key scheme.ds
-    HlKappa hlKappa = HlKappa::Consistent;  ///< case key scheme.hl_kappa
-    Real dsCoefficient = 0;                 ///< 1; case key scheme.ds_coefficient (§10.3)
-    Real dsThreshold = 0;                   ///< 1; case key scheme.ds_threshold (§10.2)
-    DsZone dsZone = DsZone::Everywhere;     ///< case key scheme.ds_zone
+    bool hs = true;                            ///< case key scheme.hs
+    bool ecs = true;                           ///< case key scheme.ecs
+    bool hl = true;                            ///< case key scheme.hl
+    bool gc = true;                            ///< case key scheme.gc
+    bool ds = true;                            ///< case key scheme.ds
+    HlKappa hlKappa = HlKappa::Consistent;     ///< case key scheme.hl_kappa
+    Real dsCoefficient = 0;                    ///< 1; case key scheme.ds_coefficient (§10.3)
+    Real dsThreshold = 0;                      ///< 1; case key scheme.ds_threshold (§10.2)
+    DsZone dsZone = DsZone::Everywhere;        ///< case key scheme.ds_zone
+    FeedbackTime dsTime = FeedbackTime::Step;  ///< case key scheme.ds_time
+    /// Case key scheme.density_time: tau of the PPE's density-error terms, the relaxation
+    /// gamma eps / tau^2 and ECS's |Dn/Dt| eps / (n0 tau) (Step: tau = dt).
+    FeedbackTime densityTime = FeedbackTime::Step;
     WallVelocity wallVelocity = WallVelocity::Ghost;  ///< case key scheme.wall_velocity
     ViscousScale viscousScale = ViscousScale::None;   ///< case key scheme.viscous_scale
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum

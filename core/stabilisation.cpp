@@ -7,6 +7,7 @@
 #include "geometry.h"
 #include "sediment/grain_classes.h"
 #include "sph_operators.h"
+#include "time_step.h"
 
 namespace nigori {
 
@@ -63,7 +64,10 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const Real dds = ctx.settings.scheme.dsThreshold * ctx.d0;
-    const Real coef = ctx.settings.scheme.dsCoefficient / (2 * dt);
+    const Real tau = FeedbackTimeScale(ctx.settings, ctx.settings.scheme.dsTime, ctx.d0, dt);
+    const Real cds = ctx.settings.scheme.dsCoefficient;
+    const Real coef = ctx.settings.scheme.dsTime == FeedbackTime::Step ? cds / (2 * dt)
+                                                                       : cds * dt / (2 * tau * tau);
     auto& x = p.x;
     du.assign(n, Vec2::Zero());
     const bool zoned = ctx.settings.scheme.dsZone == DsZone::FreeSurface;

@@ -30,7 +30,8 @@ class Stabilisation {
                const std::function<void(StabilisationPart)>& after = nullptr);
 
     /// Dynamic stabilisation (isph.md §10.2): pairs closer than d_DS are pushed apart along
-    /// the direction of their pre-correction positions, du_i = C_DS / (2 dt) sum_j -delta e;
+    /// the direction of their pre-correction positions, du_i = C_DS dt / (2 tau^2) sum_j
+    /// -delta e (tau = FeedbackTimeScale of scheme.ds_time: dt for Tsuruta's form);
     /// with ds_zone = free_surface only within two kernel supports of the free surface.
     void Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre, ParticleArrays& p,
                    Real dt);

@@ -1,5 +1,6 @@
 #pragma once
 /// Time-step limits shared by the stages (isph.md §13).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -58,6 +59,16 @@ inline Real EvenOut(Real dt, Real dtCap) {
     // 1e-9: a stop that is a whole number of steps away (up to rounding) takes that number.
     const Real steps = std::ceil(dtCap / dt - Real(1e-9));
     return dtCap / steps;
+}
+
+/// s, the time scale tau of a feedback (FeedbackTime): dt for Step; for Fixed the step of a
+/// still fluid, min(time.max_dt, time.gravity_number sqrt(d0 / |g|)), and never below dt.
+inline Real FeedbackTimeScale(const SimulationSettings& s, FeedbackTime mode, Real d0, Real dt) {
+    if (mode == FeedbackTime::Step) return dt;
+    Real tau = s.time.maxDt;
+    const Real g = s.fluid.gravity.norm();
+    if (g > 0) tau = std::min(tau, s.time.gravityNumber * std::sqrt(d0 / g));
+    return std::max(tau, dt);
 }
 
 }  // namespace nigori

@@ -13,6 +13,7 @@
 
 #include "core/geometry.h"
 #include "core/neighbour_grid.h"
+#include "core/neighbours.h"
 
 namespace nigori {
 
@@ -28,6 +29,21 @@ std::string RefusedMessage(const std::vector<KeyChange>& keys) {
 /// B, what a particle costs at most in a run (state, lists, PPE, multigrid; issue 19 holds the
 /// measured peak RSS per particle under this).
 constexpr double BytesPerParticle = 2048;
+
+/// B per particle that a neighbour list wider than the default one (scheme.list_skin) adds
+/// to BytesPerParticle: pi (R / d0)^2 entries of int32, twice (the lists and the threads'
+/// buffers), beyond those of the list radius R with no skin of its own.
+double ExtraListBytes(const SimulationSettings& s) {
+    const double d0 = s.particles.spacing;
+    const double support = 2 * s.particles.smoothingRatio * d0;
+    const double skin = NeighbourSkin(s, d0, s.time.maxDt);
+    const double unskinned = skin - static_cast<double>(s.scheme.listSkin) * d0;
+    const auto entries = [&](double radius) {
+        const double r = radius / d0;
+        return 3.14159265358979 * r * r;
+    };
+    return std::max(0.0, 8 * (entries(support + skin) - entries(support + unskinned)));
+}
 
 std::string Gigabytes(double bytes) { return fmt::format("{:.3g} GB", bytes / 1e9); }
 
@@ -172,7 +188,7 @@ void CheckParticleBudget(const Case& c, double maxMemory) {
     const double gridBytes =
         std::min(grid.cells, NeighbourGrid::MaxCells(static_cast<std::size_t>(total))) *
         BytesPerCell;
-    const double needed = total * BytesPerParticle + gridBytes;
+    const double needed = total * (BytesPerParticle + ExtraListBytes(c.sim)) + gridBytes;
     if (needed <= 0.9 * memory) return;
     if (gridBytes > total * BytesPerParticle) {
         // A domain far larger than the water (a wall point far away, a giant domain.upper).

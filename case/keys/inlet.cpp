@@ -76,6 +76,10 @@ void AddInletBlockKeys(std::vector<KeyDef>& keys) {
                           NIGORI_FIELD(c.sim.inlets[i].ramp)));
 }
 
+/// Buffer particles an inlet may have: 5e7, as many as a fluid block's formulas are checked
+/// for (fluid.cpp); a longer segment is a mistyped point, not a case that fits a machine.
+constexpr double MaxInletBuffer = 5e7;
+
 void FinishInlets(const Case& c, const KeyContext& ctx) {
     const SimulationSettings& s = c.sim;
     const Real d0 = s.particles.spacing;
@@ -103,6 +107,15 @@ void FinishInlets(const Case& c, const KeyContext& ctx) {
                      fmt::format("the segment is {} m long, shorter than one particle spacing "
                                  "({} m): no column of buffer fits",
                                  FormatReal(len), FormatReal(d0)));
+        // Counted before the buffer is made: a mistyped coordinate must not allocate it.
+        const double buffer = std::floor(static_cast<double>(len / d0) + 0.5) * layers;
+        if (!(buffer <= MaxInletBuffer)) {
+            ctx.Fail(path("points"),
+                     fmt::format("the segment is {} m long: its buffer would hold {:.3g} "
+                                 "particles ({} rows at {} m), more than the {:.3g} an inlet "
+                                 "may have: check the points, or raise particles.spacing",
+                                 FormatReal(len), buffer, layers, FormatReal(d0), MaxInletBuffer));
+        }
         const Vec2 nrm = in.Normal();
         for (int a = 0; a < 2; ++a) {
             if (!(a == 0 ? s.domain.periodicX : s.domain.periodicY) || std::abs(nrm[a]) < 1e-9)

@@ -33,6 +33,20 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "supports below them; use with scheme.shifting for the interior)",
         {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
         NIGORI_FIELD(c.sim.scheme.dsZone)));
+    keys.push_back(Choice<FeedbackTime>(
+        "scheme.ds_time",
+        "time scale tau of DS's kick C_DS delta / (2 tau): step (tau = dt, Tsuruta et al. "
+        "2013; a spring of stiffness C_DS / dt^2, stiffer the smaller the step) or fixed (tau "
+        "= min(time.max_dt, time.gravity_number sqrt(d0 / |g|)), the same spring for any dt)",
+        {{"step", FeedbackTime::Step}, {"fixed", FeedbackTime::Fixed}},
+        NIGORI_FIELD(c.sim.scheme.dsTime)));
+    keys.push_back(Choice<FeedbackTime>(
+        "scheme.density_time",
+        "time scale tau of the PPE's density-error terms, the relaxation gamma eps / tau^2 "
+        "and ECS's |Dn/Dt| eps / (n0 tau): step (tau = dt; springs that stiffen as dt "
+        "shrinks) or fixed (tau as for scheme.ds_time)",
+        {{"step", FeedbackTime::Step}, {"fixed", FeedbackTime::Fixed}},
+        NIGORI_FIELD(c.sim.scheme.densityTime)));
     keys.push_back(Choice<PairDensity>(
         "scheme.pair_density",
         "density of a particle pair in the PPE, the pressure gradient and the wall pressure: "
@@ -82,11 +96,11 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
                           "cap on a particle's shift per step, as a fraction of d0",
                           NIGORI_FIELD(c.sim.scheme.shiftingMax)));
-    keys.push_back(Number("scheme.list_skin", "", AtLeast(0),
+    keys.push_back(Number("scheme.list_skin", "", Interval(0, true, 4, true),
                           "extra radius of the neighbour lists, in d0: changes only the order "
                           "of each particle's sums (round-off), so runs that differ in it are "
                           "members of one ensemble (tools/study-lock --members); a little "
-                          "slower",
+                          "slower, and a list's memory grows with (r_e + skin)^2",
                           NIGORI_FIELD(c.sim.scheme.listSkin)));
     keys.push_back(Choice<ShiftingInterface>(
         "scheme.shifting_interface",

@@ -144,6 +144,11 @@ TEST(Inlet, BadInletIsRefusedNamingTheKey) {
     e = testing::CaseErrorOf(head + "points = [[0.0, 0.05], [0.0, 0.045]]\nvelocity = 0.1\n",
                              "in.toml");
     EXPECT_NE(e.find("shorter than one particle spacing"), std::string::npos) << e;
+    // A mistyped point (the fuzzer's 1_000_000): refused before its buffer is allocated.
+    e = testing::CaseErrorOf(head + "points = [[0.0, 1_000_000], [0.0, 0.0]]\nvelocity = 0.1\n",
+                             "in.toml");
+    EXPECT_NE(e.find("inlet[0].points"), std::string::npos) << e;
+    EXPECT_NE(e.find("its buffer would hold 3e+08 particles (3 rows"), std::string::npos) << e;
 
     const Case c = LoadCaseString(head + good + "flux = 0.005\nconcentration = 0.01\n", "in.toml");
     ASSERT_EQ(c.sim.inlets.size(), 1u);

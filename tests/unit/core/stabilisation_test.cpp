@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/time_step.h"
 #include "tests/support/stage_setup.h"
 
 namespace nigori {
@@ -72,6 +73,42 @@ TEST(Stabilisation, DsPushesACloseParticleBack) {
     EXPECT_NEAR(p.u[i].y(), 0, 1e-12);
     // Momentum: equal and opposite kicks (both fluid, same C_DS).
     EXPECT_NEAR(p.u[i].x() + p.u[j].x(), 0, 1e-9 * std::abs(p.u[i].x()));
+}
+
+// scheme.ds_time = fixed: the same spring for any dt. At dt = tau it is Tsuruta's kick; at
+// dt = tau / 2 its velocity kick is (dt / tau)^2 = 1/4 of Tsuruta's at that dt.
+TEST(Stabilisation, DsFixedTimeIsTheSpringOfTheStillFluidStep) {
+    SimulationSettings probe;
+    probe.particles.spacing = kD0;
+    const Real tau = FeedbackTimeScale(probe, probe.scheme.dsTime, kD0, 1e-9);
+    probe.scheme.dsTime = FeedbackTime::Fixed;
+    const Real fixedTau = FeedbackTimeScale(probe, probe.scheme.dsTime, kD0, 1e-9);
+    EXPECT_EQ(tau, 1e-9);  // Step: tau = dt
+    EXPECT_NEAR(fixedTau,
+                std::min(probe.time.maxDt,
+                         probe.time.gravityNumber * std::sqrt(kD0 / probe.fluid.gravity.norm())),
+                1e-15);
+    EXPECT_EQ(FeedbackTimeScale(probe, probe.scheme.dsTime, kD0, 2 * fixedTau),
+              2 * fixedTau);  // never below dt
+
+    auto kick = [&](FeedbackTime mode, Real dt) {
+        testing::StageSetup setup = FilledBox(true, false, Vec2::Zero());
+        setup.settings.scheme.dsTime = mode;
+        ParticleArrays& p = setup.p;
+        const std::size_t i = setup.FluidNearest(Vec2(0.105, 0.105));
+        p.x[i] += Vec2(0.3 * kD0, 0);
+        setup.Rebuild();
+        Stabilisation st;
+        st.Stabilise(setup.Context(), p.x, p, dt);
+        return p.u[i].x();
+    };
+    const Real stepAtTau = kick(FeedbackTime::Step, fixedTau);
+    EXPECT_LT(stepAtTau, 0);
+    EXPECT_NEAR(kick(FeedbackTime::Fixed, fixedTau), stepAtTau, 1e-12 * std::abs(stepAtTau));
+    const Real stepAtHalf = kick(FeedbackTime::Step, fixedTau / 2);
+    EXPECT_NEAR(stepAtHalf, 2 * stepAtTau, 1e-9 * std::abs(stepAtTau));
+    EXPECT_NEAR(kick(FeedbackTime::Fixed, fixedTau / 2), stepAtHalf / 4,
+                1e-9 * std::abs(stepAtTau));
 }
 
 TEST(Stabilisation, ShiftingMovesAPerturbedParticleBack) {
