@@ -37,14 +37,15 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "scheme.ds_time",
         "time scale tau of DS's kick C_DS delta / (2 tau): step (tau = dt, Tsuruta et al. "
         "2013; a spring of stiffness C_DS / dt^2, stiffer the smaller the step) or fixed (tau "
-        "= min(time.max_dt, time.gravity_number sqrt(d0 / |g|)), the same spring for any dt)",
+        "= min(time.max_dt, time.gravity_number sqrt(d0 / |g|)), the same spring for any dt; a "
+        "study option: flows whose steps are far below tau blow up with it)",
         {{"step", FeedbackTime::Step}, {"fixed", FeedbackTime::Fixed}},
         NIGORI_FIELD(c.sim.scheme.dsTime)));
     keys.push_back(Choice<FeedbackTime>(
         "scheme.density_time",
         "time scale tau of the PPE's density-error terms, the relaxation gamma eps / tau^2 "
         "and ECS's |Dn/Dt| eps / (n0 tau): step (tau = dt; springs that stiffen as dt "
-        "shrinks) or fixed (tau as for scheme.ds_time)",
+        "shrinks) or fixed (tau as for scheme.ds_time; a study option, as that is)",
         {{"step", FeedbackTime::Step}, {"fixed", FeedbackTime::Fixed}},
         NIGORI_FIELD(c.sim.scheme.densityTime)));
     keys.push_back(Choice<PairDensity>(
