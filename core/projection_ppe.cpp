@@ -46,8 +46,8 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     k.n0 = lat.n0;
     k.invN0 = 1 / lat.n0;
     k.relax = settings.scheme.densityRelaxation;
-    k.fixedDensityTime = settings.scheme.densityTime == FeedbackTime::Fixed;
-    k.densityTau = FeedbackTimeScale(settings, settings.scheme.densityTime, ctx.d0, dt);
+    k.fixedDensityTime = settings.scheme.densityTime != FeedbackTime::Step;
+    k.densityTau = FeedbackTimeScale(settings, settings.scheme.densityTime, ctx.d0, dt, ctx.speed);
     // The HS rate at r* (rateStar) was summed with n* in DetectFreeSurface.
     const bool meanFree =
         settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;

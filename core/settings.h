@@ -207,7 +207,11 @@ enum class FeedbackTime {
     /// tau = the step of a still fluid, min(time.max_dt, time.gravity_number sqrt(d0 / |g|)):
     /// DS's kick is C_DS delta dt / (2 tau^2), the same spring whatever dt. Equal to Step
     /// where dt = tau (a gravity_number-limited step), weaker per step by (dt / tau)^2 below.
-    Fixed
+    Fixed,
+    /// tau = the step the rules would take at time.cfl = scheme.feedback_cfl:
+    /// min(Fixed's tau, feedback_cfl d0 / max|u|), never below dt. The spring of a flow does
+    /// not depend on time.cfl up to feedback_cfl, and is Step's at that cfl.
+    Flow
 };
 
 /// Scale of the laminar viscous Laplacian (isph.md §7.3).
@@ -298,6 +302,8 @@ struct SchemeSettings {
     /// Case key scheme.density_time: tau of the PPE's density-error terms, the relaxation
     /// gamma eps / tau^2 and ECS's |Dn/Dt| eps / (n0 tau) (Step: tau = dt).
     FeedbackTime densityTime = FeedbackTime::Step;
+    /// 1; case key scheme.feedback_cfl: the cfl whose step is tau of FeedbackTime::Flow
+    Real feedbackCfl = 0.2;
     WallVelocity wallVelocity = WallVelocity::Ghost;  ///< case key scheme.wall_velocity
     ViscousScale viscousScale = ViscousScale::None;   ///< case key scheme.viscous_scale
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum

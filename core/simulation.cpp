@@ -163,7 +163,7 @@ int Simulation::NumFluid() const {
 /// gravity_number sqrt(d0 / g), isph.md §13) and each
 /// model's diffusion limit: the fluid's with nu + nu_t,max (the turbulence model's eddy
 /// viscosity from the state, so that a restart takes the same step) and the sediment's.
-Real Simulation::StableTimeStep(StepLimit* limit) const {
+Real Simulation::StableTimeStep(StepLimit* limit, Real* speed) const {
     const TimeSettings& t = settings.time;
     const Real d0 = ref.d0;
     Real umax = 0;
@@ -173,6 +173,7 @@ Real Simulation::StableTimeStep(StepLimit* limit) const {
     // An inlet's buffer enters at its full speed (ahead of the fluid it becomes).
     for (const InletSettings& in : settings.inlets)
         if (in.ActiveAfter(ctr.time)) umax = std::max(umax, in.FullSpeed(ref.d0));
+    if (speed != nullptr) *speed = umax;
     Real dt = t.maxDt;
     StepLimit by = StepLimit::MaxDt;
     const auto bound = [&](Real candidate, StepLimit l) {
@@ -302,7 +303,7 @@ StepStatus Simulation::Step(Real dtCap) {
         if (nonFiniteStage == Stage::Count && !std::isfinite(measure)) nonFiniteStage = stage;
     };
     StepLimit limit = StepLimit::MaxDt;
-    const Real stable = StableTimeStep(&limit);
+    const Real stable = StableTimeStep(&limit, &stepSpeed);
     const Real dt = EvenOut(stable, dtCap);
     if (dt < settings.time.minDt && !(dtCap > 0 && dtCap < settings.time.minDt))
         return TimeStepTooSmall;

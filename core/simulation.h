@@ -121,8 +121,8 @@ class Simulation {
     std::uint64_t StateHash() const;
 
     /// The time step the next Step() would take before any cap (s), and (into `limit`, if
-    /// given) which limit set it.
-    Real StableTimeStep(StepLimit* limit = nullptr) const;
+    /// given) which limit set it and (into `speed`) the fastest fluid particle's speed (m/s).
+    Real StableTimeStep(StepLimit* limit = nullptr, Real* speed = nullptr) const;
 
     /// m^3/m: sum over fluid particles of V C; deposits on walls; in retired particles.
     Real SuspendedVolume() const;
@@ -181,7 +181,9 @@ class Simulation {
     /// Step status from the PPE verdict, the state's finiteness and whether fluid is left
     /// (hadFluid: the step began with fluid particles).
     StepStatus Verdict(bool hadFluid) const;
-    StageContext Context() const { return StageContext{settings, kernel, grid, ref.d0, ref.detM0}; }
+    StageContext Context() const {
+        return StageContext{settings, kernel, grid, ref.d0, ref.detM0, stepSpeed};
+    }
     ProbeContext ProbeCtx() const { return ProbeContext{settings, kernel, ref, domain}; }
 
     SimulationSettings settings;
@@ -196,6 +198,9 @@ class Simulation {
     SedimentStage sediment;
     StageTimers timers;
     StepLimitCounts stepLimits;  ///< not state: what set each step of this Simulation's life
+    /// m/s, not state: the fastest fluid particle at this step's start (StableTimeStep),
+    /// recomputed every step from the state, so a restart sees the same.
+    Real stepSpeed = 0;
     Stage nonFiniteStage = Stage::Count;  ///< NonFiniteStage(); not state
     /// The next Step() builds the PPE preconditioner anew: set at the start, on Restore(),
     /// SetSettings(), MarkRestartPoint() and after a step that reached a stop (an output

@@ -64,7 +64,8 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const Real dds = ctx.settings.scheme.dsThreshold * ctx.d0;
-    const Real tau = FeedbackTimeScale(ctx.settings, ctx.settings.scheme.dsTime, ctx.d0, dt);
+    const Real tau =
+        FeedbackTimeScale(ctx.settings, ctx.settings.scheme.dsTime, ctx.d0, dt, ctx.speed);
     const Real cds = ctx.settings.scheme.dsCoefficient;
     const Real coef = ctx.settings.scheme.dsTime == FeedbackTime::Step ? cds / (2 * dt)
                                                                        : cds * dt / (2 * tau * tau);

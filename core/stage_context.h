@@ -36,6 +36,9 @@ struct StageContext {
     const NeighbourGrid& grid;  ///< lists valid at r^n and r^{n+1} (radius r_e + skin)
     Real d0 = 0;                ///< m, lattice spacing; particle volume V0 = d0^2
     Real detM0 = 0;             ///< det of the GC moment matrix on the lattice (isph.md §9.5)
+    /// m/s, the fastest fluid particle (or inlet) at the step's start, as the CFL rule saw it
+    /// (0 outside Simulation::Step); FeedbackTimeScale's speed.
+    Real speed = 0;
 
     /// a - b at the nearest periodic image of the step's lists (plain a - b if not periodic).
     Vec2 Sep(const Vec2& a, const Vec2& b) const { return grid.Periodic().Separation(a, b); }

@@ -62,12 +62,17 @@ inline Real EvenOut(Real dt, Real dtCap) {
 }
 
 /// s, the time scale tau of a feedback (FeedbackTime): dt for Step; for Fixed the step of a
-/// still fluid, min(time.max_dt, time.gravity_number sqrt(d0 / |g|)), and never below dt.
-inline Real FeedbackTimeScale(const SimulationSettings& s, FeedbackTime mode, Real d0, Real dt) {
+/// still fluid, min(time.max_dt, time.gravity_number sqrt(d0 / |g|)); for Flow also at most
+/// scheme.feedback_cfl d0 / speed (speed: m/s, the fastest fluid particle at the step's
+/// start, StageContext::speed); never below dt.
+inline Real FeedbackTimeScale(const SimulationSettings& s, FeedbackTime mode, Real d0, Real dt,
+                              Real speed = 0) {
     if (mode == FeedbackTime::Step) return dt;
     Real tau = s.time.maxDt;
     const Real g = s.fluid.gravity.norm();
     if (g > 0) tau = std::min(tau, s.time.gravityNumber * std::sqrt(d0 / g));
+    if (mode == FeedbackTime::Flow && speed > 0)
+        tau = std::min(tau, s.scheme.feedbackCfl * d0 / speed);
     return std::max(tau, dt);
 }
 

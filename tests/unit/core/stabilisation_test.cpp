@@ -111,6 +111,22 @@ TEST(Stabilisation, DsFixedTimeIsTheSpringOfTheStillFluidStep) {
                 1e-9 * std::abs(stepAtTau));
 }
 
+// scheme.ds_time / density_time = flow: tau is the step at time.cfl = scheme.feedback_cfl,
+// at most the still fluid's, never below dt.
+TEST(Stabilisation, FlowFeedbackTimeIsTheStepAtTheFeedbackCfl) {
+    SimulationSettings s;
+    s.scheme.feedbackCfl = 0.2;
+    const Real still = FeedbackTimeScale(s, FeedbackTime::Fixed, kD0, 1e-6);
+    EXPECT_NEAR(FeedbackTimeScale(s, FeedbackTime::Flow, kD0, 1e-6, 1.0), 0.2 * kD0 / 1.0, 1e-15);
+    EXPECT_EQ(FeedbackTimeScale(s, FeedbackTime::Flow, kD0, 3e-3, 1.0), 3e-3);    // never below dt
+    EXPECT_EQ(FeedbackTimeScale(s, FeedbackTime::Flow, kD0, 1e-6, 0.0), still);   // at rest
+    EXPECT_EQ(FeedbackTimeScale(s, FeedbackTime::Flow, kD0, 1e-6, 1e-3), still);  // slow flow
+    // At time.cfl = feedback_cfl a CFL-set step is tau: Tsuruta's DS, whatever the speed.
+    for (const Real u : {0.5, 2.0})
+        EXPECT_NEAR(FeedbackTimeScale(s, FeedbackTime::Flow, kD0, 0.2 * kD0 / u, u), 0.2 * kD0 / u,
+                    1e-15);
+}
+
 TEST(Stabilisation, ShiftingMovesAPerturbedParticleBack) {
     testing::StageSetup setup = FilledBox(false, true);
     ParticleArrays& p = setup.p;
