@@ -49,7 +49,7 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "scheme.density_time",
         "time scale tau of the PPE's density-error terms, the relaxation gamma eps / tau^2 "
         "and ECS's |Dn/Dt| eps / (n0 tau): step (tau = dt; springs that stiffen as dt "
-        "shrinks) or fixed (tau as for scheme.ds_time; a study option, as that is)",
+        "shrinks), fixed or flow (tau as for scheme.ds_time; study options, as those are)",
         {{"step", FeedbackTime::Step},
          {"fixed", FeedbackTime::Fixed},
          {"flow", FeedbackTime::Flow}},
