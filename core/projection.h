@@ -76,8 +76,7 @@ class Projection {
     /// Constants of one assembly.
     struct PpeConstants {
         Real v0, kappa, re, invN0, n0, relax;
-        bool fixedDensityTime;  ///< scheme.density_time = fixed
-        Real densityTau;        ///< s, its tau (FeedbackTimeScale)
+        Real densityTau;  ///< s, tau of scheme.density_time (FeedbackTimeScale; dt for Step)
         bool hl, extrapolate, hs, ecs;
     };
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);

@@ -46,7 +46,6 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     k.n0 = lat.n0;
     k.invN0 = 1 / lat.n0;
     k.relax = settings.scheme.densityRelaxation;
-    k.fixedDensityTime = settings.scheme.densityTime != FeedbackTime::Step;
     k.densityTau = FeedbackTimeScale(settings, settings.scheme.densityTime, ctx.d0, dt, ctx.speed);
     // The HS rate at r* (rateStar) was summed with n* in DetectFreeSurface.
     const bool meanFree =
@@ -165,14 +164,13 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
         src = rateStar[i];
         if (k.ecs && IsFluidType(type[i])) {
             const Real eps = (p.n[i] - k.n0) * k.invN0;
-            // The second term is a spring of stiffness |Dn/Dt| / (n0 tau) (density_time).
-            const Real spring = std::abs(rateN[i]) * eps;
-            src += std::abs(eps) * rateN[i] +
-                   (k.fixedDensityTime ? spring * (dt / k.densityTau) : spring);
+            // The second term is a spring of stiffness |Dn/Dt| / (n0 tau) (density_time; with
+            // tau = dt, dt / tau is exactly 1 and the old bits stay).
+            src += std::abs(eps) * rateN[i] + std::abs(rateN[i]) * eps * (dt / k.densityTau);
         }
         src *= k.invN0 / dt;
-        const Real tau2 = k.fixedDensityTime ? k.densityTau * k.densityTau : dt * dt;
-        if (IsFluidType(type[i])) src += k.relax * (nStar[i] - k.n0) * k.invN0 / tau2;
+        if (IsFluidType(type[i]))
+            src += k.relax * (nStar[i] - k.n0) * k.invN0 / (k.densityTau * k.densityTau);
     } else {
         src = (nStar[i] - k.n0) * k.invN0 / (dt * dt);  // Shao & Lo density invariance
     }

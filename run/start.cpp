@@ -40,7 +40,7 @@ double ExtraListBytes(const SimulationSettings& s) {
     const double unskinned = skin - static_cast<double>(s.scheme.listSkin) * d0;
     const auto entries = [&](double radius) {
         const double r = radius / d0;
-        return 3.14159265358979 * r * r;
+        return Pi * r * r;
     };
     return std::max(0.0, 8 * (entries(support + skin) - entries(support + unskinned)));
 }

@@ -33,27 +33,22 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "supports below them; use with scheme.shifting for the interior)",
         {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
         NIGORI_FIELD(c.sim.scheme.dsZone)));
+    const Options<FeedbackTime> feedbackTimes = {
+        {"step", FeedbackTime::Step}, {"fixed", FeedbackTime::Fixed}, {"flow", FeedbackTime::Flow}};
     keys.push_back(Choice<FeedbackTime>(
         "scheme.ds_time",
         "time scale tau of DS's kick C_DS delta / (2 tau): step (tau = dt, Tsuruta et al. "
         "2013; a spring of stiffness C_DS / dt^2, stiffer the smaller the step), fixed (tau "
         "= min(time.max_dt, time.gravity_number sqrt(d0 / |g|)), the same spring for any dt; a "
-        "study option: flows whose steps are far below tau blow up with it) or flow (tau also at "
-        "most "
-        "scheme.feedback_cfl d0 / max|u|)",
-        {{"step", FeedbackTime::Step},
-         {"fixed", FeedbackTime::Fixed},
-         {"flow", FeedbackTime::Flow}},
-        NIGORI_FIELD(c.sim.scheme.dsTime)));
+        "study option: flows whose steps are far below tau blow up with it) or flow (tau also "
+        "at most scheme.feedback_cfl d0 / max|u|)",
+        feedbackTimes, NIGORI_FIELD(c.sim.scheme.dsTime)));
     keys.push_back(Choice<FeedbackTime>(
         "scheme.density_time",
         "time scale tau of the PPE's density-error terms, the relaxation gamma eps / tau^2 "
         "and ECS's |Dn/Dt| eps / (n0 tau): step (tau = dt; springs that stiffen as dt "
         "shrinks), fixed or flow (tau as for scheme.ds_time; study options, as those are)",
-        {{"step", FeedbackTime::Step},
-         {"fixed", FeedbackTime::Fixed},
-         {"flow", FeedbackTime::Flow}},
-        NIGORI_FIELD(c.sim.scheme.densityTime)));
+        feedbackTimes, NIGORI_FIELD(c.sim.scheme.densityTime)));
     keys.push_back(Number("scheme.feedback_cfl", "", Interval(0, false, 0.5, true),
                           "the cfl whose step is tau of ds_time / density_time = flow: tau = "
                           "min(fixed's tau, feedback_cfl d0 / max|u|), never below dt, so "
