@@ -60,37 +60,10 @@ void PressureSolver::Reserve(int rows, const std::vector<int>& rowCounts) {
 PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool symmetric,
                                              bool rebuild, const std::vector<int>* oldRow) {
     Result res;
-    if (A.rows() == 0) {
+    if (!Solvable(res)) {
         amg.reset();
         return res;
     }
-    const Real bnorm = b.norm();
-    // A non-finite system (a blown-up state: NaN densities) is not solved: the multigrid
-    // setup, whose strength tests all pass for NaN, grew dense coarse levels without bound
-    // (12 GB; found by the case-file fuzzer, issue 15). The solution is NaN, so the step
-    // reports non-finite values (after stage ppe_solve) and the run stops there.
-    if (!std::isfinite(bnorm) ||
-        !Eigen::Map<const Vector>(A.valuePtr(), A.nonZeros()).allFinite()) {
-        x.setConstant(std::numeric_limits<Real>::quiet_NaN());
-        amg.reset();
-        res.converged = false;
-        res.residual = std::numeric_limits<Real>::quiet_NaN();
-        return res;
-    }
-    if (bnorm == 0) {
-        x.setZero();
-        amg.reset();
-        return res;
-    }
-    auto run = [&](auto& cg) {
-        cg.setTolerance(s.tolerance);
-        cg.setMaxIterations(s.maxIterations);
-        cg.compute(A);
-        x = s.warmStart ? Vector(cg.solveWithGuess(b, x)) : Vector(cg.solve(b));
-        res.iterations = static_cast<int>(cg.iterations());
-        res.residual = (b - A * x).norm() / bnorm;
-        res.converged = cg.info() == Eigen::Success;
-    };
     Preconditioner pre = s.preconditioner;
     if (pre == Preconditioner::Auto)
         pre = A.rows() >= AutoAmgRows ? Preconditioner::Amg : Preconditioner::Jacobi;
@@ -102,6 +75,60 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
             amg->compute(A);
             served = 0;
         }
+        res = Krylov(s, symmetric, pre);
+        ++served;
+        lastIterations = res.iterations;
+        if (!kept) builtIterations = res.iterations;
+        return res;
+    }
+    amg.reset();
+    return Krylov(s, symmetric, pre);
+}
+
+PressureSolver::Result PressureSolver::SolveAgain(const PressureSettings& s, bool symmetric) {
+    Result res;
+    if (!Solvable(res)) return res;
+    const Preconditioner pre = amg                                        ? Preconditioner::Amg
+                               : s.preconditioner == Preconditioner::Auto ? Preconditioner::Jacobi
+                                                                          : s.preconditioner;
+    return Krylov(s, symmetric, pre);
+}
+
+bool PressureSolver::Solvable(Result& res) {
+    if (A.rows() == 0) return false;
+    const Real bnorm = b.norm();
+    // A non-finite system (a blown-up state: NaN densities) is not solved: the multigrid
+    // setup, whose strength tests all pass for NaN, grew dense coarse levels without bound
+    // (12 GB; found by the case-file fuzzer, issue 15). The solution is NaN, so the step
+    // reports non-finite values (after stage ppe_solve) and the run stops there.
+    if (!std::isfinite(bnorm) ||
+        !Eigen::Map<const Vector>(A.valuePtr(), A.nonZeros()).allFinite()) {
+        x.setConstant(std::numeric_limits<Real>::quiet_NaN());
+        res.converged = false;
+        res.residual = std::numeric_limits<Real>::quiet_NaN();
+        return false;
+    }
+    if (bnorm == 0) {
+        x.setZero();
+        return false;
+    }
+    return true;
+}
+
+PressureSolver::Result PressureSolver::Krylov(const PressureSettings& s, bool symmetric,
+                                              Preconditioner pre) {
+    Result res;
+    const Real bnorm = b.norm();
+    auto run = [&](auto& cg) {
+        cg.setTolerance(s.tolerance);
+        cg.setMaxIterations(s.maxIterations);
+        cg.compute(A);
+        x = s.warmStart ? Vector(cg.solveWithGuess(b, x)) : Vector(cg.solve(b));
+        res.iterations = static_cast<int>(cg.iterations());
+        res.residual = (b - A * x).norm() / bnorm;
+        res.converged = cg.info() == Eigen::Success;
+    };
+    if (pre == Preconditioner::Amg) {
         if (symmetric) {
             Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, KeptAmg> cg;
             cg.preconditioner().amg = amg.get();
@@ -111,13 +138,7 @@ PressureSolver::Result PressureSolver::Solve(const PressureSettings& s, bool sym
             bicg.preconditioner().amg = amg.get();
             run(bicg);
         }
-        ++served;
-        lastIterations = res.iterations;
-        if (!kept) builtIterations = res.iterations;
-        return res;
-    }
-    amg.reset();
-    if (!symmetric) {
+    } else if (!symmetric) {
         if (pre == Preconditioner::IncompleteCholesky) {
             Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<Real>> bicg;
             bicg.preconditioner().setDroptol(1e-4);

@@ -46,10 +46,19 @@ class PressureSolver {
     /// hierarchy is kept, it has served pressure.amg_reuse solves, or the last solve took
     /// more than AmgReuseMargin iterations beyond the first one with it.
     bool HierarchyDue(const PressureSettings& s) const;
+    /// Solve the matrix of the last Solve() again for a new b (x the guess): with its
+    /// preconditioner as that solve left it (the kept hierarchy is not counted as served).
+    Result SolveAgain(const PressureSettings& s, bool symmetric);
 
     const SpMat& Matrix() const { return A; }
 
   private:
+    /// False (and res, x set) where A x = b is not solved: no rows, b = 0 (x = 0) or a
+    /// non-finite system (x = NaN).
+    bool Solvable(Result& res);
+    /// The Krylov solve of A x = b with preconditioner `pre` (Amg: the kept hierarchy).
+    Result Krylov(const PressureSettings& s, bool symmetric, Preconditioner pre);
+
     SpMat A;
     std::unique_ptr<AmgPreconditioner> amg;  ///< the kept hierarchy (null: none)
     int served = 0;                          ///< solves the kept hierarchy has served

@@ -314,6 +314,21 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
         const Vec2 du = -dt * gradOverRho;
         p.u[i] = uStar[i] + du;
         p.x[i] = xStar[i] + dt * du;
+        if (relaxApart) {
+            // RelaxationTarget::Position: dr = -dt^2 <(1/rho) grad p_r>, no velocity kick.
+            const Vec2 gradRelax = GradientAt(
+                ctx.kernel, v0, grid.View(xStar), pRelax.data(), i, list + grid.Begin(i),
+                list + grid.End(i),
+                [&](std::int32_t j) {
+                    return IsSolvedType(type[j]) ||
+                           (withDummies && (IsDummyType(type[j]) || IsInflowType(type[j])));
+                },
+                gc, detLimit,
+                [&](std::int32_t j, const std::int32_t* entry) {
+                    return 1 / PairRho(static_cast<std::int32_t>(i), j, entry - list);
+                });
+            p.x[i] -= dt * dt * gradRelax;
+        }
     }
 }
 

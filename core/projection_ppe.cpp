@@ -47,6 +47,9 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     k.invN0 = 1 / lat.n0;
     k.relax = settings.scheme.densityRelaxation;
     k.densityTau = FeedbackTimeScale(settings, settings.scheme.densityTime, ctx.d0, dt, ctx.speed);
+    k.relaxApart =
+        settings.scheme.relaxationTarget == RelaxationTarget::Position && k.hs && k.relax > 0;
+    relaxApart = k.relaxApart;
     // The HS rate at r* (rateStar) was summed with n* in DetectFreeSurface.
     const bool meanFree =
         settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;
@@ -54,6 +57,7 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     if (k.extrapolate) BuildBoundaryExtrapolation(ctx, p, dt);
     const int rows = static_cast<int>(rowParticle.size());
     rowRhs.resize(static_cast<std::size_t>(rows));
+    rowRhsRelax.assign(k.relaxApart ? static_cast<std::size_t>(rows) : 0, 0);
     rowCount.resize(static_cast<std::size_t>(rows));
 #pragma omp parallel
     {
@@ -86,6 +90,12 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
         for (int r = 0; r < rows; ++r) sum += rowRhs[static_cast<std::size_t>(r)];
         const Real mean = static_cast<Real>(sum / rows);
         for (int r = 0; r < rows; ++r) rowRhs[static_cast<std::size_t>(r)] -= mean;
+        if (k.relaxApart) {
+            double sumRelax = 0;
+            for (int r = 0; r < rows; ++r) sumRelax += rowRhsRelax[static_cast<std::size_t>(r)];
+            const Real meanRelax = static_cast<Real>(sumRelax / rows);
+            for (int r = 0; r < rows; ++r) rowRhsRelax[static_cast<std::size_t>(r)] -= meanRelax;
+        }
     }
     FillSolver(p);
 }
@@ -169,8 +179,15 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
             src += std::abs(eps) * rateN[i] + std::abs(rateN[i]) * eps * (dt / k.densityTau);
         }
         src *= k.invN0 / dt;
-        if (IsFluidType(type[i]))
-            src += k.relax * (nStar[i] - k.n0) * k.invN0 / (k.densityTau * k.densityTau);
+        if (IsFluidType(type[i])) {
+            const Real relax =
+                k.relax * (nStar[i] - k.n0) * k.invN0 / (k.densityTau * k.densityTau);
+            // RelaxationTarget::Position: a source of its own, solved apart (Solve).
+            if (k.relaxApart)
+                rowRhsRelax[static_cast<std::size_t>(r)] = relax;
+            else
+                src += relax;
+        }
     } else {
         src = (nStar[i] - k.n0) * k.invN0 / (dt * dt);  // Shao & Lo density invariance
     }
@@ -225,7 +242,42 @@ PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p, bool
         p.p[rowParticle[static_cast<std::size_t>(r)]] = pv;
     }
     if (extrapolate) ExtrapolateWallPressure(p);
-    return PpeReport{res.iterations, res.residual, res.converged};
+    PpeReport report{res.iterations, res.residual, res.converged};
+    if (relaxApart) SolveRelaxation(s, p, report);
+    return report;
+}
+
+/// RelaxationTarget::Position: p_r of the relaxation source alone, with the matrix and
+/// preconditioner of the solve just done, from a zero guess (p_r is not state, so a resumed
+/// run solves it as the uninterrupted one did). Dirichlet particles take p_r = 0 and the
+/// boundary particles the extrapolation's fluid part (the relaxation has no acceleration).
+void Projection::SolveRelaxation(const SimulationSettings& s, const ParticleArrays& p,
+                                 PpeReport& report) {
+    const bool extrapolate = s.pressure.wall == WallPressure::Extrapolated;
+    const int rows = solvedRows;
+    for (int r = 0; r < rows; ++r) {
+        solver->b[r] = rowRhsRelax[static_cast<std::size_t>(r)];
+        solver->x[r] = 0;
+    }
+    const PressureSolver::Result res = solver->SolveAgain(s.pressure, !extrapolate);
+    const std::size_t n = p.Size();
+    pRelax.assign(n, 0);
+    for (int r = 0; r < rows; ++r) pRelax[rowParticle[static_cast<std::size_t>(r)]] = solver->x[r];
+    if (extrapolate) {
+        const std::uint8_t* type = p.type.data();
+#pragma omp parallel for schedule(static)
+        for (std::size_t j = 0; j < n; ++j) {
+            if (!IsBoundaryType(type[j])) continue;
+            Real pv = 0;
+            for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
+                pv += bndWeight[static_cast<std::size_t>(m)] *
+                      pRelax[bndFluid[static_cast<std::size_t>(m)]];
+            pRelax[j] = pv;
+        }
+    }
+    report.iterations += res.iterations;
+    report.residual = std::max(report.residual, res.residual);
+    report.converged = report.converged && res.converged;
 }
 
 bool Projection::PreconditionerDue(const SimulationSettings& s) const {

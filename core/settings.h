@@ -195,6 +195,17 @@ enum class DsZone {
     FreeSurface  ///< only near the free surface (flagged particles and two rings below)
 };
 
+/// What the PPE's density relaxation gamma eps / tau^2 moves (scheme.relaxation_target).
+enum class RelaxationTarget {
+    /// Its pressure is part of p and corrects the velocity, so the particles keep the momentum
+    /// of the correction (Asai et al. 2012).
+    Velocity,
+    /// Its pressure p_r is solved apart (the same matrix) and moves the positions alone,
+    /// dr = -dt^2 <(1/rho) grad p_r>, as shifting does (the two-step projection of Hu & Adams
+    /// 2007): the density error is taken back without a velocity kick.
+    Position
+};
+
 /// The time scale tau of a feedback on the particle spacing or the density error: DS's kick
 /// C_DS delta / (2 tau) (isph.md §10), or the PPE's density-error terms (§6.2, §7.4).
 enum class FeedbackTime {
@@ -259,7 +270,12 @@ enum class ShiftingSpeed {
     Local,  ///< |u_i| (Skillen et al. 2013): no shift where the fluid is at rest
     /// max |u| of the fluid (Xu, Stansby & Laurence 2009): a stagnation point inside a flow
     /// (Taylor-Green vortices) is shifted too, where |u_i| -> 0 leaves its lattice to tear
-    Max
+    Max,
+    /// h |S_i|, |S| = sqrt(2 S : S) the strain rate of the GC velocity gradient (|du/dy| in
+    /// a simple shear): the rate at which the flow deforms the particle arrangement. The same
+    /// in every Galilean frame, zero for a rigid motion, and largest in a shear layer, where
+    /// the two streams of a density current meet at |u| ~ 0.
+    Strain
 };
 
 /// What shifting does to the concentration C.
@@ -309,8 +325,8 @@ struct SchemeSettings {
     /// Case key scheme.shifting: particles move down the gradient of the kernel sum
     /// C = sum V W, with velocities Taylor-corrected to the new position.
     bool shifting = true;
-    Real shiftingCoefficient = 2;  ///< 1; case key scheme.shifting_coefficient
-    ShiftingSpeed shiftingSpeed = ShiftingSpeed::Local;  ///< case key scheme.shifting_speed
+    Real shiftingCoefficient = 2;                      ///< 1; case key scheme.shifting_coefficient
+    ShiftingSpeed shiftingSpeed = ShiftingSpeed::Max;  ///< case key scheme.shifting_speed
     /// Case key scheme.shifting_interface: keep (Full) or remove (Tangential) the part of a
     /// shift along grad rho where the density interface is sharp (density_currents.md §4).
     ShiftingInterface shiftingInterface = ShiftingInterface::Full;
@@ -334,6 +350,8 @@ struct SchemeSettings {
     /// members of an ensemble (tools/study-lock --members).
     Real listSkin = 0;
     Real densityRelaxation = 0.05;  ///< 1; case key scheme.density_relaxation (Asai et al. 2012)
+    /// Case key scheme.relaxation_target.
+    RelaxationTarget relaxationTarget = RelaxationTarget::Velocity;
 };
 
 /// How wall pressure enters the PPE.

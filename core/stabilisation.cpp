@@ -105,7 +105,8 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 
 /// Fickian particle shifting (Lind et al. 2012): dr_i = -D grad C_i with the tensile factor
 /// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
-/// the wall), D = A h |u_i| dt (Skillen et al. 2013), |dr| <= shifting_max d0. Particles
+/// the wall), D = A h U dt (U: scheme.shifting_speed, by default the fluid's max |u|), |dr| <=
+/// shifting_max d0. Particles
 /// flagged free-surface are not shifted (scheme.shifting_surface = fixed) or, like their fluid
 /// neighbours, keep only the part tangential to the surface, with the normal -sum_j W_ij grad C_j /
 /// |...| (smoothed over the fluid neighbours so that a tangential irregularity does not tilt it).
@@ -176,6 +177,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         uMax = std::sqrt(uMax);
     }
     const bool localSpeed = scheme.shiftingSpeed == ShiftingSpeed::Local;
+    const bool strainSpeed = scheme.shiftingSpeed == ShiftingSpeed::Strain;
     gradShift.assign(n, Vec2::Zero());
     gradC.assign(n, Vec2::Zero());
     dr.assign(n, Vec2::Zero());
@@ -217,7 +219,16 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             const Real r = ctx.Sep(x[j], x[i]).norm();
             if (r < re) nsum += kernel.W(r) * gradC[j];
         }
-        const Real diffusion = a * (localSpeed ? u[i].norm() : uMax);
+        Real speed = uMax;
+        if (localSpeed) {
+            speed = u[i].norm();
+        } else if (strainSpeed) {
+            // |S| = sqrt(2 S : S), S = (grad u + grad u^T) / 2.
+            const Real sxx = gradUx[i].x(), syy = gradUy[i].y();
+            const Real sxy = Real(0.5) * (gradUx[i].y() + gradUy[i].x());
+            speed = kernel.H() * std::sqrt(2 * (sxx * sxx + syy * syy + 2 * sxy * sxy));
+        }
+        const Real diffusion = a * speed;
         Vec2 d = Vec2::Zero();
         if (!nearSurface) {
             d = ShiftDisplacement(gradShift[i], diffusion, cap);

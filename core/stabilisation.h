@@ -35,9 +35,9 @@ class Stabilisation {
     /// with ds_zone = free_surface only within two kernel supports of the free surface.
     void Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre, ParticleArrays& p,
                    Real dt);
-    /// Fickian shifting dr_i = -D grad C_i, D = A h |u_i| dt, |dr| <= shifting_max d0, only
-    /// tangential near the free surface and at sharp density interfaces; u_i += (dr . grad)
-    /// u_i (GC gradient), C likewise with the sediment total kept.
+    /// Fickian shifting dr_i = -D grad C_i, D = A h U dt (U: scheme.shifting_speed), |dr| <=
+    /// shifting_max d0, only tangential near the free surface and at sharp density interfaces; u_i
+    /// += (dr . grad) u_i (GC gradient), C likewise with the sediment total kept.
     void Shift(const StageContext& ctx, ParticleArrays& p, Real dt);
     /// A fluid particle that crossed a wall surface (or an inlet's segment, into its buffer) is
     /// put back d0/4 in front of it with its wall-normal velocity removed; one that left the

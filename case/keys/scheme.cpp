@@ -95,10 +95,14 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                           NIGORI_FIELD(c.sim.scheme.shiftingCoefficient)));
     keys.push_back(Choice<ShiftingSpeed>(
         "scheme.shifting_speed",
-        "U of the shifting diffusivity D = A h U dt: local (|u_i|, Skillen et al. 2013; fluid "
-        "at rest is not shifted) or max (the fluid's max |u|, Xu et al. 2009; stagnation "
-        "points inside a flow are shifted too)",
-        {{"local", ShiftingSpeed::Local}, {"max", ShiftingSpeed::Max}},
+        "U of the shifting diffusivity D = A h U dt: max (the default: the fluid's max |u|, "
+        "Xu et al. 2009; slow parts of a flow, such as the line where a density current's "
+        "two streams meet, and stagnation points are shifted too), local (|u_i|, Skillen et "
+        "al. 2013; fluid at rest is not shifted) or strain (h |S_i|, the local strain rate: "
+        "the same in every frame, largest in shear layers; a study option)",
+        {{"local", ShiftingSpeed::Local},
+         {"max", ShiftingSpeed::Max},
+         {"strain", ShiftingSpeed::Strain}},
         NIGORI_FIELD(c.sim.scheme.shiftingSpeed)));
     keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
                           "cap on a particle's shift per step, as a fraction of d0",
@@ -136,6 +140,14 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                           "gamma of the density-invariance term gamma (n* - n0) / (n0 dt^2) added "
                           "to the HS source of fluid rows; 0: pure HS + ECS",
                           NIGORI_FIELD(c.sim.scheme.densityRelaxation)));
+    keys.push_back(Choice<RelaxationTarget>(
+        "scheme.relaxation_target",
+        "what the density relaxation moves: velocity (its pressure is part of p, Asai et al. "
+        "2012; the particles keep the correction's momentum) or position (its pressure is "
+        "solved apart with the same matrix and moves the positions alone, dr = -dt^2 grad "
+        "p_r / rho, as in Hu & Adams 2007; one more PPE solve a step)",
+        {{"velocity", RelaxationTarget::Velocity}, {"position", RelaxationTarget::Position}},
+        NIGORI_FIELD(c.sim.scheme.relaxationTarget)));
 }
 
 }  // namespace nigori::casekeys

@@ -60,9 +60,18 @@ TEST(MovingWall, PistonPushesTheWaterAtItsSpeed) {
     // The water keeps in contact with the face: the first particle of each row (away from the
     // bed and the surface) half a spacing in front of it, as on the lattice at the start.
     const Real face = speed * stop;
+    // By then the collapse of the block's free right end has drawn the water at the piston down
+    // from 0.1 m to about 0.075 m (the rarefaction reaches the piston at about 0.3 s), so the
+    // rows counted end two spacings below the water's top there.
+    Real top = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (p.Type(i) == ParticleType::Fluid && p.x[i].x() < face + 5 * d0)
+            top = std::max(top, p.x[i].y());
+    EXPECT_GT(top, 0.06);
+    const Real upper = std::min(Real(0.08), top - 2 * d0);
     std::vector<Real> nearest(20, 1);
     for (std::size_t i = 0; i < p.Size(); ++i) {
-        if (p.Type(i) != ParticleType::Fluid || p.x[i].y() < 0.02 || p.x[i].y() > 0.08) continue;
+        if (p.Type(i) != ParticleType::Fluid || p.x[i].y() < 0.02 || p.x[i].y() >= upper) continue;
         const auto row = static_cast<std::size_t>(p.x[i].y() / d0);
         nearest[row] = std::min(nearest[row], p.x[i].x() - face);
     }
@@ -77,8 +86,9 @@ TEST(MovingWall, PistonPushesTheWaterAtItsSpeed) {
     const Real mean = pushed / samples;
     std::printf(
         "piston at %.3f m/s: the water within 2 d0 of it moves at %.4f m/s (%+.1f %%); the "
-        "first particle of a row is %.3f d0 in front of the face at the end\n",
-        speed, mean, 100 * (mean / speed - 1), gap / d0);
+        "first particle of a row (y = 0.02 .. %.3f m, the water's top there %.4f m) is %.3f d0 "
+        "in front of the face at the end\n",
+        speed, mean, 100 * (mean / speed - 1), upper, top, gap / d0);
     EXPECT_NEAR(gap, 0.5 * d0, 0.25 * d0);
     EXPECT_EQ(sim.NumFluid(), n0);
     // After it stops, the wall is at rest again.

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "core/neighbours.h"
@@ -124,6 +126,54 @@ TEST(Projection, CorrectedVelocityIsDivergenceFree) {
     }
     EXPECT_GT(maxBefore, 0);
     EXPECT_LT(maxAfter, 0.03 * maxBefore) << "before " << maxBefore << ", after " << maxAfter;
+}
+
+/// scheme.relaxation_target = "position": the density relaxation's pressure is solved apart
+/// and moves the positions alone. A still column without gravity, its interior squeezed by
+/// 2 % about the centre: after one projection the velocities are bit for bit those of the
+/// projection without relaxation (gamma = 0), while the positions move so that the squeezed
+/// interior's number-density error falls by at least gamma / 2 of it (gamma = 0.05 corrects
+/// that share per step; the free-surface row is Dirichlet).
+TEST(Projection, PositionRelaxationMovesPositionsNotVelocities) {
+    const Real dt = 1e-3;
+    auto run = [&](Real gamma, RelaxationTarget target, Real* error) {
+        testing::StageSetup setup(testing::Hydrostatic(kD0, kH, 0.2));
+        setup.settings.fluid.gravity = Vec2::Zero();
+        setup.settings.scheme.densityRelaxation = gamma;
+        setup.settings.scheme.relaxationTarget = target;
+        setup.settings.pressure.preconditioner = Preconditioner::Jacobi;
+        ParticleArrays& p = setup.p;
+        const Vec2 c(0.1, 0.1);
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (p.Type(i) == ParticleType::Fluid && (p.x[i] - c).norm() < 0.05)
+                p.x[i] = c + Real(0.98) * (p.x[i] - c);
+        setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+        Projection proj;
+        const StageContext ctx = setup.Context();
+        proj.MeasureLevelN(ctx, p);
+        proj.Predict(ctx, setup.lattice, p, dt, false);
+        proj.Assemble(ctx, setup.lattice, p, dt);
+        EXPECT_TRUE(proj.Solve(setup.settings, p).converged);
+        proj.Correct(ctx, p, dt);
+        setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+        Real e = 0;
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (p.Type(i) == ParticleType::Fluid && (p.x[i] - c).norm() < 0.03)
+                e = std::max(e, std::abs(p.n[i] / setup.lattice.n0 - 1));
+        *error = e;
+        return std::make_pair(p.x, p.u);
+    };
+    Real eNone = 0, ePos = 0;
+    const auto [xNone, uNone] = run(0, RelaxationTarget::Velocity, &eNone);
+    const auto [xPos, uPos] = run(0.05, RelaxationTarget::Position, &ePos);
+    std::printf(
+        "squeezed interior's largest |n / n0 - 1| after one step: %.4f without relaxation, "
+        "%.4f with it on the positions\n",
+        eNone, ePos);
+    EXPECT_EQ(uPos, uNone);
+    EXPECT_NE(xPos, xNone);
+    EXPECT_GT(eNone, 0.03);
+    EXPECT_LT(ePos, (1 - 0.05 / 2) * eNone) << "error " << ePos << " against " << eNone;
 }
 
 TEST(Projection, HydrostaticColumnAdamiGravityWalls) {

@@ -30,13 +30,13 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "ccf61b2f24033552";
+    static constexpr const char* turbidRun = "ccffa4f35b2fa0c9";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "e3019523c914d3a5";
+    static constexpr const char* turbidBranch = "ddb5ce7c9a781534";
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
-    static constexpr const char* lockRun = "621cd5f5a570c77b";
+    static constexpr const char* lockRun = "a4af698884ffc6b1";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
-    static constexpr const char* damRun = "c497dd777627eb43";
+    static constexpr const char* damRun = "0e328a11a2b22e47";
 };
 
 /// State hash of the newest checkpoint of a run directory.
