@@ -298,26 +298,11 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
             p.u[i] = uStar[i];
             continue;
         }
-        // (1/rho) grad p with the pair density of the PPE (isph.md §7.3, PairRho), so a
+        // (1/rho) grad f with the pair density of the PPE (isph.md §7.3, PairRho), so a
         // layered fluid at rest is balanced across a density jump.
-        const Vec2 gradOverRho = GradientAt(
-            ctx.kernel, v0, grid.View(xStar), pres.data(), i, list + grid.Begin(i),
-            list + grid.End(i),
-            [&](std::int32_t j) {
-                return IsSolvedType(type[j]) ||
-                       (withDummies && (IsDummyType(type[j]) || IsInflowType(type[j])));
-            },
-            gc, detLimit,
-            [&](std::int32_t j, const std::int32_t* entry) {
-                return 1 / PairRho(static_cast<std::int32_t>(i), j, entry - list);
-            });
-        const Vec2 du = -dt * gradOverRho;
-        p.u[i] = uStar[i] + du;
-        p.x[i] = xStar[i] + dt * du;
-        if (relaxApart) {
-            // RelaxationTarget::Position: dr = -dt^2 <(1/rho) grad p_r>, no velocity kick.
-            const Vec2 gradRelax = GradientAt(
-                ctx.kernel, v0, grid.View(xStar), pRelax.data(), i, list + grid.Begin(i),
+        const auto gradOverRho = [&](const std::vector<Real>& f) {
+            return GradientAt(
+                ctx.kernel, v0, grid.View(xStar), f.data(), i, list + grid.Begin(i),
                 list + grid.End(i),
                 [&](std::int32_t j) {
                     return IsSolvedType(type[j]) ||
@@ -327,8 +312,12 @@ void Projection::Correct(const StageContext& ctx, ParticleArrays& p, Real dt) {
                 [&](std::int32_t j, const std::int32_t* entry) {
                     return 1 / PairRho(static_cast<std::int32_t>(i), j, entry - list);
                 });
-            p.x[i] -= dt * dt * gradRelax;
-        }
+        };
+        const Vec2 du = -dt * gradOverRho(pres);
+        p.u[i] = uStar[i] + du;
+        p.x[i] = xStar[i] + dt * du;
+        // RelaxationTarget::Position: dr = -dt^2 <(1/rho) grad p_r>, no velocity kick.
+        if (relaxApart) p.x[i] -= dt * dt * gradOverRho(pRelax);
     }
 }
 
