@@ -78,7 +78,6 @@ class Projection {
         Real v0, kappa, re, invN0, n0, relax;
         Real densityTau;  ///< s, tau of scheme.density_time (FeedbackTimeScale; dt for Step)
         bool hl, extrapolate, hs, ecs;
-        bool relaxApart;  ///< RelaxationTarget::Position: the relaxation into rowRhsRelax
     };
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);
     void PredictVelocity(const StageContext& ctx, const LatticeReference& lat,
@@ -93,7 +92,7 @@ class Projection {
                      Real dt, int r, std::vector<std::pair<int, Real>>& e);
     void FillSolver(const ParticleArrays& p);
     void SolveRelaxation(const SimulationSettings& s, const ParticleArrays& p, PpeReport& report);
-    void ExtrapolateWallPressure(ParticleArrays& p) const;
+    void ExtrapolateBoundary(const ParticleArrays& p, std::vector<Real>& f, bool affine) const;
     /// pairRho for this step: left empty with PairDensity::Mean or where every particle has
     /// one density (then every pair's path density is that density).
     void BuildPairDensity(const StageContext& ctx, const ParticleArrays& p);
@@ -153,7 +152,9 @@ class Projection {
     /// RelaxationTarget::Position: the relaxation's source of each row, and its pressure p_r
     /// (Pa) of each particle, which moves the positions alone (Correct).
     std::vector<Real> rowRhsRelax, pRelax;
-    bool relaxApart = false;              ///< the last Assemble() put the relaxation apart
+    /// RelaxationTarget::Position in effect for the last Assemble() (the relaxation into
+    /// rowRhsRelax, solved by SolveRelaxation, applied by Correct).
+    bool relaxApart = false;
     std::vector<std::int64_t> bndOffset;  ///< boundary extrapolation (CSR)
     std::vector<std::int32_t> bndFluid;
     std::vector<Real> bndWeight, bndConst;

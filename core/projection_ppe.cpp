@@ -47,9 +47,8 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     k.invN0 = 1 / lat.n0;
     k.relax = settings.scheme.densityRelaxation;
     k.densityTau = FeedbackTimeScale(settings, settings.scheme.densityTime, ctx.d0, dt, ctx.speed);
-    k.relaxApart =
+    relaxApart =
         settings.scheme.relaxationTarget == RelaxationTarget::Position && k.hs && k.relax > 0;
-    relaxApart = k.relaxApart;
     // The HS rate at r* (rateStar) was summed with n* in DetectFreeSurface.
     const bool meanFree =
         settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;
@@ -57,7 +56,7 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     if (k.extrapolate) BuildBoundaryExtrapolation(ctx, p, dt);
     const int rows = static_cast<int>(rowParticle.size());
     rowRhs.resize(static_cast<std::size_t>(rows));
-    rowRhsRelax.assign(k.relaxApart ? static_cast<std::size_t>(rows) : 0, 0);
+    rowRhsRelax.assign(relaxApart ? static_cast<std::size_t>(rows) : 0, 0);
     rowCount.resize(static_cast<std::size_t>(rows));
 #pragma omp parallel
     {
@@ -86,16 +85,14 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     if (solvedRows < rows) {
         // Closed flow: the rows' sum of A p is zero for every p (the held row included), so
         // the source must sum to zero too; remove its mean (serial, in row order).
-        double sum = 0;
-        for (int r = 0; r < rows; ++r) sum += rowRhs[static_cast<std::size_t>(r)];
-        const Real mean = static_cast<Real>(sum / rows);
-        for (int r = 0; r < rows; ++r) rowRhs[static_cast<std::size_t>(r)] -= mean;
-        if (k.relaxApart) {
-            double sumRelax = 0;
-            for (int r = 0; r < rows; ++r) sumRelax += rowRhsRelax[static_cast<std::size_t>(r)];
-            const Real meanRelax = static_cast<Real>(sumRelax / rows);
-            for (int r = 0; r < rows; ++r) rowRhsRelax[static_cast<std::size_t>(r)] -= meanRelax;
-        }
+        const auto removeMean = [rows](std::vector<Real>& rhs) {
+            double sum = 0;
+            for (int r = 0; r < rows; ++r) sum += rhs[static_cast<std::size_t>(r)];
+            const Real mean = static_cast<Real>(sum / rows);
+            for (int r = 0; r < rows; ++r) rhs[static_cast<std::size_t>(r)] -= mean;
+        };
+        removeMean(rowRhs);
+        if (relaxApart) removeMean(rowRhsRelax);
     }
     FillSolver(p);
 }
@@ -183,7 +180,7 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
             const Real relax =
                 k.relax * (nStar[i] - k.n0) * k.invN0 / (k.densityTau * k.densityTau);
             // RelaxationTarget::Position: a source of its own, solved apart (Solve).
-            if (k.relaxApart)
+            if (relaxApart)
                 rowRhsRelax[static_cast<std::size_t>(r)] = relax;
             else
                 src += relax;
@@ -241,7 +238,7 @@ PpeReport Projection::Solve(const SimulationSettings& s, ParticleArrays& p, bool
         if (clamp && pv < 0) pv = 0;
         p.p[rowParticle[static_cast<std::size_t>(r)]] = pv;
     }
-    if (extrapolate) ExtrapolateWallPressure(p);
+    if (extrapolate) ExtrapolateBoundary(p, p.p, true);
     PpeReport report{res.iterations, res.residual, res.converged};
     if (relaxApart) SolveRelaxation(s, p, report);
     return report;
@@ -263,18 +260,7 @@ void Projection::SolveRelaxation(const SimulationSettings& s, const ParticleArra
     const std::size_t n = p.Size();
     pRelax.assign(n, 0);
     for (int r = 0; r < rows; ++r) pRelax[rowParticle[static_cast<std::size_t>(r)]] = solver->x[r];
-    if (extrapolate) {
-        const std::uint8_t* type = p.type.data();
-#pragma omp parallel for schedule(static)
-        for (std::size_t j = 0; j < n; ++j) {
-            if (!IsBoundaryType(type[j])) continue;
-            Real pv = 0;
-            for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
-                pv += bndWeight[static_cast<std::size_t>(m)] *
-                      pRelax[bndFluid[static_cast<std::size_t>(m)]];
-            pRelax[j] = pv;
-        }
-    }
+    if (extrapolate) ExtrapolateBoundary(p, pRelax, false);
     report.iterations += res.iterations;
     report.residual = std::max(report.residual, res.residual);
     report.converged = report.converged && res.converged;
@@ -284,18 +270,20 @@ bool Projection::PreconditionerDue(const SimulationSettings& s) const {
     return solver->HierarchyDue(s.pressure);
 }
 
-/// p_b = sum_f w_bf p_f + c_b for every wall, dummy and inlet buffer particle (isph.md §3.3).
-void Projection::ExtrapolateWallPressure(ParticleArrays& p) const {
+/// f_b = sum_f w_bf f_f (+ c_b where `affine`: the pressure; without it a pressure of no
+/// acceleration, the relaxation's) for every wall, dummy and inlet buffer particle (isph.md
+/// §3.3).
+void Projection::ExtrapolateBoundary(const ParticleArrays& p, std::vector<Real>& f,
+                                     bool affine) const {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
 #pragma omp parallel for schedule(static)
     for (std::size_t j = 0; j < n; ++j) {
         if (!IsBoundaryType(type[j])) continue;
-        Real pv = bndConst[j];
+        Real v = affine ? bndConst[j] : 0;
         for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m)
-            pv +=
-                bndWeight[static_cast<std::size_t>(m)] * p.p[bndFluid[static_cast<std::size_t>(m)]];
-        p.p[j] = pv;
+            v += bndWeight[static_cast<std::size_t>(m)] * f[bndFluid[static_cast<std::size_t>(m)]];
+        f[j] = v;
     }
 }
 

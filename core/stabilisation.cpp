@@ -105,16 +105,16 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 
 /// Fickian particle shifting (Lind et al. 2012): dr_i = -D grad C_i with the tensile factor
 /// of ShiftingGradientAt over all non-retired neighbours (walls and dummies keep fluid out of
-/// the wall), D = A h U dt (U: scheme.shifting_speed, by default the fluid's max |u|), |dr| <=
-/// shifting_max d0. Particles
-/// flagged free-surface are not shifted (scheme.shifting_surface = fixed) or, like their fluid
-/// neighbours, keep only the part tangential to the surface, with the normal -sum_j W_ij grad C_j /
-/// |...| (smoothed over the fluid neighbours so that a tangential irregularity does not tilt it).
-/// The velocity follows to first order, u_i += (dr . grad) u_i with the GC gradient. Where the
-/// density interface is sharp (|grad rho| h > shifting_interface_threshold rho0) the part along
-/// grad rho is removed too (scheme.shifting_interface). C is Taylor-corrected the same way (within
-/// the range of its neighbours, the corrections rescaled to sum to zero, so the sediment total is
-/// exact) and rho follows it (scheme.shifting_concentration).
+/// the wall), D = A h U dt (U: scheme.shifting_speed, by default the fluid's max |u|, Xu et
+/// al. 2009), |dr| <= shifting_max d0. Particles flagged free-surface are not shifted
+/// (scheme.shifting_surface = fixed) or, like their fluid neighbours, keep only the part
+/// tangential to the surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
+/// neighbours so that a tangential irregularity does not tilt it). The velocity follows to first
+/// order, u_i += (dr . grad) u_i with the GC gradient. Where the density interface is sharp (|grad
+/// rho| h > shifting_interface_threshold rho0) the part along grad rho is removed too
+/// (scheme.shifting_interface). C is Taylor-corrected the same way (within the range of its
+/// neighbours, the corrections rescaled to sum to zero, so the sediment total is exact) and rho
+/// follows it (scheme.shifting_concentration).
 namespace {
 
 /// Whether f has one value over the fluid particles (serial: exact).
