@@ -40,6 +40,24 @@ PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2
     return e;
 }
 
+double MeasureProjectionBuoyant(const ParticleArrays& p, const std::vector<Vec2>& uLevelN,
+                                const std::vector<Vec2>& uStar, Real d0, const Vec2& g, Real rho0,
+                                Real dt) {
+    const double v0 = double(d0) * double(d0);
+    const double hx = v0 * double(rho0) * double(dt) * double(g.x());
+    const double hy = v0 * double(rho0) * double(dt) * double(g.y());
+    double w = 0;
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (!IsFluidType(p.type[i])) continue;
+        const double m = v0 * double(p.rho[i]);
+        const double ux = p.u[i].x(), uy = p.u[i].y();
+        const double fx = m * (double(uStar[i].x()) - ux) - hx;
+        const double fy = m * (double(uStar[i].y()) - uy) - hy;
+        w += 0.5 * (fx * (ux + double(uLevelN[i].x())) + fy * (uy + double(uLevelN[i].y())));
+    }
+    return w;
+}
+
 double EnergyReport::BudgetError() const {
     const EnergyCounters& b = budget;
     return (double(b.potential0) - now.potential) - (now.kinetic - double(b.kinetic0)) -
@@ -52,6 +70,10 @@ double EnergyReport::BuoyantBudgetError() const {
     return (double(b.buoyant0) - now.buoyant) - (now.kinetic - double(b.kinetic0)) -
            double(b.viscous) - double(b.dsBuoyant) - double(b.shiftingBuoyant) -
            double(b.otherBuoyant) - double(b.sedimentBuoyant);
+}
+
+double EnergyReport::BuoyantTimeError() const {
+    return BuoyantBudgetError() - double(budget.projectionBuoyant);
 }
 
 }  // namespace nigori

@@ -19,7 +19,9 @@
 /// density current of a few per cent the rho0 part of PE, -rho0 d0^2 g . sum x, is hundreds of
 /// times the released buoyant PE and moves with the particles' mean height (a micrometre of it
 /// is a fifth of a lock exchange's release), so a stabiliser's cost to the current is its
-/// buoyant work; buoyant_budget_error closes the Boussinesq budget with them.
+/// buoyant work; buoyant_budget_error closes the Boussinesq budget with them. It is, to the
+/// time error of the move, the projection's buoyant work, which is also measured on its own
+/// (projectionBuoyant), so that buoyant_time_error checks that nothing is left unbooked.
 /// gravity is G itself, the work gravity does on the velocities (positive when the flow
 /// falls). G and the pressure work both hold the fractional step's 1/2 m |g dt|^2 per step
 /// (u* carries g dt that the correction takes back where the pressure balances gravity), so in
@@ -61,6 +63,12 @@ struct EnergyCounters {
     Real shiftingBuoyant = 0;  ///< J/m, buoyant work of particle shifting
     Real otherBuoyant = 0;     ///< J/m, buoyant work of the wall guard and retirements
     Real sedimentBuoyant = 0;  ///< J/m, buoyant work of the sediment stage
+    /// J/m, buoyant work of the projection (MeasureProjectionBuoyant): what the pressure
+    /// correction takes out of KE + PE_b. Zero for an exactly incompressible flow in fixed walls;
+    /// the density relaxation and the divergence the stabilisers leave make it the scheme's
+    /// third numerical term beside DS and shifting. NaN after restoring a checkpoint of format
+    /// version < 7 until Simulation::Restore sets it.
+    Real projectionBuoyant = 0;
 };
 
 /// J/m, the mechanical energy of the fluid.
@@ -90,6 +98,18 @@ struct PredictorEnergy {
 PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar, Real d0,
                                  const Vec2& g, Real dt);
 
+/// J/m, the buoyant work of one pressure correction: sum_i [m_i (u*_i - u_i) - V rho0 g dt] .
+/// (u^n_i + u_i) / 2 over the fluid particles of p, whose velocities p.u are u^{n+1} (after the
+/// correction); uLevelN holds u^n and uStar the predicted velocities (m/s). m (u* - u) = V dt
+/// <grad p / rho_ij> rho_i is the correction's impulse and V rho0 g dt that of the hydrostatic
+/// pressure of the reference density, so this is sum V dt grad p' . u-bar with p' = p - rho0 g .
+/// x (the Boussinesq pressure), taken with the step's mean velocity: zero for a divergence-free
+/// u in fixed walls, and with it the buoyant budget closes to the time error of the move
+/// (EnergyReport::BuoyantTimeError, about 1e-4 of the release in a lock exchange).
+double MeasureProjectionBuoyant(const ParticleArrays& p, const std::vector<Vec2>& uLevelN,
+                                const std::vector<Vec2>& uStar, Real d0, const Vec2& g, Real rho0,
+                                Real dt);
+
 /// One row of OUT/energy.csv: the state's PE and KE with the counters.
 struct EnergyReport {
     Real time = 0;  ///< s
@@ -102,6 +122,10 @@ struct EnergyReport {
     /// gravity's work on the rho0 part of the mass (both zero for an incompressible flow in
     /// fixed walls) and the time error of the move.
     double BuoyantBudgetError() const;
+    /// J/m, what the buoyant budget leaves once the projection's work is booked too:
+    /// BuoyantBudgetError() - projectionBuoyant, the time error of the move (gravity's work on
+    /// the step's mean velocity against the PE released by moving with u^{n+1}).
+    double BuoyantTimeError() const;
 };
 
 }  // namespace nigori

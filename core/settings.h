@@ -191,8 +191,17 @@ enum class HlKappa {
 
 /// Where dynamic stabilisation acts.
 enum class DsZone {
-    Everywhere,  ///< every fluid particle (isph.md §10.2)
-    FreeSurface  ///< only near the free surface (flagged particles and two rings below)
+    Everywhere,   ///< every fluid particle (isph.md §10.2)
+    FreeSurface,  ///< only near the free surface (flagged particles and two kernel supports below)
+    /// Near the free surface as FreeSurface, and within one kernel support of a wall particle,
+    /// where DS is the contact guard that keeps fluid off the wall; shifting at the flow's speed
+    /// holds the interior. The default (issue 14 item 3; docs/research/b8-lock-exchange, "DS
+    /// near the free surface and the walls only"): in the lock exchange DS's buoyant work falls
+    /// from 55 to 28-40 % of the release at 1 cm and from 31 to 16 % at 5 mm, the fronts as
+    /// before. Near the free surface alone the interior is quieter still, but the K&O dam
+    /// break's surge then no longer converges in the step: at cfl 0.05 a particle squeezed out
+    /// at the tip runs 3.7 % ahead of cfl 0.1's front by T = 1.75 (0.4 % with the walls).
+    Boundaries
 };
 
 /// What the PPE's density relaxation gamma eps / tau^2 moves (scheme.relaxation_target).
@@ -313,7 +322,7 @@ struct SchemeSettings {
     HlKappa hlKappa = HlKappa::Consistent;     ///< case key scheme.hl_kappa
     Real dsCoefficient = 0;                    ///< 1; case key scheme.ds_coefficient (§10.3)
     Real dsThreshold = 0;                      ///< 1; case key scheme.ds_threshold (§10.2)
-    DsZone dsZone = DsZone::Everywhere;        ///< case key scheme.ds_zone
+    DsZone dsZone = DsZone::Boundaries;        ///< case key scheme.ds_zone
     FeedbackTime dsTime = FeedbackTime::Step;  ///< case key scheme.ds_time
     /// Case key scheme.density_time: tau of the PPE's density-error terms, the relaxation
     /// gamma eps / tau^2 and ECS's |Dn/Dt| eps / (n0 tau) (Step: tau = dt).

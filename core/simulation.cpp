@@ -122,7 +122,15 @@ void Simulation::Restore(const SimulationCounters& c) {
     PlaceWalls(ctr.time);
     BuildLevelNeighbours();
     sediment.Restore(particles);
-    if (ctr.energy.since < 0) StartEnergyBudget();
+    if (ctr.energy.since < 0) {
+        StartEnergyBudget();
+    } else if (std::isnan(ctr.energy.projectionBuoyant)) {
+        // A checkpoint from before the projection's work was counted (format version < 7):
+        // the buoyant budget error so far is that work, to the time error of the move.
+        ctr.energy.projectionBuoyant = 0;
+        const EnergyReport r{ctr.time, MechanicalEnergyNow(), ctr.energy};
+        ctr.energy.projectionBuoyant = static_cast<Real>(r.BuoyantBudgetError());
+    }
 }
 
 void Simulation::StartEnergyBudget() {
@@ -325,6 +333,7 @@ StepStatus Simulation::Step(Real dtCap) {
         turbulence->Advance(ctx, particles, dt, projection.WallViscosity());
     }
     sediment.BeginStep(particles);
+    uLevelN = particles.u;  // u^n, for the projection's work below
     {
         StageTimer t(timers, Stage::Predict);
         projection.Predict(ctx, ref, particles, dt, turbulent);
@@ -357,6 +366,8 @@ StepStatus Simulation::Step(Real dtCap) {
     MechanicalEnergy before = MechanicalEnergyNow();
     watch(before.Total(), Stage::Correct);
     energy.pressure += static_cast<Real>(predicted.kineticStar - before.kinetic);
+    energy.projectionBuoyant += static_cast<Real>(MeasureProjectionBuoyant(
+        particles, uLevelN, projection.PredictedVelocities(), ref.d0, g, settings.fluid.rho0, dt));
     // Adds what the stage just run took out of KE + PE to `term` and out of KE + PE_b to
     // `buoyantTerm`.
     const auto removed = [&](Real& term, Real& buoyantTerm) {

@@ -173,6 +173,7 @@ class Simulation {
     /// the motion's displacement); wallPoints0 holds the case's points.
     void PlaceWalls(Real t);
     std::vector<std::vector<Vec2>> wallPoints0;
+    std::vector<Vec2> uLevelN;        ///< m/s, scratch: the step's u^n (the projection's work)
     std::vector<WallPath> wallPaths;  ///< per wall of settings.walls: its motion's path
     /// Sets ctr.frontPassTime at the first step end where the front reaches the reference.
     void TrackFrontPassage();

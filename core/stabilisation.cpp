@@ -56,7 +56,8 @@ void Stabilisation::Apply(const StageContext& ctx, const DomainBox& domain,
 
 /// With ds_zone = free_surface only particles within two kernel supports of a free-surface
 /// particle are kicked (the free surface is where the scheme needs DS to stay stable;
-/// shifting can then regularise the interior).
+/// shifting can then regularise the interior); with boundaries (the default) also those within
+/// one kernel support of a wall particle.
 void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre,
                               ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
@@ -71,8 +72,23 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
                                                                        : cds * dt / (2 * tau * tau);
     auto& x = p.x;
     du.assign(n, Vec2::Zero());
-    const bool zoned = ctx.settings.scheme.dsZone == DsZone::FreeSurface;
+    const DsZone where = ctx.settings.scheme.dsZone;
+    const bool zoned = where != DsZone::Everywhere;
     if (zoned) NearSurface(ctx, p, 2, zone, zoneNext);
+    if (where == DsZone::Boundaries) {
+        const Real re = ctx.kernel.Support();
+#pragma omp parallel for schedule(dynamic, 64)
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!IsFluidType(type[i]) || zone[i]) continue;
+            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+                const std::int32_t j = list[k];
+                if (IsWallType(type[j]) && ctx.Sep(x[j], x[i]).norm() < re) {
+                    zone[i] = 1;
+                    break;
+                }
+            }
+        }
+    }
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i]) || (zoned && !zone[i])) continue;

@@ -32,7 +32,8 @@ class Stabilisation {
     /// Dynamic stabilisation (isph.md §10.2): pairs closer than d_DS are pushed apart along
     /// the direction of their pre-correction positions, du_i = C_DS dt / (2 tau^2) sum_j
     /// -delta e (tau = FeedbackTimeScale of scheme.ds_time: dt for Tsuruta's form);
-    /// with ds_zone = free_surface only within two kernel supports of the free surface.
+    /// with ds_zone = free_surface only within two kernel supports of the free surface, with
+    /// boundaries (the default) there and within one kernel support of a wall.
     void Stabilise(const StageContext& ctx, const std::vector<Vec2>& xPre, ParticleArrays& p,
                    Real dt);
     /// Fickian shifting dr_i = -D grad C_i, D = A h U dt (U: scheme.shifting_speed), |dr| <=

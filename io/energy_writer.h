@@ -12,7 +12,8 @@ namespace nigori {
 /// `time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,other_work,
 /// pressure_work,sediment_work,budget_error,gravity_work,budget_start,buoyant_potential_energy,
 /// buoyant_released,ds_work_buoyant,shifting_work_buoyant,other_work_buoyant,
-/// sediment_work_buoyant,buoyant_budget_error`: time and budget_start in s, every other column in
+/// sediment_work_buoyant,buoyant_budget_error,projection_work_buoyant,buoyant_time_error`: time
+/// and budget_start in s, every other column in
 /// J/m (per metre of span). The work columns are cumulative since budget_start (the start of the
 /// lineage, or the restored state of a checkpoint older than the energy counters) and positive
 /// where the term takes mechanical energy out of the flow; gravity_work is the work of gravity on
@@ -22,7 +23,10 @@ namespace nigori {
 /// The *_buoyant work columns are the same stages' work on KE + buoyant PE, and
 /// buoyant_budget_error = buoyant_released - (KE - KE0) - viscous - the four buoyant works (the
 /// Boussinesq budget of a density current, in which the rho0 part of PE does not drown the
-/// release). Values are written in the shortest form that reads back to the same bits; flushed
+/// release). projection_work_buoyant is the pressure correction's work on KE + buoyant PE
+/// (MeasureProjectionBuoyant), measured on its own, and buoyant_time_error = buoyant_budget_error -
+/// projection_work_buoyant what is left once it is booked: the time error of the move. Values are
+/// written in the shortest form that reads back to the same bits; flushed
 /// after every row.
 class EnergyWriter {
   public:

@@ -148,11 +148,14 @@ std::string Json(const std::string& path, const CheckpointSummary& s) {
             : fmt::format(
                   ", \"energy\": {{\"since\": {}, \"potential0\": {}, \"kinetic0\": {}, "
                   "\"buoyant0\": {}, \"viscous\": {}, \"ds\": {}, \"shifting\": {}, \"other\": {}, "
-                  "\"pressure\": {}, \"sediment\": {}, \"gravity\": {}}}",
+                  "\"pressure\": {}, \"sediment\": {}, \"gravity\": {}, "
+                  "\"projection_buoyant\": {}}}",
                   JsonNumber(e.since), JsonNumber(e.potential0), JsonNumber(e.kinetic0),
                   JsonNumber(e.buoyant0), JsonNumber(e.viscous), JsonNumber(e.ds),
                   JsonNumber(e.shifting), JsonNumber(e.other), JsonNumber(e.pressure),
-                  JsonNumber(e.sediment), JsonNumber(e.gravity));
+                  JsonNumber(e.sediment), JsonNumber(e.gravity),
+                  std::isnan(e.projectionBuoyant) ? std::string("null")
+                                                  : JsonNumber(e.projectionBuoyant));
     out +=
         fmt::format(", \"parent\": {}", c->parent ? ParentJson(*c->parent) : std::string("null"));
     std::string fields;
@@ -202,16 +205,19 @@ std::string Text(const std::string& path, const CheckpointSummary& s) {
         k.lastConverged ? "converged" : "not converged", k.sedimentInitial, k.sedimentRetired,
         k.frontPassTime >= 0 ? fmt::format("at t = {} s", k.frontPassTime) : "not yet");
     const EnergyCounters& e = k.energy;
-    out += e.since < 0
-               ? std::string("energy         none stored (format version < 4)\n")
-               : fmt::format(
-                     "energy         since t = {} s (J/m): PE0 {}, KE0 {}, buoyant PE0 {}; removed "
-                     "by viscosity {}, DS {}, shifting {}, other {}, pressure {}, sediment {}; "
-                     "gravity's work {}; buoyant work of DS {}, shifting {}, other {}, sediment "
-                     "{}\n",
-                     e.since, e.potential0, e.kinetic0, e.buoyant0, e.viscous, e.ds, e.shifting,
-                     e.other, e.pressure, e.sediment, e.gravity, e.dsBuoyant, e.shiftingBuoyant,
-                     e.otherBuoyant, e.sedimentBuoyant);
+    out +=
+        e.since < 0
+            ? std::string("energy         none stored (format version < 4)\n")
+            : fmt::format(
+                  "energy         since t = {} s (J/m): PE0 {}, KE0 {}, buoyant PE0 {}; removed "
+                  "by viscosity {}, DS {}, shifting {}, other {}, pressure {}, sediment {}; "
+                  "gravity's work {}; buoyant work of DS {}, shifting {}, other {}, sediment "
+                  "{}, the projection {}\n",
+                  e.since, e.potential0, e.kinetic0, e.buoyant0, e.viscous, e.ds, e.shifting,
+                  e.other, e.pressure, e.sediment, e.gravity, e.dsBuoyant, e.shiftingBuoyant,
+                  e.otherBuoyant, e.sedimentBuoyant,
+                  std::isnan(e.projectionBuoyant) ? std::string("not stored (format version < 7)")
+                                                  : fmt::format("{}", e.projectionBuoyant));
     if (c.parent) {
         const CheckpointParent& p = *c.parent;
         out +=

@@ -49,7 +49,7 @@
 namespace nigori::checkpointformat {
 
 inline constexpr char Magic[8] = {'N', 'I', 'G', 'O', 'R', 'I', 'C', 'K'};
-inline constexpr std::uint32_t Version = 6;
+inline constexpr std::uint32_t Version = 7;
 inline constexpr std::uint32_t OldestReadable = 1;
 
 inline constexpr std::size_t OffsetVersion = 8;

@@ -9,7 +9,10 @@
 /// restored state as well: every column of energy.csv then counts from one time); version 5
 /// adds classInitial, the sediment budget reference of each grain-size class (a version-4
 /// state has one grain size: none); version 6 adds the inlets' counters (inflowParticles,
-/// sedimentInflow, classInflow; a version-5 state had no inlet: zero).
+/// sedimentInflow, classInflow; a version-5 state had no inlet: zero); version 7 adds the
+/// projection's buoyant work to the energy counters (a version-4 to -6 state has none: NaN,
+/// and Simulation::Restore books the buoyant budget error of the restored state to it, which
+/// is the projection's work to the time error of the move).
 ///
 /// Every member is stored, with fixed-width types (int as i32, bool as u8). A member added
 /// to SimulationCounters must be added here as well (and CheckpointFormatVersion bumped,
@@ -17,6 +20,7 @@
 /// members so that this cannot be forgotten.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -54,7 +58,7 @@ static_assert(detail::MemberCount<SimulationCounters>() == 14,
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
 
-static_assert(detail::MemberCount<EnergyCounters>() == 15,
+static_assert(detail::MemberCount<EnergyCounters>() == 16,
               "EnergyCounters gained or lost a member: store it in save()/load() of "
               "replay/counters_archive.h, bump CheckpointFormatVersion and keep decoding the "
               "old version (replay/checkpoint_format.h), then update this count");
@@ -63,7 +67,7 @@ template <class Archive>
 void save(Archive& ar, const EnergyCounters& e) {
     ar(e.viscous, e.ds, e.shifting, e.other, e.pressure, e.sediment, e.gravity, e.potential0,
        e.kinetic0, e.buoyant0, e.since, e.dsBuoyant, e.shiftingBuoyant, e.otherBuoyant,
-       e.sedimentBuoyant);
+       e.sedimentBuoyant, e.projectionBuoyant);
 }
 
 /// Reads the energy counters of a payload of format version 3 or later.
@@ -73,6 +77,8 @@ void LoadEnergyCounters(Archive& ar, EnergyCounters& e, std::uint32_t version) {
        e.kinetic0, e.buoyant0, e.since);
     if (version >= 4) {
         ar(e.dsBuoyant, e.shiftingBuoyant, e.otherBuoyant, e.sedimentBuoyant);
+        e.projectionBuoyant = std::numeric_limits<Real>::quiet_NaN();
+        if (version >= 7) ar(e.projectionBuoyant);
     } else {
         e = EnergyCounters{};
         e.since = -1;  // no buoyant work stored: Simulation::Restore starts the budget again
@@ -101,7 +107,7 @@ void LoadClassValues(Archive& ar, std::vector<Real>& values) {
     for (Real& v : values) ar(v);
 }
 
-/// Reads the counters of a payload of format version `version` (1 to 6).
+/// Reads the counters of a payload of format version `version` (1 to 7).
 template <class Archive>
 void LoadCounters(Archive& ar, SimulationCounters& c, std::uint32_t version) {
     std::int32_t iterations = 0;

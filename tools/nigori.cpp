@@ -76,7 +76,10 @@ OUT contains:
                        (-sum (rho - rho0) V g.x), buoyant_released (since budget_start),
                        ds_work_buoyant, shifting_work_buoyant, other_work_buoyant,
                        sediment_work_buoyant (the same stages' work on KE + buoyant PE) and
-                       buoyant_budget_error (the Boussinesq budget of a density current)
+                       buoyant_budget_error (the Boussinesq budget of a density current),
+                       projection_work_buoyant (the pressure correction's share of it,
+                       measured on its own) and buoyant_time_error (what is left: the
+                       time error of the move)
   front.csv            with a current_front probe, at the diagnostics times: time, t_f (time
                        since the front reached diagnostics.front_reference_x; empty before),
                        x_front (m)

@@ -29,9 +29,12 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                NIGORI_FIELD(c.sim.scheme.dsThreshold)));
     keys.push_back(Choice<DsZone>(
         "scheme.ds_zone",
-        "where DS acts: everywhere, or free_surface (flagged particles and the two kernel "
-        "supports below them; use with scheme.shifting for the interior)",
-        {{"everywhere", DsZone::Everywhere}, {"free_surface", DsZone::FreeSurface}},
+        "where DS acts: boundaries (near the free surface, as free_surface, and within one "
+        "kernel support of a wall; shifting holds the interior), free_surface (flagged "
+        "particles and the two kernel supports below them) or everywhere",
+        {{"everywhere", DsZone::Everywhere},
+         {"free_surface", DsZone::FreeSurface},
+         {"boundaries", DsZone::Boundaries}},
         NIGORI_FIELD(c.sim.scheme.dsZone)));
     const Options<FeedbackTime> feedbackTimes = {
         {"step", FeedbackTime::Step}, {"fixed", FeedbackTime::Fixed}, {"flow", FeedbackTime::Flow}};

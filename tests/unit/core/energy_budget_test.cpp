@@ -107,6 +107,9 @@ TEST(EnergyBudget, StartsAtTheInitialStateWithZeroTerms) {
 void ExpectDamBreakBudgetCloses(bool shifting) {
     SimulationSettings s = testing::DamBreakClosed(10);
     s.scheme.shifting = shifting;
+    // Without shifting DS is the interior's only stabiliser (the scheme before shifting): with
+    // DS near the free surface alone it puts energy in (-2.0 J/m by t = 0.188 s).
+    if (!shifting) s.scheme.dsZone = DsZone::Everywhere;
     const BudgetRun r = RunSteps(s, 200);
     Print(shifting ? "dam break" : "dam break, no shifting", r.last);
     const EnergyReport& e = r.last;
@@ -159,6 +162,54 @@ TEST(EnergyBudget, WithoutGravityTheBudgetErrorIsThePressureWork) {
     EXPECT_EQ(e.budget.otherBuoyant, e.budget.other);
     EXPECT_EQ(e.budget.sedimentBuoyant, e.budget.sediment);
     EXPECT_NEAR(e.BuoyantBudgetError(), e.BudgetError(), 1e-12 * e.budget.kinetic0);
+}
+
+/// A 10 % lock exchange (1 cm, lock 0.1 m of a channel 0.4 m long and 0.1 m deep), 150 steps.
+/// The buoyant budget error is the projection's buoyant work to the time error of the move, and
+/// the projection's work measured on its own leaves only that.
+/// Measured (x86-64, GCC, release), the defaults, t = 0.431 s: buoyant release 0.0924 J/m, KE
+/// 0.0715, DS 0.0072, shifting -0.0033, projection 0.0164 (17.8 % of the release),
+/// buoyant_budget_error 0.0169, buoyant_time_error 0.00046 (0.50 %; it grows with dt times the
+/// acceleration, here that of a 10 % current). Bounds: the time error within 1.5 % of the
+/// release, the projection within 2 % of the release of the budget error.
+TEST(EnergyBudget, LockExchangeProjectionWorkIsTheBuoyantBudgetError) {
+    SimulationSettings s = testing::Hydrostatic(0.01, 0.1, 0.4);
+    s.fluidBlocks[0].lower = Vec2(0.1, 0);
+    s.fluidBlocks.insert(s.fluidBlocks.begin(), {"lock", Vec2(0, 0), Vec2(0.1, 0.1), 1100.0});
+    const BudgetRun r = RunSteps(s, 150);
+    const EnergyReport& e = r.last;
+    const double released = e.budget.buoyant0 - e.now.buoyant;
+    std::printf(
+        "lock t = %.4f s: buoyant release %.6g, KE %.6g, DS %.6g, shifting %.6g, "
+        "projection %.6g, buoyant_budget_error %.6g, buoyant_time_error %.6g J/m\n",
+        static_cast<double>(e.time), released, e.now.kinetic,
+        static_cast<double>(e.budget.dsBuoyant), static_cast<double>(e.budget.shiftingBuoyant),
+        static_cast<double>(e.budget.projectionBuoyant), e.BuoyantBudgetError(),
+        e.BuoyantTimeError());
+    EXPECT_GT(released, 0.01);  // J/m: the current has formed
+    EXPECT_GT(e.now.kinetic, 0.5 * released);
+    EXPECT_NE(e.budget.projectionBuoyant, 0);
+    EXPECT_NEAR(e.BuoyantTimeError(), 0, 0.015 * released);
+    EXPECT_NEAR(e.budget.projectionBuoyant, e.BuoyantBudgetError(), 0.02 * released);
+}
+
+/// A state restored from a checkpoint older than the projection's counter (NaN) books the
+/// budget error so far to the projection: the time error starts from zero there.
+TEST(EnergyBudget, RestoreWithoutProjectionWorkBooksTheBudgetErrorToIt) {
+    SimulationSettings s = testing::Hydrostatic(0.01, 0.1, 0.4);
+    s.fluidBlocks[0].lower = Vec2(0.1, 0);
+    s.fluidBlocks.insert(s.fluidBlocks.begin(), {"lock", Vec2(0, 0), Vec2(0.1, 0.1), 1100.0});
+    Simulation sim(s);
+    for (int i = 0; i < 40; ++i) sim.Step();
+    SimulationCounters c = sim.Counters();
+    const double error = sim.Energy().BuoyantBudgetError();
+    ASSERT_NE(error, 0);
+    c.energy.projectionBuoyant = std::nan("");
+    sim.Restore(c);
+    const EnergyReport e = sim.Energy();
+    EXPECT_EQ(e.budget.since, 0);  // the budget goes on, not started again
+    EXPECT_NEAR(e.budget.projectionBuoyant, error, 1e-12);
+    EXPECT_NEAR(e.BuoyantTimeError(), 0, 1e-12);
 }
 
 /// Still water without viscosity: the predictor adds exactly g dt, so no viscous work.

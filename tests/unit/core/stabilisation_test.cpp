@@ -23,6 +23,7 @@ testing::StageSetup FilledBox(bool ds, bool shifting, const Vec2& u0 = Vec2(0.1,
     s.walls.push_back(
         {"box", {Vec2(0, 0.2), Vec2(0, 0), Vec2(0.2, 0), Vec2(0.2, 0.2), Vec2(0, 0.2)}, true});
     s.scheme.ds = ds;
+    s.scheme.dsZone = DsZone::Everywhere;  // a closed box has no free surface
     s.scheme.shifting = shifting;
     testing::StageSetup setup(s);
     for (std::size_t i = 0; i < setup.p.Size(); ++i)
@@ -73,6 +74,34 @@ TEST(Stabilisation, DsPushesACloseParticleBack) {
     EXPECT_NEAR(p.u[i].y(), 0, 1e-12);
     // Momentum: equal and opposite kicks (both fluid, same C_DS).
     EXPECT_NEAR(p.u[i].x() + p.u[j].x(), 0, 1e-9 * std::abs(p.u[i].x()));
+}
+
+// The default scheme.ds_zone = boundaries: DS kicks a close pair near the free surface (the
+// top row flagged, as the projection flags it) or next to a wall, and leaves one deep in the
+// interior alone; free_surface leaves the one next to the wall alone too.
+TEST(Stabilisation, DsByDefaultActsOnlyNearTheFreeSurfaceAndTheWalls) {
+    const auto kickAt = [](Real y, DsZone where) {
+        testing::StageSetup setup = FilledBox(true, false, Vec2::Zero());
+        setup.settings.scheme.dsZone = where;
+        ParticleArrays& p = setup.p;
+        for (std::size_t k = 0; k < p.Size(); ++k)
+            p.surface[k] = p.Type(k) == ParticleType::Fluid && p.x[k].y() > 0.19;
+        const std::size_t i = setup.FluidNearest(Vec2(0.105, y));
+        p.x[i] += Vec2(0.3 * kD0, 0);  // 0.7 d0 from its right neighbour
+        setup.Rebuild();
+        Stabilisation st;
+        st.Stabilise(setup.Context(), p.x, p, 1e-3);
+        return p.u[i].x();
+    };
+    const DsZone byDefault = SchemeSettings{}.dsZone;
+    EXPECT_EQ(byDefault, DsZone::Boundaries);
+    EXPECT_LT(kickAt(0.175, byDefault), 0);  // two rows below the flagged top row: pushed back
+    EXPECT_LT(kickAt(0.015, byDefault), 0);  // the second row above the floor: pushed back
+    EXPECT_EQ(kickAt(0.105, byDefault), 0);  // 9.5 spacings from surface and walls: left alone
+    EXPECT_LT(kickAt(0.175, DsZone::FreeSurface), 0);
+    EXPECT_EQ(kickAt(0.015, DsZone::FreeSurface), 0);
+    EXPECT_EQ(kickAt(0.105, DsZone::FreeSurface), 0);
+    EXPECT_LT(kickAt(0.105, DsZone::Everywhere), 0);
 }
 
 // scheme.ds_time = fixed: the same spring for any dt. At dt = tau it is Tsuruta's kick; at

@@ -288,10 +288,11 @@ void ExpectBranchStartsTheEnergyBudget(const fs::path& dir, const char* fixtureN
         std::vector<std::string> cells;
         std::istringstream row(line);
         for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-        ASSERT_EQ(cells.size(), 19u) << line;
+        ASSERT_EQ(cells.size(), 21u) << line;
         EXPECT_EQ(cells[11], "0.003") << line;                      // budget_start
         EXPECT_EQ(cells[9], rows == 1 ? "0" : cells[9]) << line;    // no error at the start
         EXPECT_EQ(cells[18], rows == 1 ? "0" : cells[18]) << line;  // nor a buoyant one
+        EXPECT_EQ(cells[19], rows == 1 ? "0" : cells[19]) << line;  // nor projection work
     }
     EXPECT_GE(rows, 2);
     EXPECT_TRUE(Contains(ReadFile(branch / "run.log"),
@@ -377,14 +378,16 @@ TEST_F(ReplayCli, DamagedCheckpointsAreRejectedByTheCommands) {
     std::string magic = good;
     magic[1] = 'X';
     std::string newer = good;
-    newer[ck::OffsetVersion] = 7;
+    newer[ck::OffsetVersion] = static_cast<char>(CheckpointFormatVersion + 1);
+    const std::string newerProblem =
+        fmt::format("format version {} is newer", CheckpointFormatVersion + 1);
     std::string real = good;
     real[ck::OffsetRealBytes] = sizeof(Real) == 8 ? 4 : 8;
     const std::vector<Damage> damages = {
         {"truncated", good.substr(0, good.size() - 100), "truncated"},
         {"flipped", flipped, "checksum mismatch"},
         {"magic", magic, "wrong magic"},
-        {"newer", reseal(newer), "format version 7 is newer"},
+        {"newer", reseal(newer), newerProblem.c_str()},
         {"real", reseal(real), "-byte Real"},
     };
     for (const Damage& d : damages) {

@@ -36,7 +36,7 @@ struct Pins {
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
     static constexpr const char* lockRun = "a4af698884ffc6b1";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
-    static constexpr const char* damRun = "0e328a11a2b22e47";
+    static constexpr const char* damRun = "4bee053d33c8a291";
 };
 
 /// State hash of the newest checkpoint of a run directory.

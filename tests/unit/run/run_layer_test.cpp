@@ -323,7 +323,8 @@ TEST(Outputs, EnergyCsvHasTheContractColumnsAtTheDiagnosticsTimes) {
               "time,potential_energy,kinetic_energy,viscous_dissipation,ds_work,shifting_work,"
               "other_work,pressure_work,sediment_work,budget_error,gravity_work,budget_start,"
               "buoyant_potential_energy,buoyant_released,ds_work_buoyant,shifting_work_buoyant,"
-              "other_work_buoyant,sediment_work_buoyant,buoyant_budget_error");
+              "other_work_buoyant,sediment_work_buoyant,buoyant_budget_error,"
+              "projection_work_buoyant,buoyant_time_error");
     // Rows at 0, 0.01, 0.02, 0.03 and the end, 0.035: those of diagnostics.csv.
     EXPECT_EQ(times, FirstColumn(dir.Diagnostics(), &diagnosticsHeader));
     EXPECT_EQ(times.size(), 5u);
