@@ -127,7 +127,6 @@ void Simulation::Restore(const SimulationCounters& c) {
     } else if (std::isnan(ctr.energy.projectionBuoyant)) {
         // A checkpoint from before the projection's work was counted (format version < 7):
         // the buoyant budget error so far is that work, to the time error of the move.
-        ctr.energy.projectionBuoyant = 0;
         const EnergyReport r{ctr.time, MechanicalEnergyNow(), ctr.energy};
         ctr.energy.projectionBuoyant = static_cast<Real>(r.BuoyantBudgetError());
     }

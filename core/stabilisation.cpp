@@ -75,29 +75,22 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
     const DsZone where = ctx.settings.scheme.dsZone;
     const bool zoned = where != DsZone::Everywhere;
     if (zoned) NearSurface(ctx, p, 2, zone, zoneNext);
-    if (where == DsZone::Boundaries) {
-        const Real re = ctx.kernel.Support();
-#pragma omp parallel for schedule(dynamic, 64)
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!IsFluidType(type[i]) || zone[i]) continue;
-            for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
-                const std::int32_t j = list[k];
-                if (IsWallType(type[j]) && ctx.Sep(x[j], x[i]).norm() < re) {
-                    zone[i] = 1;
-                    break;
-                }
-            }
-        }
-    }
+    // With boundaries a particle outside the surface zone is kicked if a wall particle lies
+    // within a kernel support: found in the same walk as its close pairs.
+    const bool byWall = where == DsZone::Boundaries;
+    const Real re2 = ctx.kernel.Support() * ctx.kernel.Support();
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
-        if (!IsFluidType(type[i]) || (zoned && !zone[i])) continue;
+        if (!IsFluidType(type[i])) continue;
+        bool kicked = !zoned || zone[i];
+        if (!kicked && !byWall) continue;
         Vec2 acc = Vec2::Zero();
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
             if (!IsSolvedType(type[j]) && !IsInflowType(type[j])) continue;
             const Vec2 rji = ctx.Sep(x[j], x[i]);
             const Real r2 = rji.squaredNorm();
+            if (!kicked && IsWallType(type[j]) && r2 < re2) kicked = true;
             if (r2 >= dds * dds) continue;
             Vec2 e = ctx.Sep(xPre[j], xPre[i]);
             const Real el = e.norm();
@@ -109,7 +102,7 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
             if (delta <= 0) continue;
             acc -= delta * e;
         }
-        du[i] = coef * acc;
+        if (kicked) du[i] = coef * acc;
     }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
