@@ -287,6 +287,18 @@ enum class ShiftingSpeed {
     Strain
 };
 
+/// What shifting does to the velocity u.
+enum class ShiftingVelocity {
+    /// u_i += (dr_i . grad) u_i with the GC gradient: the velocity at the new position to first
+    /// order (the default). The stratified shear layer at 5 mm carries 85-103 of 3600 particles
+    /// across its interface with it (docs/research/b8-lock-exchange).
+    Taylor,
+    /// u moves with the particle: none across that shear layer, but the dam-break surge runs
+    /// 20 % ahead of the experiments and 8 % ahead of itself at half the step, and the 1 cm
+    /// lock is slower (Fr 0.434). A study option.
+    Carried
+};
+
 /// What shifting does to the concentration C.
 enum class ShiftingConcentration {
     Taylor,  ///< C_i += dr_i . grad C_i, rescaled so that sum C is unchanged
@@ -343,6 +355,7 @@ struct SchemeSettings {
     /// 1; case key scheme.shifting_interface_threshold: |grad rho| h / rho0 from which an
     /// interface counts as sharp.
     Real shiftingInterfaceThreshold = 1e-4;
+    ShiftingVelocity shiftingVelocity = ShiftingVelocity::Taylor;  ///< scheme.shifting_velocity
     /// Case key scheme.shifting_concentration: Taylor-correct C along the shift (total kept
     /// exact) or let the particle carry its C.
     ShiftingConcentration shiftingConcentration = ShiftingConcentration::Carried;

@@ -119,7 +119,8 @@ void Stabilisation::Stabilise(const StageContext& ctx, const std::vector<Vec2>& 
 /// (scheme.shifting_surface = fixed) or, like their fluid neighbours, keep only the part
 /// tangential to the surface, with the normal -sum_j W_ij grad C_j / |...| (smoothed over the fluid
 /// neighbours so that a tangential irregularity does not tilt it). The velocity follows to first
-/// order, u_i += (dr . grad) u_i with the GC gradient. Where the density interface is sharp (|grad
+/// order, u_i += (dr . grad) u_i with the GC gradient, or stays the particle's
+/// (scheme.shifting_velocity). Where the density interface is sharp (|grad
 /// rho| h > shifting_interface_threshold rho0) the part along grad rho is removed too
 /// (scheme.shifting_interface). C is Taylor-corrected the same way (within the range of its
 /// neighbours, the corrections rescaled to sum to zero, so the sediment total is exact) and rho
@@ -176,6 +177,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     for (std::size_t k = 0; k < K && !anyC; ++k) anyC = !ZeroOverFluid(p, p.cClass[k]);
     const bool taylorC = scheme.shiftingConcentration == ShiftingConcentration::Taylor && anyC;
     const bool fixedSurface = scheme.shiftingSurface == ShiftingSurface::Fixed;
+    const bool taylorU = scheme.shiftingVelocity == ShiftingVelocity::Taylor;
     const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
     const std::vector<std::uint8_t>& near = zone;
@@ -260,7 +262,7 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             }
         }
         dr[i] = d;
-        du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
+        if (taylorU) du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
             const auto taylor = [&](const std::vector<Real>& c) {

@@ -38,7 +38,8 @@ class Stabilisation {
                    Real dt);
     /// Fickian shifting dr_i = -D grad C_i, D = A h U dt (U: scheme.shifting_speed), |dr| <=
     /// shifting_max d0, only tangential near the free surface and at sharp density interfaces; u_i
-    /// += (dr . grad) u_i (GC gradient), C likewise with the sediment total kept.
+    /// += (dr . grad) u_i (GC gradient; scheme.shifting_velocity), C likewise with the sediment
+    /// total kept.
     void Shift(const StageContext& ctx, ParticleArrays& p, Real dt);
     /// A fluid particle that crossed a wall surface (or an inlet's segment, into its buffer) is
     /// put back d0/4 in front of it with its wall-normal velocity removed; one that left the

@@ -109,7 +109,11 @@ class Run:
         passed = [r for r in self.front if r["t_f"] is not None]
         self.t_ref = passed[0]["time"] - passed[0]["t_f"] if passed else None
         # Rows without a front: no current any more (it has deposited or thinned out).
-        passed = [r for r in passed if r["x_front"] is not None]
+        with_front = [r for r in passed if r["x_front"] is not None]
+        # The first such row after the last front: where the front vanished altogether.
+        vanished = [r["t_f"] for r in passed
+                    if r["x_front"] is None and with_front and r["t_f"] > with_front[-1]["t_f"]]
+        passed = with_front
         self.tf = [r["t_f"] for r in passed]
         self.xf = [r["x_front"] for r in passed]
         # The head is lost where the front falls back to less than half of its furthest
@@ -125,6 +129,10 @@ class Run:
                 self.tf, self.xf = self.tf[:k], self.xf[:k]
                 break
             furthest = max(furthest, x)
+        # No turbid water near the bed left at all: the head is lost where the front vanished
+        # (it did not fall back first; fallback stays None).
+        if self.head_lost is None and vanished and furthest > least:
+            self.head_lost = vanished[0]
 
     def front_at(self, tf):
         return interpolate(self.tf, self.xf, tf)
@@ -447,7 +455,12 @@ def write_report(runs, out_dir, panels):
         for t in FRONT_TIMES:
             v = interpolate(tf, share, t) if tf else None
             cells.append("—" if v is None else "{:.1%}".format(v))
-        cells.append("—" if r.head_lost is None else "{} ({})".format(fmt(r.head_lost, 3), fmt(r.fallback, 3)))
+        if r.head_lost is None:
+            cells.append("—")
+        elif r.fallback is None:
+            cells.append("{} (no front left)".format(fmt(r.head_lost, 3)))
+        else:
+            cells.append("{} ({})".format(fmt(r.head_lost, 3), fmt(r.fallback, 3)))
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     lines.append("## Deposit")

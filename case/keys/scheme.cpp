@@ -133,6 +133,13 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                           "|grad rho| h / rho0 from which a density interface counts as sharp "
                           "for scheme.shifting_interface",
                           NIGORI_FIELD(c.sim.scheme.shiftingInterfaceThreshold)));
+    keys.push_back(Choice<ShiftingVelocity>(
+        "scheme.shifting_velocity",
+        "what shifting does to u: taylor (u_i += (dr_i . grad) u_i, the GC gradient) or carried "
+        "(u moves with the particle; a study option: it keeps a stable sheared interface's "
+        "particles on their side but runs the dam-break surge ahead)",
+        {{"taylor", ShiftingVelocity::Taylor}, {"carried", ShiftingVelocity::Carried}},
+        NIGORI_FIELD(c.sim.scheme.shiftingVelocity)));
     keys.push_back(Choice<ShiftingConcentration>(
         "scheme.shifting_concentration",
         "what shifting does to C: taylor (C_i += dr_i . grad C_i, rescaled so that the "

@@ -272,6 +272,48 @@ TEST(Stabilisation, ShiftingCorrectsConcentrationAndKeepsTheTotal) {
     EXPECT_EQ(after, before);
 }
 
+TEST(Stabilisation, ShiftingVelocityTaylorOrCarried) {
+    // A disordered box in a simple shear u = (S y, 0): with "taylor" a shifted particle takes
+    // the shear's velocity at its new place, u_x += S dr_y (the GC gradient is exact for a
+    // linear field); with "carried" it keeps its own, bit for bit.
+    const Real shear = 2.0;  // 1/s
+    for (const ShiftingVelocity mode : {ShiftingVelocity::Taylor, ShiftingVelocity::Carried}) {
+        testing::StageSetup setup = FilledBox(false, true);
+        setup.settings.scheme.shiftingVelocity = mode;
+        ParticleArrays& p = setup.p;
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid) continue;
+            const Vec2 x = p.x[i];
+            p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
+        }
+        for (std::size_t i = 0; i < p.Size(); ++i) p.u[i] = Vec2(shear * p.x[i].y(), 0);
+        setup.Rebuild();
+        const ParticleArrays before = p;
+        Stabilisation st;
+        st.Shift(setup.Context(), p, 1e-2);
+        Real moved = 0, worst = 0;
+        int interior = 0;
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid) continue;
+            moved = std::max(moved, (p.x[i] - before.x[i]).norm());
+            if (mode == ShiftingVelocity::Carried) {
+                EXPECT_EQ(p.u[i], before.u[i]);
+                continue;
+            }
+            // Away from the walls, where the GC gradient sees a full neighbourhood.
+            const Vec2 x = before.x[i];
+            if (std::min({x.x(), x.y(), 0.2 - x.x(), 0.2 - x.y()}) < 4 * kD0) continue;
+            ++interior;
+            worst = std::max(worst, (p.u[i] - Vec2(shear * p.x[i].y(), 0)).norm());
+        }
+        EXPECT_GT(moved, 1e-3 * kD0);  // the particles were shifted
+        if (mode == ShiftingVelocity::Taylor) {
+            EXPECT_GT(interior, 0);
+            EXPECT_LT(worst, 1e-9) << "u at the new position, m/s";
+        }
+    }
+}
+
 TEST(Stabilisation, ShiftingKeepsParticlesOnTheirSideOfASharpInterface) {
     // Heavy water (C such that rho = 1300) below y = 0.1, light above; a particle just below
     // the interface pushed towards a neighbour: with "tangential" its shift keeps to the

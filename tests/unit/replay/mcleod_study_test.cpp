@@ -359,5 +359,27 @@ TEST(Report, ComparesResolvedSettingsWithPathsRelativeToIt) {
         EXPECT_FALSE(Contains(e.path().filename().string(), "resolved")) << e.path();
 }
 
+TEST(Report, HeadLostWhereTheFrontVanishes) {
+    // A current whose last turbid particle near the bed settles out beyond the toe leaves no
+    // front at all rather than one that falls back upslope: its head is lost where the front
+    // vanishes (a slope of 30 degrees in the McLeod geometry did that at t_f = 8.1 s, and the
+    // report said "—", as for a head never lost).
+    replaytest::TempDir dir;
+    const fs::path casePath = dir / "dam.toml";
+    replaytest::WriteFile(casePath, replaytest::SmallDamBreakToml());
+    const fs::path run = dir / "model_1", report = dir / "report";
+    replaytest::Command c =
+        replaytest::RunNigori({"run", casePath.string(), "-o", run.string(), "--until", "0.02",
+                               "--set", "sediment.model=model_1", "-q"},
+                              dir / "log");
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    replaytest::WriteFile(run / "front.csv",
+                          "time,t_f,x_front\n0,0,0\n0.5,0.5,0.3\n1,1,0.6\n1.5,1.5,\n2,2,\n");
+    c = replaytest::RunNigori({"report", run.string(), "-o", report.string()}, dir / "log");
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    const std::string md = ReadFile(report / "report.md");
+    EXPECT_TRUE(Contains(md, "| 1.5 (no front left) |")) << md;
+}
+
 }  // namespace
 }  // namespace nigori
