@@ -289,13 +289,20 @@ enum class ShiftingSpeed {
 
 /// What shifting does to the velocity u.
 enum class ShiftingVelocity {
-    /// u_i += (dr_i . grad) u_i with the GC gradient: the velocity at the new position to first
-    /// order (the default). The stratified shear layer at 5 mm carries 85-103 of 3600 particles
-    /// across its interface with it (docs/research/b8-lock-exchange).
+    /// u_i += (dr_i . grad) u_i with the GC gradient (the velocity at the new position to first
+    /// order) wherever the fluid is of one density, near the free surface (the zone of
+    /// shifting's tangential rule) and within a kernel support of a wall; where the density
+    /// varies in the interior (|grad rho| h > shifting_interface_threshold rho0) the particle
+    /// carries its u as it carries its C. The default: the stratified shear layer at 5 mm then
+    /// carries none of its 3600 particles across the interface (85-103 with Taylor), while the
+    /// lock's fronts, the dam break and the Taylor-Green vortices are as with Taylor (uniform
+    /// density gives the same bits). docs/research/b8-lock-exchange.
+    InterfacesCarried,
+    /// The Taylor correction everywhere (the default before 2026-12-25).
     Taylor,
-    /// u moves with the particle: none across that shear layer, but the dam-break surge runs
-    /// 20 % ahead of the experiments and 8 % ahead of itself at half the step, and the 1 cm
-    /// lock is slower (Fr 0.434). A study option.
+    /// u moves with the particle everywhere: the dam-break surge then runs 20 % ahead of the
+    /// experiments and 8 % ahead of itself at half the step, the 1 cm lock slows (Fr 0.434)
+    /// and the 100 x 100 Taylor-Green decay misses its 2 %. A study option.
     Carried
 };
 
@@ -355,7 +362,8 @@ struct SchemeSettings {
     /// 1; case key scheme.shifting_interface_threshold: |grad rho| h / rho0 from which an
     /// interface counts as sharp.
     Real shiftingInterfaceThreshold = 1e-4;
-    ShiftingVelocity shiftingVelocity = ShiftingVelocity::Taylor;  ///< scheme.shifting_velocity
+    /// Case key scheme.shifting_velocity.
+    ShiftingVelocity shiftingVelocity = ShiftingVelocity::InterfacesCarried;
     /// Case key scheme.shifting_concentration: Taylor-correct C along the shift (total kept
     /// exact) or let the particle carry its C.
     ShiftingConcentration shiftingConcentration = ShiftingConcentration::Carried;

@@ -141,6 +141,24 @@ bool UniformOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
     return true;
 }
 
+/// Whether fluid particle i sits where the density varies (|grad rho| h > sharp, the plain
+/// SPH gradient over fluid neighbours) and no wall particle lies within a kernel support.
+template <class Fluid>
+bool InteriorInterface(const StageContext& ctx, const ParticleArrays& p, std::size_t i,
+                       const Fluid& fluid, Real detLimit, Real sharp) {
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const Real re = ctx.kernel.Support();
+    for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+        const std::int32_t j = list[k];
+        if (IsWallType(p.type[j]) && ctx.Sep(p.x[j], p.x[i]).norm() < re) return false;
+    }
+    const Real v0 = ctx.d0 * ctx.d0;
+    const Vec2 gr = GradientAt(ctx.kernel, v0, grid.View(p.x), p.rho.data(), i,
+                               list + grid.Begin(i), list + grid.End(i), fluid, false, detLimit);
+    return gr.norm() * ctx.kernel.H() > sharp;
+}
+
 /// Whether f is zero at every fluid particle.
 bool ZeroOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
     for (std::size_t i = 0; i < p.Size(); ++i)
@@ -177,7 +195,11 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     for (std::size_t k = 0; k < K && !anyC; ++k) anyC = !ZeroOverFluid(p, p.cClass[k]);
     const bool taylorC = scheme.shiftingConcentration == ShiftingConcentration::Taylor && anyC;
     const bool fixedSurface = scheme.shiftingSurface == ShiftingSurface::Fixed;
-    const bool taylorU = scheme.shiftingVelocity == ShiftingVelocity::Taylor;
+    const bool taylorU = scheme.shiftingVelocity != ShiftingVelocity::Carried;
+    // ShiftingVelocity::InterfacesCarried: where the density varies (never in a fluid of one
+    // density, which then keeps the Taylor correction's bits).
+    const bool carryAtInterfaces = scheme.shiftingVelocity == ShiftingVelocity::InterfacesCarried &&
+                                   !UniformOverFluid(p, p.rho);
     const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
     const std::vector<std::uint8_t>& near = zone;
@@ -262,7 +284,10 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
             }
         }
         dr[i] = d;
-        if (taylorU) du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
+        if (taylorU && !(carryAtInterfaces && !nearSurface &&
+                         InteriorInterface(ctx, p, i, fluid, detLimit, sharp))) {
+            du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
+        }
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
             const auto taylor = [&](const std::vector<Real>& c) {

@@ -135,10 +135,15 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                           NIGORI_FIELD(c.sim.scheme.shiftingInterfaceThreshold)));
     keys.push_back(Choice<ShiftingVelocity>(
         "scheme.shifting_velocity",
-        "what shifting does to u: taylor (u_i += (dr_i . grad) u_i, the GC gradient) or carried "
-        "(u moves with the particle; a study option: it keeps a stable sheared interface's "
-        "particles on their side but runs the dam-break surge ahead)",
-        {{"taylor", ShiftingVelocity::Taylor}, {"carried", ShiftingVelocity::Carried}},
+        "what shifting does to u: interfaces_carried (u_i += (dr_i . grad) u_i with the GC "
+        "gradient, except where the density varies in the interior, |grad rho| h > "
+        "shifting_interface_threshold rho0 away from the free surface and the walls, where u is "
+        "carried as C is: a stable sheared interface keeps its particles on their side), "
+        "taylor (the correction everywhere; the default before 2026-12-25) or carried (u moves "
+        "with the particle everywhere; a study option: it runs the dam-break surge ahead)",
+        {{"interfaces_carried", ShiftingVelocity::InterfacesCarried},
+         {"taylor", ShiftingVelocity::Taylor},
+         {"carried", ShiftingVelocity::Carried}},
         NIGORI_FIELD(c.sim.scheme.shiftingVelocity)));
     keys.push_back(Choice<ShiftingConcentration>(
         "scheme.shifting_concentration",

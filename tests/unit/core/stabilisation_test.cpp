@@ -314,6 +314,51 @@ TEST(Stabilisation, ShiftingVelocityTaylorOrCarried) {
     }
 }
 
+TEST(Stabilisation, ShiftingCarriesVelocityAcrossInteriorInterfacesByDefault) {
+    // The same sheared, disordered box, heavy water (1 %) below y = 0.1 m: by default
+    // (interfaces_carried) a shifted particle at the interior interface keeps its u, one in
+    // water of one density takes the shear's u at its new place; "taylor" corrects both.
+    const Real shear = 2.0;  // 1/s
+    for (const ShiftingVelocity mode :
+         {ShiftingVelocity::InterfacesCarried, ShiftingVelocity::Taylor}) {
+        testing::StageSetup setup = FilledBox(false, true);
+        EXPECT_EQ(setup.settings.scheme.shiftingVelocity, ShiftingVelocity::InterfacesCarried);
+        setup.settings.scheme.shiftingVelocity = mode;
+        ParticleArrays& p = setup.p;
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid) continue;
+            const Vec2 x = p.x[i];
+            p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
+            p.rho[i] = x.y() < 0.1 ? 1010 : 1000;
+        }
+        for (std::size_t i = 0; i < p.Size(); ++i) p.u[i] = Vec2(shear * p.x[i].y(), 0);
+        setup.Rebuild();
+        const ParticleArrays before = p;
+        Stabilisation st;
+        st.Shift(setup.Context(), p, 1e-2);
+        const Real re = setup.Context().kernel.Support();
+        int atInterface = 0, away = 0;
+        for (std::size_t i = 0; i < p.Size(); ++i) {
+            if (p.Type(i) != ParticleType::Fluid || p.x[i] == before.x[i]) continue;
+            const Vec2 x = before.x[i];
+            if (std::min({x.x(), x.y(), 0.2 - x.x(), 0.2 - x.y()}) < 4 * kD0) continue;
+            const Vec2 taylor(shear * p.x[i].y(), 0);
+            if (std::abs(x.y() - 0.1) < kD0) {
+                ++atInterface;
+                if (mode == ShiftingVelocity::InterfacesCarried)
+                    EXPECT_EQ(p.u[i], before.u[i]) << "y " << x.y();
+                else
+                    EXPECT_LT((p.u[i] - taylor).norm(), 1e-9) << "y " << x.y();
+            } else if (std::abs(x.y() - 0.1) > 2 * re) {
+                ++away;
+                EXPECT_LT((p.u[i] - taylor).norm(), 1e-9) << "y " << x.y();
+            }
+        }
+        EXPECT_GT(atInterface, 0);
+        EXPECT_GT(away, 0);
+    }
+}
+
 TEST(Stabilisation, ShiftingKeepsParticlesOnTheirSideOfASharpInterface) {
     // Heavy water (C such that rho = 1300) below y = 0.1, light above; a particle just below
     // the interface pushed towards a neighbour: with "tangential" its shift keeps to the
