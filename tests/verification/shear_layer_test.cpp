@@ -2,7 +2,8 @@
 // density slide past each other at -+0.035 m/s for 10 s. Every gradient Richardson number is
 // above 0.8, so the flow is linearly stable (Miles-Howard): particles carried across the mean
 // interface and a thickening interface are the numerics' own mixing. At 1 cm with the
-// defaults: 2 of 900 particles (0.22 %) across, the thickness 40.00 -> 40.23 mm; with
+// defaults: 0 of 900 particles across, the thickness 40.00 -> 40.00 mm (2 of 900 and 40.23 mm
+// with the Taylor correction of u everywhere, scheme.shifting_velocity = "taylor"); with
 // scheme.shifting = false (nigori run cases/shear_layer.toml --set scheme.shifting=false):
 // 17 (1.9 %) across. 5 mm: ShearLayerSlow.
 #include "tests/support/shear_layer.h"

@@ -234,6 +234,29 @@ TEST(Stabilisation, NearSurfaceRings) {
     }
 }
 
+/// Moves each fluid particle by a deterministic disorder of a fifth of d0.
+void Disorder(ParticleArrays& p) {
+    for (std::size_t i = 0; i < p.Size(); ++i) {
+        if (p.Type(i) != ParticleType::Fluid) continue;
+        const Vec2 x = p.x[i];
+        p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
+    }
+}
+
+/// The disordered box in a simple shear u = (shear y, 0), heavy water (1 %) below y = 0.1 m
+/// if layered, with scheme.shifting_velocity = mode.
+testing::StageSetup ShearedBox(ShiftingVelocity mode, Real shear, bool layered) {
+    testing::StageSetup setup = FilledBox(false, true);
+    setup.settings.scheme.shiftingVelocity = mode;
+    ParticleArrays& p = setup.p;
+    for (std::size_t i = 0; i < p.Size(); ++i)
+        if (layered && p.Type(i) == ParticleType::Fluid) p.rho[i] = p.x[i].y() < 0.1 ? 1010 : 1000;
+    Disorder(p);
+    for (std::size_t i = 0; i < p.Size(); ++i) p.u[i] = Vec2(shear * p.x[i].y(), 0);
+    setup.Rebuild();
+    return setup;
+}
+
 /// A disordered box with C = c(x, y) smooth; returns the box after one Shift.
 testing::StageSetup ShiftedSmoothC(ShiftingConcentration mode, Real& before, Real& after,
                                    Real& moved) {
@@ -244,9 +267,8 @@ testing::StageSetup ShiftedSmoothC(ShiftingConcentration mode, Real& before, Rea
         if (p.Type(i) != ParticleType::Fluid) continue;
         const Vec2 x = p.x[i];
         p.c[i] = 0.01 + 0.005 * std::sin(20 * x.x()) * std::cos(15 * x.y());
-        // A deterministic disorder of a fifth of d0.
-        p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
     }
+    Disorder(p);
     setup.Rebuild();
     before = after = moved = 0;
     std::vector<Real> c0 = p.c;
@@ -278,16 +300,8 @@ TEST(Stabilisation, ShiftingVelocityTaylorOrCarried) {
     // linear field); with "carried" it keeps its own, bit for bit.
     const Real shear = 2.0;  // 1/s
     for (const ShiftingVelocity mode : {ShiftingVelocity::Taylor, ShiftingVelocity::Carried}) {
-        testing::StageSetup setup = FilledBox(false, true);
-        setup.settings.scheme.shiftingVelocity = mode;
+        testing::StageSetup setup = ShearedBox(mode, shear, false);
         ParticleArrays& p = setup.p;
-        for (std::size_t i = 0; i < p.Size(); ++i) {
-            if (p.Type(i) != ParticleType::Fluid) continue;
-            const Vec2 x = p.x[i];
-            p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
-        }
-        for (std::size_t i = 0; i < p.Size(); ++i) p.u[i] = Vec2(shear * p.x[i].y(), 0);
-        setup.Rebuild();
         const ParticleArrays before = p;
         Stabilisation st;
         st.Shift(setup.Context(), p, 1e-2);
@@ -321,18 +335,9 @@ TEST(Stabilisation, ShiftingCarriesVelocityAcrossInteriorInterfacesByDefault) {
     const Real shear = 2.0;  // 1/s
     for (const ShiftingVelocity mode :
          {ShiftingVelocity::InterfacesCarried, ShiftingVelocity::Taylor}) {
-        testing::StageSetup setup = FilledBox(false, true);
-        EXPECT_EQ(setup.settings.scheme.shiftingVelocity, ShiftingVelocity::InterfacesCarried);
-        setup.settings.scheme.shiftingVelocity = mode;
+        EXPECT_EQ(SchemeSettings{}.shiftingVelocity, ShiftingVelocity::InterfacesCarried);
+        testing::StageSetup setup = ShearedBox(mode, shear, true);
         ParticleArrays& p = setup.p;
-        for (std::size_t i = 0; i < p.Size(); ++i) {
-            if (p.Type(i) != ParticleType::Fluid) continue;
-            const Vec2 x = p.x[i];
-            p.x[i] += 0.2 * kD0 * Vec2(std::sin(1e3 * x.y() + 3 * x.x()), std::cos(7e2 * x.x()));
-            p.rho[i] = x.y() < 0.1 ? 1010 : 1000;
-        }
-        for (std::size_t i = 0; i < p.Size(); ++i) p.u[i] = Vec2(shear * p.x[i].y(), 0);
-        setup.Rebuild();
         const ParticleArrays before = p;
         Stabilisation st;
         st.Shift(setup.Context(), p, 1e-2);
