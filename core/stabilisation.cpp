@@ -141,24 +141,6 @@ bool UniformOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
     return true;
 }
 
-/// Whether fluid particle i sits where the density varies (|grad rho| h > sharp, the plain
-/// SPH gradient over fluid neighbours) and no wall particle lies within a kernel support.
-template <class Fluid>
-bool InteriorInterface(const StageContext& ctx, const ParticleArrays& p, std::size_t i,
-                       const Fluid& fluid, Real detLimit, Real sharp) {
-    const NeighbourGrid& grid = ctx.grid;
-    const std::int32_t* list = grid.Data();
-    const Real re = ctx.kernel.Support();
-    for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
-        const std::int32_t j = list[k];
-        if (IsWallType(p.type[j]) && ctx.Sep(p.x[j], p.x[i]).norm() < re) return false;
-    }
-    const Real v0 = ctx.d0 * ctx.d0;
-    const Vec2 gr = GradientAt(ctx.kernel, v0, grid.View(p.x), p.rho.data(), i,
-                               list + grid.Begin(i), list + grid.End(i), fluid, false, detLimit);
-    return gr.norm() * ctx.kernel.H() > sharp;
-}
-
 /// Whether f is zero at every fluid particle.
 bool ZeroOverFluid(const ParticleArrays& p, const std::vector<Real>& f) {
     for (std::size_t i = 0; i < p.Size(); ++i)
@@ -186,8 +168,9 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     // exactly zero) or every concentration is zero (the Taylor correction is then exactly
     // zero), those neighbour walks are skipped: the same bits, a third of the stage's cost
     // in a flow of clear water.
+    const bool layered = !UniformOverFluid(p, p.rho);
     const bool interfaceTangential =
-        scheme.shiftingInterface == ShiftingInterface::Tangential && !UniformOverFluid(p, p.rho);
+        scheme.shiftingInterface == ShiftingInterface::Tangential && layered;
     const Real sharp = scheme.shiftingInterfaceThreshold * ctx.settings.fluid.rho0;
     const std::size_t K = p.Classes();  // grain-size classes: each C corrected on its own
     bool anyC = false;
@@ -198,8 +181,11 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     const bool taylorU = scheme.shiftingVelocity != ShiftingVelocity::Carried;
     // ShiftingVelocity::InterfacesCarried: where the density varies (never in a fluid of one
     // density, which then keeps the Taylor correction's bits).
-    const bool carryAtInterfaces = scheme.shiftingVelocity == ShiftingVelocity::InterfacesCarried &&
-                                   !UniformOverFluid(p, p.rho);
+    const bool carryAtInterfaces =
+        scheme.shiftingVelocity == ShiftingVelocity::InterfacesCarried && layered;
+    // The plain grad rho over fluid neighbours (both interface rules) and whether a wall
+    // particle lies within a kernel support (carryAtInterfaces), from the first walk.
+    const bool needRho = interfaceTangential || carryAtInterfaces;
     const Real drho = ctx.settings.sediment.rhoS - ctx.settings.fluid.rho0;
     NearSurface(ctx, p, 1, zone, zoneNext);
     const std::vector<std::uint8_t>& near = zone;
@@ -228,18 +214,33 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
     // velocity's neighbours, solved and inflow particles, are among the present ones).
     gradUx.resize(n);
     gradUy.resize(n);
+    if (needRho) {
+        gradRho.assign(n, Vec2::Zero());
+        wallNear.assign(n, 0);
+    }
+    const Real* rho = p.rho.data();
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
         VectorGradientSum gu;
+        Vec2 gr = Vec2::Zero();
+        bool wall = false;
         const ShiftingGradients g = ShiftingGradientAt(
             kernel, v0, d0, grid.View(x), i, list + grid.Begin(i), list + grid.End(i), present,
             [&](std::int32_t j, const Vec2& rji, Real r) {
                 if (use(j)) gu.Add(kernel, v0, u.data(), i, j, rji, r);
+                if (!needRho) return;
+                // GradientAt's plain sum, term for term (the same bits).
+                if (IsFluidType(type[j])) gr -= v0 * (rho[j] - rho[i]) * kernel.dWOverR(r) * rji;
+                wall = wall || IsWallType(type[j]);
             });
         gradShift[i] = g.tensile;
         gradC[i] = g.plain;
         std::tie(gradUx[i], gradUy[i]) = gu.Result(true, detLimit);
+        if (needRho) {
+            gradRho[i] = gr;
+            wallNear[i] = wall;
+        }
     }
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
@@ -271,23 +272,18 @@ void Stabilisation::Shift(const StageContext& ctx, ParticleArrays& p, Real dt) {
         }
         if (d.isZero(0)) continue;
         const auto fluid = [&](std::int32_t j) { return IsFluidType(type[j]); };
-        if (interfaceTangential) {
+        const bool sharpHere = needRho && gradRho[i].norm() * kernel.H() > sharp;
+        if (interfaceTangential && sharpHere) {
             // A sharp density interface keeps its particles on their side, as a free surface
             // does: no shift along grad rho (density_currents.md §4).
-            const Vec2 gr =
-                GradientAt(kernel, v0, grid.View(x), p.rho.data(), i, list + grid.Begin(i),
-                           list + grid.End(i), fluid, false, detLimit);
-            const Real grn = gr.norm();
-            if (grn * kernel.H() > sharp) {
-                const Vec2 e = gr / grn;
-                d -= d.dot(e) * e;
-            }
+            const Vec2 e = gradRho[i].normalized();
+            d -= d.dot(e) * e;
         }
         dr[i] = d;
-        if (taylorU && !(carryAtInterfaces && !nearSurface &&
-                         InteriorInterface(ctx, p, i, fluid, detLimit, sharp))) {
-            du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
-        }
+        // With interfaces_carried, where the density varies away from the free surface and
+        // the walls the particle carries its u, as it carries its C.
+        const bool carried = carryAtInterfaces && sharpHere && !nearSurface && !wallNear[i];
+        if (taylorU && !carried) du[i] = Vec2(gradUx[i].dot(d), gradUy[i].dot(d));
         if (taylorC) {
             // C at the new position to first order, kept within the neighbourhood's range.
             const auto taylor = [&](const std::vector<Real>& c) {

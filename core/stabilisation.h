@@ -52,6 +52,8 @@ class Stabilisation {
     std::vector<Vec2> du;                      ///< m/s, velocity change (DS, shifting)
     std::vector<Vec2> gradShift, gradC, dr;    ///< shifting: tensile and plain grad C, 1/m; m
     std::vector<Vec2> gradUx, gradUy;          ///< shifting: GC gradients of u_x, u_y, 1/s
+    std::vector<Vec2> gradRho;                 ///< shifting: plain grad rho, kg/m^4
+    std::vector<std::uint8_t> wallNear;        ///< shifting: a wall particle within r_e
     std::vector<Real> dc;                      ///< 1, shifting's correction of C
     std::vector<std::vector<Real>> dcClass;    ///< 1, the same per grain-size class
     std::vector<std::uint8_t> zone, zoneNext;  ///< near-surface marks

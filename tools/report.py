@@ -110,9 +110,8 @@ class Run:
         self.t_ref = passed[0]["time"] - passed[0]["t_f"] if passed else None
         # Rows without a front: no current any more (it has deposited or thinned out).
         with_front = [r for r in passed if r["x_front"] is not None]
-        # The first such row after the last front: where the front vanished altogether.
-        vanished = [r["t_f"] for r in passed
-                    if r["x_front"] is None and with_front and r["t_f"] > with_front[-1]["t_f"]]
+        # The first row after the last front: where the front vanished altogether.
+        after = [r["t_f"] for r in passed if with_front and r["t_f"] > with_front[-1]["t_f"]]
         passed = with_front
         self.tf = [r["t_f"] for r in passed]
         self.xf = [r["x_front"] for r in passed]
@@ -131,8 +130,8 @@ class Run:
             furthest = max(furthest, x)
         # No turbid water near the bed left at all: the head is lost where the front vanished
         # (it did not fall back first; fallback stays None).
-        if self.head_lost is None and vanished and furthest > least:
-            self.head_lost = vanished[0]
+        if self.head_lost is None and after and furthest > least:
+            self.head_lost = after[0]
 
     def front_at(self, tf):
         return interpolate(self.tf, self.xf, tf)
