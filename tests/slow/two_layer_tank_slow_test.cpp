@@ -1,0 +1,69 @@
+// Issue 14's two-layer tank at rest: a heavy layer under light water, each 0.25 m deep, the
+// jump one spacing sharp (1 cm), flat, for ten buoyancy periods 2 pi sqrt(H / g') (H = 0.5 m,
+// g' = g (rho_heavy - rho_light) / rho_mean). max|u| must stay below 0.01 sqrt(g' H) and fall:
+// the largest speed of the second half no larger than that of the first.
+//
+// Measured with the defaults (2026-12-25): the 1 % tank passes its one-period check in the
+// default suite (Hydrostatic.SharpOnePercentLayerStaysAtRest, 3e-5 ... 9e-5 m/s). The 30 % tank
+// does not: max|u| 3.5e-4 m/s at 1 s, 5.8e-3 at 10 s, 1.8e-2 at 14 s (bound 1.13e-2), the same
+// without side walls (periodic along x) and with half the time step, and at 5 mm. The motion is
+// a particle-scale oscillation of the rows beside the jump (their rms u and v 1e-2 m/s by 20 s,
+// their row means a tenth of that; no heavy particle ever rises above the jump):
+// docs/research/b8-lock-exchange, ninth stop.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "core/simulation.h"
+#include "tests/support/test_cases.h"
+
+namespace nigori {
+namespace {
+
+/// Runs the tank with the heavy layer at rhoHeavy for ten buoyancy periods and checks the
+/// bound and the fall, sampling max|u| over the fluid every 0.5 s.
+void ExpectTankAtRest(Real rhoHeavy) {
+    const Real d0 = 0.01, H = 0.5, rhoLight = 1000;
+    SimulationSettings s = testing::Hydrostatic(d0, H);
+    s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), rhoHeavy},
+                     {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), rhoLight}};
+    const Real gPrime = 9.81 * (rhoHeavy - rhoLight) / (0.5 * (rhoHeavy + rhoLight));
+    const Real period = 2 * 3.14159265358979 * std::sqrt(H / gPrime);
+    const Real tEnd = 10 * period, bound = 0.01 * std::sqrt(gPrime * H);
+    Simulation sim(s);
+    std::vector<Real> speeds;
+    for (Real next = 0.5; next <= tEnd + 1e-9; next += 0.5) {
+        while (sim.Time() < next - 1e-9) {
+            const StepStatus st = sim.Step();
+            ASSERT_EQ(st & NonFinite, 0u) << "t = " << sim.Time() << " s";
+        }
+        Real umax = 0;
+        const auto& p = sim.Particles();
+        for (std::size_t i = 0; i < p.Size(); ++i)
+            if (p.Type(i) == ParticleType::Fluid) umax = std::max(umax, p.u[i].norm());
+        speeds.push_back(umax);
+    }
+    ASSERT_GE(speeds.size(), 4u);
+    Real firstHalf = 0, secondHalf = 0, worst = 0, worstAt = 0;
+    for (std::size_t k = 0; k < speeds.size(); ++k) {
+        Real& half = 2 * k < speeds.size() ? firstHalf : secondHalf;
+        half = std::max(half, speeds[k]);
+        if (speeds[k] > worst) worst = speeds[k], worstAt = 0.5 * static_cast<Real>(k + 1);
+    }
+    std::printf(
+        "two-layer tank %.0f / %.0f kg/m^3, ten periods (%.1f s): max|u| %.2e m/s over the "
+        "first half, %.2e over the second, largest %.2e at %.1f s (bound %.2e)\n",
+        rhoHeavy, rhoLight, tEnd, firstHalf, secondHalf, worst, worstAt, bound);
+    EXPECT_LT(worst, bound) << "at t = " << worstAt << " s";
+    EXPECT_LE(secondHalf, firstHalf);
+}
+
+TEST(TwoLayerTankSlow, OnePercentRestsForTenBuoyancyPeriods) { ExpectTankAtRest(1010); }
+
+TEST(TwoLayerTankSlow, ThirtyPercentRestsForTenBuoyancyPeriods) { ExpectTankAtRest(1300); }
+
+}  // namespace
+}  // namespace nigori
