@@ -3,12 +3,14 @@
 // g' = g (rho_heavy - rho_light) / rho_mean). max|u| must stay below 0.01 sqrt(g' H) and fall:
 // the largest speed of the second half no larger than that of the first.
 //
-// Measured with the defaults (2026-12-25): the 1 % tank passes its one-period check in the
-// default suite (Hydrostatic.SharpOnePercentLayerStaysAtRest, 3e-5 ... 9e-5 m/s). The 30 % tank
-// does not: max|u| 3.5e-4 m/s at 1 s, 5.8e-3 at 10 s, 1.8e-2 at 14 s (bound 1.13e-2), the same
-// without side walls (periodic along x) and with half the time step, and at 5 mm. The motion is
-// a particle-scale oscillation of the rows beside the jump (their rms u and v 1e-2 m/s by 20 s,
-// their row means a tenth of that; no heavy particle ever rises above the jump):
+// Measured with the defaults (2026-12-25; both fail). 1 %: max|u| 1.0e-3 m/s over the first
+// half (the default suite's one-period check, Hydrostatic.SharpOnePercentLayerStaysAtRest,
+// passes), 6.0e-2 at 112 s (bound 2.2e-3). 30 %: 2.1e-2 over the first half, 7.8e-2 at 25.5 s
+// (bound 1.13e-2). A tank of one density stays below 3.4e-5 m/s for the same 142 s. The motion
+// is a particle-scale oscillation of the rows beside the jump (their rms u and v 1e-2 m/s, their
+// row means a tenth of that; no heavy particle rises above the jump) that grows by e every
+// 10.6 s at 1 % and 2 s at 30 % (the ratio is sqrt(30): a rate of about 0.03 sqrt(g' / d0)).
+// The same without side walls (periodic along x), with half the time step and at 5 mm:
 // docs/research/b8-lock-exchange, ninth stop.
 #include <gtest/gtest.h>
 
