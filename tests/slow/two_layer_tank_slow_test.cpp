@@ -10,8 +10,10 @@
 // is a particle-scale oscillation of the rows beside the jump (their rms u and v 1e-2 m/s, their
 // row means a tenth of that; no heavy particle rises above the jump) that grows by e every
 // 10.6 s at 1 % and 2 s at 30 % (the ratio is sqrt(30): a rate of about 0.03 sqrt(g' / d0)).
-// The same without side walls (periodic along x), with half the time step and at 5 mm:
-// docs/research/b8-lock-exchange, ninth stop.
+// The same without side walls (periodic along x), with half the time step and at 5 mm. The
+// cause: across the jump the discrete forces are not conservative (a stiffness probe finds the
+// couplings of a pair across a 30 % jump 13-37 % antisymmetric, against 0.05 % in water of one
+// density): docs/research/b8-lock-exchange, ninth stop.
 #include <gtest/gtest.h>
 
 #include <algorithm>
