@@ -30,6 +30,8 @@ static Vec2 Acc(Real xi, Real yi, Real xj, Real yj, int dir, Real e, Real dt, Re
     s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), heavyRho},
                      {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), 1000.0}};
     s.time.maxDt = dt;
+    if (std::getenv("NOSHIFT")) s.scheme.shifting = false;                 // shifting off
+    if (std::getenv("MEANRHO")) s.scheme.pairDensity = PairDensity::Mean;  // the mean pair rho
     s.time.minDt = dt * 1e-3;
     Simulation sim(s);
     auto& p = sim.Particles();
