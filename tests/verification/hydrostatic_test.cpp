@@ -198,6 +198,74 @@ TEST(Hydrostatic, SharpOnePercentLayerStaysAtRest) {
     EXPECT_LE(secondHalf, firstHalf);
 }
 
+/// m_i da_i / dx_j of a pair of particles of the layered tank (heavy 0.25 m under light water),
+/// by finite differences over one step of 1e-4 s from the lattice: the fluid particle nearest
+/// (xi, yi) is read, the one nearest (xj, yj) moved by 1e-6 m along x and along y.
+Mat2 Coupling(Real rhoHeavy, const Vec2& at, const Vec2& from) {
+    const Real e = 1e-6, dt = 1e-4;
+    const auto acceleration = [&](int dir, Real* mass) {
+        SimulationSettings s = testing::Hydrostatic(0.01, 0.5);
+        s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), rhoHeavy},
+                         {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), 1000.0}};
+        s.time.maxDt = dt;
+        Simulation sim(s);
+        auto& p = sim.Particles();
+        const auto nearest = [&](const Vec2& x) {
+            std::size_t k = 0;
+            Real best = 1e9;
+            for (std::size_t i = 0; i < p.Size(); ++i)
+                if (p.Type(i) == ParticleType::Fluid && (p.x[i] - x).norm() < best)
+                    best = (p.x[i] - x).norm(), k = i;
+            return k;
+        };
+        const std::int32_t id = p.id[nearest(at)];
+        if (dir >= 0) p.x[nearest(from)][dir] += e;
+        sim.Step();
+        const auto& q = sim.Particles();
+        for (std::size_t k = 0; k < q.Size(); ++k)
+            if (q.id[k] == id) {
+                if (mass) *mass = q.rho[k] * 0.01 * 0.01;
+                return Vec2(q.u[k] / sim.Time());
+            }
+        ADD_FAILURE() << "particle lost";
+        return Vec2(Vec2::Zero());
+    };
+    Real m = 0;
+    const Vec2 base = acceleration(-1, &m);
+    Mat2 k;
+    for (int b = 0; b < 2; ++b) k.col(b) = m * (acceleration(b, nullptr) - base) / e;
+    return k;
+}
+
+/// The antisymmetric part of a pair's coupling, |K_ij - K_ji^T| / |K_ij + K_ji^T|: zero where
+/// the forces derive from an energy.
+Real Asymmetry(Real rhoHeavy, const Vec2& xi, const Vec2& xj) {
+    const Mat2 kij = Coupling(rhoHeavy, xi, xj), kji = Coupling(rhoHeavy, xj, xi);
+    return (kij - kji.transpose()).norm() / (kij + kji.transpose()).norm();
+}
+
+/// In water of one density the projection's forces derive from an energy: a pair's couplings
+/// are symmetric (measured 0.05 % for a vertical and a diagonal pair, on either side of the
+/// jump), so an oscillation of the particles can neither grow nor decay through them. Across
+/// the jump they are not (printed; 36.7 % for the vertical pair of a 30 % jump, 1.3 % at 1 %):
+/// the pair density's factor rho_i / rho_ij, which balances the hydrostatic pressure there, has
+/// no counterpart in the PPE's source, and the interface rows' oscillation grows
+/// (TwoLayerTankSlow; docs/research/b8-lock-exchange, ninth stop).
+TEST(Hydrostatic, ForcesInWaterOfOneDensityDeriveFromAnEnergy) {
+    const Vec2 light(0.255, 0.355), lightAbove(0.255, 0.365), lightDiagonal(0.265, 0.365);
+    const Vec2 heavy(0.255, 0.145), heavyDiagonal(0.265, 0.155);
+    const Real a = Asymmetry(1300, light, lightAbove), b = Asymmetry(1300, light, lightDiagonal);
+    const Real c = Asymmetry(1300, heavy, heavyDiagonal);
+    const Real across = Asymmetry(1300, Vec2(0.255, 0.245), Vec2(0.255, 0.255));
+    std::printf(
+        "couplings' antisymmetric part: light pairs %.3f %% / %.3f %%, heavy pair %.3f %%; "
+        "across the 30 %% jump %.1f %%\n",
+        100 * a, 100 * b, 100 * c, 100 * across);
+    EXPECT_LT(a, 0.005);
+    EXPECT_LT(b, 0.005);
+    EXPECT_LT(c, 0.005);
+}
+
 TEST(Hydrostatic, StratifiedPressureFollowsLayeredRhoGH) {
     // Heavy layer (1300 kg/m^3) under light water (1000 kg/m^3), each 0.25 m.
     const Real d0 = 0.01, H = 0.5;
