@@ -244,14 +244,15 @@ Real Asymmetry(Real rhoHeavy, const Vec2& xi, const Vec2& xj) {
     return (kij - kji.transpose()).norm() / (kij + kji.transpose()).norm();
 }
 
-/// In water of one density the projection's forces derive from an energy: a pair's couplings
-/// are symmetric (measured 0.05 % for a vertical and a diagonal pair, on either side of the
-/// jump), so an oscillation of the particles can neither grow nor decay through them. Across
-/// the jump they are not (printed; 36.7 % for the vertical pair of a 30 % jump, 1.3 % at 1 %):
-/// the pair density's factor rho_i / rho_ij, which balances the hydrostatic pressure there, has
-/// no counterpart in the PPE's source, and the interface rows' oscillation grows
-/// (TwoLayerTankSlow; docs/research/b8-lock-exchange, ninth stop).
-TEST(Hydrostatic, ForcesInWaterOfOneDensityDeriveFromAnEnergy) {
+/// In water of one density the projection's forces nearly derive from an energy: a pair's
+/// couplings are symmetric to 0.05 % (a vertical and a diagonal pair, on either side of the
+/// jump; the symmetric part is mostly the density relaxation's, the antisymmetric part 2e5
+/// N/m^2). Across the jump they are not (printed; 36.7 % for the vertical pair of a 30 % jump,
+/// an antisymmetric part of 1.7e8 N/m^2, 1.3 % at 1 %): the pair density's factor
+/// rho_i / rho_ij, which balances the hydrostatic pressure there, has no counterpart in the
+/// PPE's source, and the interface rows' oscillation grows (TwoLayerTankSlow;
+/// docs/research/b8-lock-exchange, ninth stop).
+TEST(Hydrostatic, PairCouplingsAreSymmetricInWaterOfOneDensity) {
     const Vec2 light(0.255, 0.355), lightAbove(0.255, 0.365), lightDiagonal(0.265, 0.365);
     const Vec2 heavy(0.255, 0.145), heavyDiagonal(0.265, 0.155);
     const Real a = Asymmetry(1300, light, lightAbove), b = Asymmetry(1300, light, lightDiagonal);
