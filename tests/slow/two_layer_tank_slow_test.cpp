@@ -21,48 +21,28 @@
 #include <cstdio>
 #include <vector>
 
-#include "core/simulation.h"
-#include "tests/support/test_cases.h"
+#include "tests/support/layered_tank.h"
 
 namespace nigori {
 namespace {
 
 /// Runs the tank with the heavy layer at rhoHeavy for ten buoyancy periods and checks the
-/// bound and the fall, sampling max|u| over the fluid every 0.5 s.
+/// bound and the fall.
 void ExpectTankAtRest(Real rhoHeavy) {
-    const Real d0 = 0.01, H = 0.5, rhoLight = 1000;
-    SimulationSettings s = testing::Hydrostatic(d0, H);
-    s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), rhoHeavy},
-                     {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), rhoLight}};
-    const Real gPrime = 9.81 * (rhoHeavy - rhoLight) / (0.5 * (rhoHeavy + rhoLight));
+    const Real H = 0.5, gPrime = testing::LayeredTankReducedGravity(rhoHeavy);
     const Real period = 2 * 3.14159265358979 * std::sqrt(H / gPrime);
     const Real tEnd = 10 * period, bound = 0.01 * std::sqrt(gPrime * H);
-    Simulation sim(s);
-    std::vector<Real> speeds;
-    for (Real next = 0.5; next <= tEnd + 1e-9; next += 0.5) {
-        while (sim.Time() < next - 1e-9) {
-            const StepStatus st = sim.Step();
-            ASSERT_EQ(st & NonFinite, 0u) << "t = " << sim.Time() << " s";
-        }
-        Real umax = 0;
-        const auto& p = sim.Particles();
-        for (std::size_t i = 0; i < p.Size(); ++i)
-            if (p.Type(i) == ParticleType::Fluid) umax = std::max(umax, p.u[i].norm());
-        speeds.push_back(umax);
-    }
+    const std::vector<Real> speeds = testing::LayeredTankSpeeds(rhoHeavy, tEnd);
     ASSERT_GE(speeds.size(), 4u);
-    Real firstHalf = 0, secondHalf = 0, worst = 0, worstAt = 0;
-    for (std::size_t k = 0; k < speeds.size(); ++k) {
-        Real& half = 2 * k < speeds.size() ? firstHalf : secondHalf;
-        half = std::max(half, speeds[k]);
-        if (speeds[k] > worst) worst = speeds[k], worstAt = 0.5 * static_cast<Real>(k + 1);
-    }
+    const auto worst = std::max_element(speeds.begin(), speeds.end());
+    const Real worstAt = 0.5 * static_cast<Real>(worst - speeds.begin() + 1);
+    const testing::HalvesMax h = testing::MaxOverHalves(speeds);
     std::printf(
-        "two-layer tank %.0f / %.0f kg/m^3, ten periods (%.1f s): max|u| %.2e m/s over the "
+        "two-layer tank %.0f / 1000 kg/m^3, ten periods (%.1f s): max|u| %.2e m/s over the "
         "first half, %.2e over the second, largest %.2e at %.1f s (bound %.2e)\n",
-        rhoHeavy, rhoLight, tEnd, firstHalf, secondHalf, worst, worstAt, bound);
-    EXPECT_LT(worst, bound) << "at t = " << worstAt << " s";
-    EXPECT_LE(secondHalf, firstHalf);
+        rhoHeavy, tEnd, h.first, h.second, *worst, worstAt, bound);
+    EXPECT_LT(*worst, bound) << "at t = " << worstAt << " s";
+    EXPECT_LE(h.second, h.first);
 }
 
 TEST(TwoLayerTankSlow, OnePercentRestsForTenBuoyancyPeriods) { ExpectTankAtRest(1010); }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/simulation.h"
+#include "tests/support/layered_tank.h"
 #include "tests/support/test_cases.h"
 
 namespace nigori {
@@ -149,29 +150,6 @@ TEST(Hydrostatic, AutomaticBetaFlagsOnlyTheTopRow) {
     EXPECT_GE(SurfaceCount(s), 2 * row);
 }
 
-/// Largest fluid speed (m/s) of a 1 % heavy layer under light water, each 0.25 m, the jump one
-/// spacing sharp (1 cm), sampled every 0.5 s up to tEnd.
-std::vector<Real> SharpLayerSpeeds(Real tEnd, PairDensity pair) {
-    SimulationSettings s = testing::Hydrostatic(0.01, 0.5);
-    s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), 1010.0},
-                     {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), 1000.0}};
-    s.scheme.pairDensity = pair;
-    Simulation sim(s);
-    std::vector<Real> speeds;
-    for (Real next = 0.5; next <= tEnd + 1e-9; next += 0.5) {
-        while (sim.Time() < next - 1e-9) {
-            const StepStatus st = sim.Step();
-            EXPECT_EQ(st & NonFinite, 0u);
-        }
-        Real umax = 0;
-        const auto& p = sim.Particles();
-        for (std::size_t i = 0; i < p.Size(); ++i)
-            if (p.Type(i) == ParticleType::Fluid) umax = std::max(umax, p.u[i].norm());
-        speeds.push_back(umax);
-    }
-    return speeds;
-}
-
 /// Issue 14: the layered tank at rest for one buoyancy period 2 pi sqrt(H / g') = 14.2 s
 /// (H = 0.5 m, g' = 0.0976 m/s^2). With scheme.pair_density = "path" every pair sees the
 /// density of the fluid between its particles, so the hydrostatic pressure balances gravity
@@ -180,22 +158,19 @@ std::vector<Real> SharpLayerSpeeds(Real tEnd, PairDensity pair) {
 /// pairs that span two rows, and the side walls start a motion that passes the bound near 6 s
 /// (3.3 mm/s) and keeps growing (1.1 cm/s at 12 s).
 TEST(Hydrostatic, SharpOnePercentLayerStaysAtRest) {
-    const Real gPrime = 9.81 * 10.0 / 1005.0, H = 0.5;
+    const Real gPrime = testing::LayeredTankReducedGravity(1010), H = 0.5;
     const Real period = 2 * 3.14159265358979 * std::sqrt(H / gPrime);
     const Real bound = 0.01 * std::sqrt(gPrime * H);
-    const std::vector<Real> speeds = SharpLayerSpeeds(period, PairDensity::Path);
+    const std::vector<Real> speeds = testing::LayeredTankSpeeds(1010, period);
     ASSERT_GE(speeds.size(), 4u);
-    Real firstHalf = 0, secondHalf = 0;
-    for (std::size_t k = 0; k < speeds.size(); ++k) {
+    for (std::size_t k = 0; k < speeds.size(); ++k)
         EXPECT_LT(speeds[k], bound) << "t = " << 0.5 * (k + 1) << " s";
-        Real& half = 2 * k < speeds.size() ? firstHalf : secondHalf;
-        half = std::max(half, speeds[k]);
-    }
+    const testing::HalvesMax h = testing::MaxOverHalves(speeds);
     std::printf(
         "sharp 1 %% layer: max|u| %.2e m/s over the first half period, %.2e over the "
         "second (bound %.2e)\n",
-        firstHalf, secondHalf, bound);
-    EXPECT_LE(secondHalf, firstHalf);
+        h.first, h.second, bound);
+    EXPECT_LE(h.second, h.first);
 }
 
 /// m_i da_i / dx_j of a pair of particles of the layered tank (heavy 0.25 m under light water),
