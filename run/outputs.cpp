@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "case/case_loader.h"
 #include "io/deposit_writer.h"
@@ -74,11 +75,18 @@ class DiagnosticsOutput final : public PeriodicOutput {
         : PeriodicOutput(run, run.c.output.diagnosticsEvery, mode) {
         const bool resume = mode == StartMode::Resume;
         if (resume) {
+            const bool existed = std::filesystem::exists(dir.Diagnostics());
             const std::size_t kept =
                 DiagnosticsWriter::KeepRowsUpTo(dir.Diagnostics().string(), run.sim.Time());
-            if (run.log)
+            if (run.log && (existed || run.sim.Time() <= 0)) {
                 run.log->info("diagnostics.csv: kept {} row(s) up to t = {} s, appending", kept,
                               run.sim.Time());
+            } else if (run.log) {
+                run.log->warn(
+                    "diagnostics.csv was missing: it starts anew at t = {} s (the rows before "
+                    "are lost)",
+                    run.sim.Time());
+            }
         }
         writer = std::make_unique<DiagnosticsWriter>(
             dir.Diagnostics().string(),

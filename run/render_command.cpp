@@ -58,15 +58,6 @@ double Closeness(const std::vector<SnapshotRef>& s) {
     return 0.5 * gaps[gaps.size() / 2] + 1e-12;
 }
 
-/// Decimals that tell the selected times apart (at least 1, default 2 for one time).
-int TimeDecimals(const std::vector<double>& times) {
-    double gap = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 1; k < times.size(); ++k)
-        if (times[k] != times[k - 1]) gap = std::min(gap, std::abs(times[k] - times[k - 1]));
-    if (!std::isfinite(gap)) return 2;
-    return std::clamp(static_cast<int>(std::ceil(-std::log10(gap) - 1e-9)), 1, 6);
-}
-
 int Fail(const std::string& message) {
     fmt::print(stderr, "error: {}\n", message);
     return 1;
@@ -292,6 +283,25 @@ void PrintTimingSummary(const std::string& wroteWhat, double seconds,
 }
 
 }  // namespace
+
+/// Decimals that tell the selected times apart and write each of them as it is (0.25, not
+/// 0.2, beside 1.25 and 2.75), at least 1 and at most 6; 2 for one time that needs no more.
+int TimeDecimals(const std::vector<double>& times) {
+    int exact = 1;
+    for (const double t : times) {
+        int d = 0;
+        const double tol = 1e-9 * std::max(1.0, std::abs(t));
+        while (d < 6 && std::abs(t - std::round(t * std::pow(10.0, d)) / std::pow(10.0, d)) > tol)
+            ++d;
+        exact = std::max(exact, d);
+    }
+    double gap = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < times.size(); ++k)
+        if (times[k] != times[k - 1]) gap = std::min(gap, std::abs(times[k] - times[k - 1]));
+    if (!std::isfinite(gap)) return std::clamp(std::max(2, exact), 1, 6);
+    const int apart = static_cast<int>(std::ceil(-std::log10(gap) - 1e-9));
+    return std::clamp(std::max(apart, exact), 1, 6);
+}
 
 std::vector<double> ParseNumberList(const std::string& text, const std::string& option,
                                     std::size_t count, const std::string& expected) {

@@ -32,6 +32,9 @@ std::vector<double> ParseNumberList(const std::string& text, const std::string& 
 render::ViewBox ParseView(const std::string& text);
 /// --range LO,HI (LO < HI). Throws std::invalid_argument.
 render::ValueRange ParseRange(const std::string& text);
+/// Decimals of the time labels of frames at these times (s): enough to tell them apart and to
+/// write each as it is (0.25 beside 1.25 and 2.75), from 1 to 6; 2 for one time.
+int TimeDecimals(const std::vector<double>& times);
 /// --size WxH. Throws std::invalid_argument.
 void ParseSize(const std::string& text, int& width, int& height);
 

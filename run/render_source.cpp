@@ -61,7 +61,14 @@ void ListCheckpoints(const fs::path& path, RenderSource& s) {
                 s.smoothingRatio = static_cast<double>(c.sim.particles.smoothingRatio);
                 haveCase = true;
             } catch (const std::exception& e) {
-                spdlog::warn("{}: {}", f.string(), e.what());
+                // A checkpoint whose header reads but whose body does not (a checksum
+                // mismatch) cannot be drawn either: an error for it alone, else skipped.
+                const std::string what = e.what();
+                const std::string msg =
+                    what.rfind(f.string(), 0) == 0 ? what : f.string() + ": " + what;
+                if (files.size() == 1) throw std::runtime_error(msg);
+                spdlog::warn("{}; skipped", msg);
+                s.snapshots.pop_back();
             }
         }
     }

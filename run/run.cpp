@@ -24,6 +24,7 @@
 #include "run/progress.h"
 #include "run/run_directory.h"
 #include "run/run_log.h"
+#include "run/schedule.h"
 #include "run/start.h"
 
 #ifndef NIGORI_VERSION
@@ -265,10 +266,14 @@ int DriveAndReport(Launch& l, const RunOptions& opt, const RunDirectory& dir, sp
              tStart, tEnd, setupSeconds);
     RunContext run(sim, c, &log);
     if (run.tol.Reached(tStart, tEnd) && l.mode != StartMode::Fresh) {
-        log.warn(
-            "the run is already at t = {} s, not before the end time {} s; pass --until T to "
-            "go on",
-            tStart, tEnd);
+        if (opt.until >= 0)
+            log.warn("the run is already at t = {} s, not before --until {} s: nothing to run",
+                     tStart, tEnd);
+        else
+            log.warn(
+                "the run is already at t = {} s, not before the end time {} s; pass --until T "
+                "to go on",
+                tStart, tEnd);
     } else if (tEnd < tStart) {
         log.warn("end time {} s is before the start time {} s", tEnd, tStart);
     }
@@ -378,9 +383,12 @@ Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir
             prepared.lineageWarning = fmt::format("{}; writing it anew", ErrorText(e));
         }
         // Without --until a resume continues the run it was: to its own --until (issue 15
-        // item 12); with one, that is the run's stop time from now on.
+        // item 12); with one, that is the run's stop time from now on, unless the run is
+        // already there (a resume that runs nothing changes nothing in the lineage).
+        const double now = static_cast<double>(l.start.sim->Time());
+        const Tolerance tol(l.start.c);
         if (opt.until >= 0) {
-            lineage.until = opt.until;
+            if (!tol.Reached(now, opt.until)) lineage.until = opt.until;
         } else if (lineage.until) {
             prepared.until = *lineage.until;
             prepared.untilNote = fmt::format(
@@ -388,12 +396,15 @@ Prepared Prepare(const Launch& l, const RunOptions& opt, const RunDirectory& dir
                 "to go elsewhere)",
                 *lineage.until);
         }
-        lineage.resumes.push_back({fs::path(l.from).filename().string(),
-                                   static_cast<double>(l.start.sim->Time()),
-                                   l.start.sim->StepCount(), UtcNow()});
-    } else {
-        WriteTextFile(dir.Resolved(), ResolvedToml(l.start.c));
+        const double stop =
+            prepared.until >= 0 ? prepared.until : static_cast<double>(l.start.c.sim.time.end);
+        if (!tol.Reached(now, stop))
+            lineage.resumes.push_back(
+                {fs::path(l.from).filename().string(), now, l.start.sim->StepCount(), UtcNow()});
     }
+    // A resume writes the resolved case only where it is missing (the run's own is kept).
+    if (l.mode != StartMode::Resume || !fs::exists(dir.Resolved()))
+        WriteTextFile(dir.Resolved(), ResolvedToml(l.start.c));
     WriteLineage(dir.Root().string(), lineage);
     return prepared;
 }

@@ -83,9 +83,15 @@ class StepSchedule {
           diagnostics(c.output.diagnosticsEvery, t, tol),
           frames(c.output.frameEvery, t, tol) {}
     const Tolerance& Tol() const { return tol; }
-    /// The next landing time, or tEnd if that comes first (s; infinite: none).
+    /// The next landing time, or tEnd if that comes first (s; infinite: none). A tEnd within
+    /// the tolerance of that output time is the output time, as the clock writes it (k * every:
+    /// 6 * 0.05 is 0.30000000000000004), so a run stopped there (--until 0.3) lands where the
+    /// uninterrupted run does and its resumption continues bit for bit.
     double Next(double tEnd) const {
-        return std::min({tEnd, fields.Next(), diagnostics.Next(), frames.Next()});
+        const double out = std::min({fields.Next(), diagnostics.Next(), frames.Next()});
+        if (std::isfinite(out) && std::isfinite(tEnd) && std::abs(tEnd - out) <= tol(out))
+            return out;
+        return std::min(tEnd, out);
     }
     /// After a step ending at t.
     void Advance(double t) {

@@ -103,8 +103,9 @@ OUT contains:
                        t = NNNNN * frame_every (redraw them with nigori render)
   .lock                the process writing OUT (pid, host, start); empty when none. A second
                        run, resume or branch on OUT while one is running is refused
-Field files and checkpoints of an earlier run in OUT are removed; other files in OUT are
-overwritten.
+An OUT that holds an earlier run is refused unless --overwrite is given; then the earlier
+run's field files and checkpoints are removed once the new run has written its first
+checkpoint, and its other files are overwritten.
 )";
 
 constexpr const char* RunFooterEnd =
@@ -150,9 +151,11 @@ constexpr const char* BranchFooter =
     R"HELP(Starts a new run in OUT2 from the state in CKPT, with the checkpoint's settings changed
 by --set. Physics and output settings can change (time.*, scheme.*, pressure.*, water.*,
 physics.*, output.*, probes, the sediment and turbulence models, ...). Settings that describe
-the state cannot: particles.*, domain.*, every key of [[fluid]] and [[wall]] (geometry,
-spacing, particle count); such a --set is refused with a message naming the key, and OUT2 is
-not created. With no --set the branch continues exactly as the parent run did.
+the state cannot: particles.*, domain.*, the shapes and initial values of [[fluid]], [[wall]]
+and [[inlet]] (wall[].slip may change), [slope_tank], sediment.rho_s and the grain-size
+classes (cases/README.md, "Settings that describe the state", lists every one); such a --set
+is refused with a message naming the key, and OUT2 is not created. With no --set the branch
+continues exactly as the parent run did.
 
 OUT2 must not exist or be empty. It is laid out like the OUT of nigori run (see nigori run
 --help): case.resolved.toml (the changed settings), run.log, diagnostics.csv and fields/ from

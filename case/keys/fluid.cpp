@@ -260,7 +260,19 @@ void FinishFluidBlocks(const Case& c, const KeyContext& ctx) {
         const FluidBlock& blk = c.sim.fluidBlocks[b];
         const double ni = std::floor((blk.upper.x() - blk.lower.x()) / d0 + 1e-6);
         const double nj = std::floor((blk.upper.y() - blk.lower.y()) / d0 + 1e-6);
-        if (!(ni >= 1 && nj >= 1) || ni * nj > 5e6) continue;  // sizes are checked elsewhere
+        const std::string where =
+            ValuePath("fluid", true, b, blk.polygon.empty() ? "box" : "polygon");
+        if (!(ni >= 1 && nj >= 1)) {
+            ctx.Fail(where,
+                     fmt::format("keeps no particle: it is {:.4g} m wide and {:.4g} m high, "
+                                 "less than one particle spacing (particles.spacing = "
+                                 "{:.4g} m) in {}; make it larger or the spacing smaller",
+                                 blk.upper.x() - blk.lower.x(), blk.upper.y() - blk.lower.y(), d0,
+                                 ni >= 1   ? "height"
+                                 : nj >= 1 ? "width"
+                                           : "both"));
+        }
+        if (ni * nj > 5e6) continue;  // the particle count is checked elsewhere
         const BlockFields fields(blk);
         bool held = false, kept = false;
         std::vector<std::size_t> removedBy(c.sim.walls.size(), 0);
@@ -274,9 +286,13 @@ void FinishFluidBlocks(const Case& c, const KeyContext& ctx) {
                 if (!kept) ++removedBy[w];
             }
         }
-        if (kept || !held) continue;
-        const std::string where =
-            ValuePath("fluid", true, b, blk.polygon.empty() ? "box" : "polygon");
+        if (kept) continue;
+        if (!held) {
+            ctx.Fail(where, fmt::format("keeps no particle: no site of the lattice of spacing "
+                                        "{:.4g} m (particles.spacing) lies inside it; make it "
+                                        "larger or the spacing smaller",
+                                        d0));
+        }
         const std::size_t worst = static_cast<std::size_t>(
             std::max_element(removedBy.begin(), removedBy.end()) - removedBy.begin());
         const WallPolyline& wall = c.sim.walls[worst];

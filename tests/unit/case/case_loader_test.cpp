@@ -438,14 +438,17 @@ TEST(CaseResolved, EveryKeyIsWritten) {
 }
 
 TEST(CaseResolved, OddValuesRoundTrip) {
+    // A spacing of 17 significant digits (3 * 0.01), small enough for the block to keep
+    // particles (0.30000000000000004 left the 0.2 m high block none, now refused).
+    ASSERT_NE(0.030000000000000002, 0.03);
     const Case first =
         LoadCaseString(kMinimal, "t.toml",
-                       {"time.end=1e-3", "particles.spacing=0.30000000000000004",
+                       {"time.end=1e-3", "particles.spacing=0.030000000000000002",
                         "output.field_every=1e22", "name=\"a \\\"quoted\\\"\\tname\""});
     const std::string resolved = ResolvedToml(first);
     const Case second = LoadCaseString(resolved, "r.toml");
     EXPECT_EQ(second.sim.time.end, Real(1e-3));
-    EXPECT_EQ(second.sim.particles.spacing, Real(0.30000000000000004));
+    EXPECT_EQ(second.sim.particles.spacing, Real(0.030000000000000002));
     EXPECT_EQ(second.output.fieldEvery, Real(1e22));
     EXPECT_EQ(second.name, "a \"quoted\"\tname");
     EXPECT_EQ(ResolvedToml(second), resolved);

@@ -149,5 +149,19 @@ TEST(Shapes, ABlockThatKeepsNoParticleIsRefusedNamingTheWall) {
     EXPECT_EQ(ErrorOf(Block("box = [0.0, 0.0, 0.3, 0.292]") + tank + gate), "");
 }
 
+// A block smaller than one spacing, or a polygon round no lattice site, keeps no particle
+// either: refused (both ran silently, the first as a clear-water run, the second with no fluid).
+TEST(Shapes, ABlockSmallerThanTheSpacingIsRefused) {
+    const std::string small = ErrorOf(Block("box = [0.0, 0.0, 0.005, 0.5]"));
+    EXPECT_TRUE(Contains(small, "shape.toml:7:")) << small;
+    EXPECT_TRUE(Contains(small, "fluid[0].box: keeps no particle: it is 0.005 m wide")) << small;
+    EXPECT_TRUE(Contains(small, "in width")) << small;
+    // A thin band along y = x + d0/2, two spacings across, between the sites' centres.
+    const std::string sliver =
+        ErrorOf(Block("polygon = [[0.0, 0.0045], [0.02, 0.0245], [0.02, 0.0255], [0.0, 0.0055]]"));
+    EXPECT_TRUE(Contains(sliver, "fluid[0].polygon: keeps no particle: no site")) << sliver;
+    EXPECT_EQ(ErrorOf(Block("box = [0.0, 0.0, 0.01, 0.01]")), "");  // one particle is a block
+}
+
 }  // namespace
 }  // namespace nigori

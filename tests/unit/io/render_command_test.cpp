@@ -187,6 +187,17 @@ TEST_F(RenderFromRun, ErrorsSayWhatIsWrong) {
     EXPECT_EQ(h, 600);
 }
 
+// The time labels: enough decimals to tell the times apart and to write each as it is (the
+// panels 0.25, 1.25 and 2.75 were labelled 0.2, 1.2 and 2.8 with the gap's one decimal).
+TEST(RenderCommand, TimeLabelsWriteEachTimeAsItIs) {
+    EXPECT_EQ(TimeDecimals({0.25, 1.25, 2.75}), 2);
+    EXPECT_EQ(TimeDecimals({1.0, 2.0, 3.0}), 1);
+    EXPECT_EQ(TimeDecimals({0.1, 0.2, 0.30000000000000004}), 1);  // the clock's 3 * 0.1
+    EXPECT_EQ(TimeDecimals({0.5, 0.505}), 3);
+    EXPECT_EQ(TimeDecimals({0.25}), 2);
+    EXPECT_EQ(TimeDecimals({1.4884615384615}), 6);
+}
+
 TEST(RenderSource, CheckpointsAreRendered) {
     TempDir dir;
     // A turbid run: its checkpoints carry concentration and deposits.

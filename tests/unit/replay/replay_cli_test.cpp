@@ -193,6 +193,22 @@ TEST_F(ReplayCli, ResumeFromTheEndOfAShorterRunContinuesExactly) {
     EXPECT_EQ(ReadFile(parent / "diagnostics.csv"), ReadFile(straight / "diagnostics.csv"));
 }
 
+// A stop at an output time that k * every does not write as its literal (35 * 0.01 is
+// 0.35000000000000003): the run to --until 0.35 lands where the uninterrupted run passes, so
+// going on from it equals running further at once (it landed on the literal 0.35 before, and
+// the two differed from there in the last bits).
+TEST_F(ReplayCli, ResumeFromAStopAtAnInexactOutputTimeContinuesExactly) {
+    ASSERT_NE(35 * 0.01, 0.35);
+    const fs::path stopped = dir / "stopped", straight = dir / "straight";
+    fs::copy(parent, stopped, fs::copy_options::recursive);
+    fs::copy(parent, straight, fs::copy_options::recursive);
+    ASSERT_EQ(ResumeRun(stopped.string(), Options(stopped, 0.35)), ExitOk);
+    ASSERT_EQ(ResumeRun(stopped.string(), Options(stopped, 0.37)), ExitOk);
+    ASSERT_EQ(ResumeRun(straight.string(), Options(straight, 0.37)), ExitOk);
+    EXPECT_EQ(FinalHash(stopped), FinalHash(straight));
+    EXPECT_EQ(ReadFile(stopped / "diagnostics.csv"), ReadFile(straight / "diagnostics.csv"));
+}
+
 TEST_F(ReplayCli, ResumeWithoutAValidCheckpointChangesNothing) {
     for (const CheckpointFile& f : files) Flip(f.path, 300);
     const std::string diagnostics = ReadFile(parent / "diagnostics.csv");

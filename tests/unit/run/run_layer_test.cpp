@@ -61,6 +61,14 @@ TEST(StepSchedule, LandsOnEveryOutputTimeAndTheEnd) {
     EXPECT_DOUBLE_EQ(StepSchedule(c, 0.03).Next(1.0), 0.04);
     // Checkpoints never shorten a step.
     EXPECT_DOUBLE_EQ(StepSchedule(c, 0.0355).Next(1.0), 0.04);
+    // An end on an output time lands on the clock's value of it, bit for bit: 35 * 0.01 is
+    // 0.35000000000000003, not the literal 0.35 (a run to --until 0.35 then stops where the
+    // uninterrupted one passes, and its resumption continues bit for bit).
+    const double clock = 35 * 0.01;
+    ASSERT_NE(clock, 0.35);
+    EXPECT_EQ(StepSchedule(c, 0.345).Next(0.35), clock);
+    EXPECT_EQ(StepSchedule(c, 0.345).Next(1.0), clock);
+    EXPECT_EQ(StepSchedule(c, 0.345).Next(0.349), 0.349);  // an end short of it stays the end
 }
 
 TEST(RunDirectory, NamesItsFilesAndRemovesOnlyStaleOnes) {
