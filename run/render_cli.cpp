@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "render/colormap.h"
 #include "render/field_values.h"
@@ -57,6 +59,25 @@ std::string Footer() {
 
 }  // namespace
 
+/// A positive, finite number (CLI11's PositiveNumber printed DBL_MAX in full and let nan by).
+CLI::Validator PositiveFinite() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            std::size_t used = 0;
+            double v = 0;
+            try {
+                v = std::stod(text, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != text.size()) return "expected a number, got '" + text + "'";
+            if (!(v > 0) || !std::isfinite(v))
+                return "expected a positive finite number, got " + text;
+            return "";
+        },
+        "> 0");
+}
+
 void AddFrameOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--field", a.field,
                     "Particle field to show (vectors by magnitude); default concentration")
@@ -82,11 +103,11 @@ void AddFrameOptions(CLI::App* cmd, RenderArgs& a) {
                     "Exaggeration of the deposit band's thickness; default: about 3 spacings "
                     "at its thickest, a round factor shown in the legend")
         ->type_name("E")
-        ->check(CLI::PositiveNumber);
+        ->check(PositiveFinite());
     cmd->add_option("--spacing", a.spacing,
                     "Particle spacing d0 (m); default: from the case, else from the particles")
         ->type_name("D0")
-        ->check(CLI::PositiveNumber);
+        ->check(PositiveFinite());
 }
 
 render::FrameOptions FrameOptionsOf(const RenderArgs& a) {
@@ -109,19 +130,20 @@ CLI::App* AddRenderCommand(CLI::App& app, RenderArgs& a) {
         ->required()
         ->check(CLI::ExistingPath);
     cmd->add_option("-o,--out", a.out,
-                    "Directory for frame_NNNNN.png, or one .png file (one time, or --panels)")
+                    "Directory for frame_NNNNN.png (frames of an earlier, longer render there "
+                    "are removed), or one .png file (one time, or --panels)")
         ->type_name("DEST");
     AddFrameOptions(cmd, a);
     cmd->add_option("--times", a.times, "Only the snapshots nearest to these times (s)")
         ->type_name("T1,T2,...");
     cmd->add_option("--every", a.every, "Only the snapshots nearest to multiples of DT (s)")
         ->type_name("DT")
-        ->check(CLI::PositiveNumber);
+        ->check(PositiveFinite());
     cmd->add_option("--movie", a.movie, "Also encode the frames into this H.264 MP4 (ffmpeg)")
         ->type_name("FILE.mp4");
     cmd->add_option("--fps", a.fps, "Movie frames per second (default 25)")
         ->type_name("N")
-        ->check(CLI::PositiveNumber);
+        ->check(PositiveFinite());
     cmd->add_option("--panels", a.panels,
                     "One figure (-o) of these times stacked, with one shared colour bar")
         ->type_name("T1,T2,...");

@@ -88,6 +88,10 @@ std::string OptionProblem(const RenderCommandOptions& opt) {
     }
     if (!opt.panels.empty() && opt.out.empty()) return "--panels needs -o DEST";
     if (!opt.times.empty() && opt.every > 0) return "give --times or --every, not both";
+    if (std::isnan(opt.every) || std::isinf(opt.every))
+        return fmt::format("--every {}: expected a positive time step in seconds", opt.every);
+    if (!(opt.fps > 0) || !std::isfinite(opt.fps))
+        return fmt::format("--fps {}: expected a positive number of frames per second", opt.fps);
     try {
         render::CheckDrawableField(opt.frame.field);
         render::Colormap::Get(opt.frame.colormap);
@@ -219,7 +223,8 @@ std::string DrawPanels(render::FrameRenderer& renderer, const RenderCommandOptio
     const fs::path path =
         EndsWithPng(opt.out) ? fs::path(opt.out) : fs::path(opt.out) / "panels.png";
     WritePngTimed(img, path, timings);
-    return fmt::format("{} ({}x{}, {} panels)", path.string(), img.width, img.height, pick.size());
+    return fmt::format("{} ({}x{}, {} panel{})", path.string(), img.width, img.height, pick.size(),
+                       pick.size() == 1 ? "" : "s");
 }
 
 /// One frame per picked snapshot, as PNG files under -o (or the one -o PNG) and/or into the
@@ -262,6 +267,25 @@ std::string DrawFrames(render::FrameRenderer& renderer, const RenderCommandOptio
     if (writer) writer->Close();
     std::string wroteWhat;
     if (pngs) wroteWhat = onePng ? opt.out : fmt::format("{} frame(s) in {}", pick.size(), opt.out);
+    if (pngs && !onePng) {
+        // Frames of an earlier, longer render into the same directory would follow this one's
+        // (frame_%05d.png for ffmpeg): removed, once this render has written all of its own.
+        std::size_t stale = 0;
+        for (const auto& e : fs::directory_iterator(opt.out)) {
+            const std::string name = e.path().filename().string();
+            if (!e.is_regular_file() || name.size() != FrameWriter::FileName(0).size() ||
+                name.rfind("frame_", 0) != 0 || !EndsWithPng(name))
+                continue;
+            const std::string digits = name.substr(6, name.size() - 10);
+            if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+            if (std::stoll(digits) < static_cast<long long>(pick.size())) continue;
+            fs::remove(e.path());
+            ++stale;
+        }
+        if (stale > 0)
+            wroteWhat +=
+                fmt::format(" (and removed {} later frame(s) of an earlier render)", stale);
+    }
     if (movie) {
         wroteWhat +=
             fmt::format("{}{} ({} frames, {}x{}, {:g} fps)", wroteWhat.empty() ? "" : " and movie ",

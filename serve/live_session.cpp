@@ -85,6 +85,8 @@ LiveSession::LiveSession(LiveOptions options) : opt(std::move(options)) {
     if (loaded.state != CommandOutcome::State::Done) {
         std::string why = loaded.output;
         while (!why.empty() && why.back() == '\n') why.pop_back();
+        // The command's output reads "error: ..."; the caller prints its own "error: ".
+        if (why.rfind("error: ", 0) == 0) why.erase(0, 7);
         {
             std::lock_guard lock(m);
             stop = true;

@@ -191,6 +191,12 @@ Server::Server(Source& s, ServerOptions o)
     http->set_read_timeout(10, 0);
     http->set_write_timeout(5, 0);  // a stalled client lets go of its thread
     http->set_keep_alive_max_count(1000);
+    // SO_REUSEADDR only: httplib's default, SO_REUSEPORT, let a second server bind a port in
+    // use and share its requests with the first.
+    http->set_socket_options([](socket_t sock) {
+        int yes = 1;
+        setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+    });
     Routes();
     if (opt.port == 0) {
         port = http->bind_to_any_port(opt.bind);

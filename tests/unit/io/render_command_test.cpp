@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "case/case_loader.h"
 #include "io/field_reader.h"
@@ -102,6 +103,32 @@ TEST_F(RenderFromRun, FieldFilesReadBackAsWritten) {
     EXPECT_EQ(some.u, p.u);
     EXPECT_EQ(some.type, p.type);
     EXPECT_EQ(some.p, std::vector<Real>(p.Size(), 0));
+}
+
+// A second, shorter render into the same directory leaves no frames of the first behind
+// (ffmpeg would read them as the continuation), and a non-finite --every or --fps is refused.
+TEST_F(RenderFromRun, ARenderIntoADirectoryRemovesTheFramesOfALongerOne) {
+    TempDir dir;
+    RenderCommandOptions o = Options(Run());
+    o.frame.width = 64;
+    o.frame.height = 48;
+    o.out = (dir.path / "frames").string();
+    ASSERT_EQ(RenderCommand(o), 0);
+    const auto count = [&] {
+        return std::distance(fs::directory_iterator(o.out), fs::directory_iterator{});
+    };
+    EXPECT_EQ(count(), 10);
+    std::ofstream(dir.path / "frames" / "notes.txt") << "mine";
+    o.every = 0.05;
+    ASSERT_EQ(RenderCommand(o), 0);
+    EXPECT_EQ(count(), 3);  // frames 0 and 1 (t = 0 and 0.05), and the user's file
+    EXPECT_TRUE(fs::exists(dir.path / "frames" / "notes.txt"));
+    EXPECT_FALSE(fs::exists(dir.path / "frames" / "frame_00002.png"));
+    o.every = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(RenderCommand(o), 1);
+    o.every = 0;
+    o.fps = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(RenderCommand(o), 1);
 }
 
 TEST_F(RenderFromRun, SourceKnowsTheCaseSpacing) {

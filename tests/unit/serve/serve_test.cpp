@@ -263,6 +263,21 @@ TEST_F(Serve, ReadOnlyRefusesChanges) {
     EXPECT_EQ(c.Get("/api/frame.png?w=64&h=48")->status, 200);
 }
 
+// A port a server listens on is refused to a second one (httplib's default SO_REUSEPORT let
+// two bind it and split the requests between them).
+TEST_F(Serve, APortInUseIsRefused) {
+    serve::LiveSession live(Options());
+    Running first(live);
+    serve::ServerOptions o;
+    o.port = first.Port();
+    try {
+        serve::Server second(live, o);
+        ADD_FAILURE() << "a second server bound port " << o.port;
+    } catch (const std::runtime_error& e) {
+        EXPECT_TRUE(replaytest::Contains(e.what(), "cannot bind")) << e.what();
+    }
+}
+
 TEST_F(Serve, FramesRowsAndDepositOfTheLiveState) {
     serve::LiveSession live(Options());
     Running server(live);
