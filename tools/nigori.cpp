@@ -319,7 +319,8 @@ void AddMaxMemory(CLI::App* app, double& bytes) {
            "--max-memory",
            [&bytes](const std::string& text) { bytes = nigori::ParseMemorySize(text); },
            "Refuse a case whose estimated memory exceeds SIZE (e.g. 4G, 512M; k, M, G, T "
-           "are powers of 1024); the machine's memory and ulimit -v are always checked")
+           "are powers of 1024); the machine's memory, ulimit -v and -d and a cgroup's memory.max "
+           "are always checked")
         ->type_name("SIZE")
         ->check(CLI::Validator(
             [](std::string& text) {

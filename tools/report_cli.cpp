@@ -26,13 +26,15 @@ namespace {
 constexpr const char* ReportFooter = R"(Writes into DIR (created):
   front.png            x_front against t_f (front.csv), one line per run, legend by settling
                        model
+  suspension.png       the share of the grains in suspension against t_f, one line per run
   deposit.png          deposited mass per bed area against x at each run's last output
                        (deposit.csv)
   panels_<run>.png     concentration at the times the front passed the reference point and
                        t_f = 5, 10, 20 s (nigori render --panels), else four times of the run
-  report.md            the figures, the front at t_f = 5, 10, 20 s, run-out, peak deposit and
-                       where, the sediment budget against the released mass, the settings
-                       that differ between the runs and each run's parent
+  report.md            the figures, the front at t_f = 5, 10, 20 s, run-out, when the
+                       fronts part, the share in suspension and when each head is lost, peak
+                       deposit and where, the sediment budget against the released mass, the
+                       settings that differ between the runs and each run's parent
 <run> is the run directory's name, so the names must differ.
 
 The plots are drawn by matplotlib with /usr/bin/python3 (set NIGORI_PYTHON for another

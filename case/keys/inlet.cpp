@@ -64,6 +64,7 @@ void AddInletBlockKeys(std::vector<KeyDef>& keys) {
                          "when the inflow stops (the buffer is a closed wall after)",
                          NIGORI_FIELD(c.sim.inlets[i].stop));
     stop.defaultText = "none (never)";
+    stop.allowedText = "after inlet[].start";
     stop.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
         if (c.sim.inlets[i].stop < 0) return std::nullopt;
         return Some<Real>(c.sim.inlets[i].stop);

@@ -94,7 +94,7 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                         "alongside or instead of DS",
                         NIGORI_FIELD(c.sim.scheme.shifting)));
     keys.push_back(Number("scheme.shifting_coefficient", "", AtLeast(0),
-                          "A of the shifting diffusivity D = A h |u| dt (Skillen et al. 2013)",
+                          "A of the shifting diffusivity D = A h U dt (U: scheme.shifting_speed)",
                           NIGORI_FIELD(c.sim.scheme.shiftingCoefficient)));
     keys.push_back(Choice<ShiftingSpeed>(
         "scheme.shifting_speed",
@@ -160,7 +160,7 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
         "what the density relaxation moves: velocity (its pressure is part of p, Asai et al. "
         "2012; the particles keep the correction's momentum) or position (its pressure is "
         "solved apart with the same matrix and moves the positions alone, dr = -dt^2 grad "
-        "p_r / rho, as in Hu & Adams 2007; one more PPE solve a step)",
+        "p_r / rho, as in Hu & Adams 2007; one more PPE solve a step; a study option)",
         {{"velocity", RelaxationTarget::Velocity}, {"position", RelaxationTarget::Position}},
         NIGORI_FIELD(c.sim.scheme.relaxationTarget)));
 }

@@ -11,7 +11,8 @@ void AddTimeKeys(std::vector<KeyDef>& keys) {
                           NIGORI_FIELD(c.sim.time.end)));
     keys.push_back(Number("time.cfl", "", Interval(0, false, 0.5, true),
                           "Courant number: dt <= cfl * d0 / max|u|", NIGORI_FIELD(c.sim.time.cfl)));
-    keys.push_back(Number("time.max_dt", "s", GreaterThan(0), "upper bound on the time step",
+    keys.push_back(Number("time.max_dt", "s", GreaterThan(0),
+                          "upper bound on the time step (the stability rules set it below that)",
                           NIGORI_FIELD(c.sim.time.maxDt)));
     KeyDef minDt = Number("time.min_dt", "s", GreaterThan(0),
                           "a time step below this stops the run", NIGORI_FIELD(c.sim.time.minDt));

@@ -119,6 +119,7 @@ void AddWallBlockKeys(std::vector<KeyDef>& keys) {
                          "when it stops (not given: it moves to the end of the run)",
                          NIGORI_FIELD(c.sim.walls[i].motion.stop));
     stop.defaultText = "none (never)";
+    stop.allowedText = "after motion.start";
     stop.get = [](const Case& c, std::size_t i) -> std::optional<KeyValue> {
         if (c.sim.walls[i].motion.stop < 0) return std::nullopt;
         return Some<Real>(c.sim.walls[i].motion.stop);

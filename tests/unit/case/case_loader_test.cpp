@@ -485,6 +485,26 @@ TEST(CaseKeysDoc, ReadmeDocumentsEveryKey) {
     }
 }
 
+// Each key's row says what the key's definition says: its allowed values and its
+// description (a probe kind added to the definition but not to the table went unnoticed).
+TEST(CaseKeysDoc, ReadmeRowsMatchTheKeyDefinitions) {
+    const std::string readme = ReadReadme();
+    const auto escape = [](std::string t) {
+        for (std::size_t at = 0; (at = t.find('|', at)) != std::string::npos; at += 2)
+            t.insert(at, "\\");
+        return t;
+    };
+    for (const KeyDoc& key : CaseKeys()) {
+        const auto at = readme.find("| `" + key.path + "` |");
+        if (at == std::string::npos) continue;  // ReadmeDocumentsEveryKey reports it
+        const std::string row = readme.substr(at, readme.find('\n', at) - at);
+        EXPECT_TRUE(
+            Contains(row, "| " + escape(key.allowed) + " | " + escape(key.description) + " |"))
+            << key.path << ": the row\n  " << row << "\nshould end\n  | " << escape(key.allowed)
+            << " | " << escape(key.description) << " |";
+    }
+}
+
 TEST(CaseKeysDoc, ReadmeExampleLoads) {
     const std::string readme = ReadReadme();
     const auto begin = readme.find("```toml\n");
