@@ -8,6 +8,7 @@
 
 #include "render/colormap.h"
 #include "render/field_values.h"
+#include "run/number_check.h"
 #include "run/render_command.h"
 
 namespace nigori::cli {
@@ -58,25 +59,6 @@ std::string Footer() {
 }
 
 }  // namespace
-
-/// A positive, finite number (CLI11's PositiveNumber printed DBL_MAX in full and let nan by).
-CLI::Validator PositiveFinite() {
-    return CLI::Validator(
-        [](std::string& text) -> std::string {
-            std::size_t used = 0;
-            double v = 0;
-            try {
-                v = std::stod(text, &used);
-            } catch (const std::exception&) {
-                used = 0;
-            }
-            if (used == 0 || used != text.size()) return "expected a number, got '" + text + "'";
-            if (!(v > 0) || !std::isfinite(v))
-                return "expected a positive finite number, got " + text;
-            return "";
-        },
-        "> 0");
-}
 
 void AddFrameOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--field", a.field,

@@ -21,6 +21,7 @@
 #include "replay/checkpoint.h"
 #include "report_cli.h"
 #include "run/lineage_tree.h"
+#include "run/number_check.h"
 #include "run/render_cli.h"
 #include "run/run.h"
 #include "run/start.h"
@@ -37,20 +38,9 @@ namespace {
 
 /// --until T: a finite simulated time >= 0 in seconds. (CLI::NonNegativeNumber lets NaN
 /// through, and a NaN stop time would silently mean time.end.)
-const CLI::Validator StopTime(
-    [](std::string& text) -> std::string {
-        std::size_t used = 0;
-        double t = 0;
-        try {
-            t = std::stod(text, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
-        if (used == 0 || used != text.size() || !std::isfinite(t) || t < 0)
-            return "expected a finite time >= 0 in seconds, got '" + text + "'";
-        return "";
-    },
-    "NONNEGATIVE");
+const CLI::Validator StopTime =
+    nigori::NumberCheck([](double t) { return std::isfinite(t) && t >= 0; },
+                        "a finite time >= 0 in seconds", "NONNEGATIVE");
 
 constexpr const char* RunFooterStart =
     R"(OUT is -o if given, else output.dir of the case; one of them is required.
