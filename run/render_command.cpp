@@ -190,6 +190,20 @@ void ShareRangeAndDepositScale(render::FrameOptions& frame, const std::vector<Sn
 void ShareFrameSettings(render::FrameOptions& frame, const ParticleArrays& first,
                         const std::vector<SnapshotRef>& all, const std::vector<std::size_t>& pick) {
     if (!(frame.spacing > 0)) frame.spacing = render::EstimateSpacing(first);
+    if (frame.view) {
+        // A --view that holds no particle of the first frame draws an empty picture: say so.
+        const render::ViewBox& v = *frame.view;
+        bool any = false;
+        for (std::size_t i = 0; i < first.Size() && !any; ++i) {
+            const Vec2& x = first.x[i];
+            any = first.Type(i) != ParticleType::Retired && x.x() >= v.x0 && x.x() <= v.x1 &&
+                  x.y() >= v.y0 && x.y() <= v.y1;
+        }
+        if (!any)
+            fmt::print(stderr,
+                       "warning: no particle of t = {:g} s lies in --view {:g},{:g},{:g},{:g}\n",
+                       all[pick.front()].time, v.x0, v.x1, v.y0, v.y1);
+    }
     if (!frame.view) {
         frame.view = render::FrameRenderer::DefaultView(first, frame.spacing);
         // Along a periodic axis the view is the period (the images only fill its sides).

@@ -131,6 +131,27 @@ TEST_F(RenderFromRun, ARenderIntoADirectoryRemovesTheFramesOfALongerOne) {
     EXPECT_EQ(RenderCommand(o), 1);
 }
 
+// A --view that holds no particle draws an empty frame: the command says so (it exited 0
+// without a word).
+TEST_F(RenderFromRun, AViewWithoutParticlesIsWarned) {
+    TempDir dir;
+    RenderCommandOptions o = Options(Run());
+    o.frame.width = 64;
+    o.frame.height = 48;
+    o.times = {0.05};
+    o.out = (dir.path / "empty.png").string();
+    o.frame.view = render::ViewBox{5, 6, 5, 6};
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(RenderCommand(o), 0);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("no particle of t = 0.05 s lies in --view 5,6,5,6"), std::string::npos)
+        << err;
+    o.frame.view = render::ViewBox{0, 0.3, 0, 0.3};
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(RenderCommand(o), 0);
+    EXPECT_EQ(::testing::internal::GetCapturedStderr().find("no particle"), std::string::npos);
+}
+
 TEST_F(RenderFromRun, SourceKnowsTheCaseSpacing) {
     const RenderSource s = OpenRenderSource(Run().string());
     EXPECT_EQ(s.snapshots.size(), 10u);
