@@ -31,15 +31,7 @@ FrameWriter::FrameWriter(const Case& c, std::string dir_, double tStart)
     // Frames of an earlier run in this directory after tStart would be stale. The one at
     // tStart is of the state this run starts from: a resumed run keeps it (it does not draw
     // its starting state again), a new run or a branch draws it anew over it.
-    static const std::regex pattern(R"(frame_(\d{5,})\.png)");
-    const auto first = static_cast<std::int64_t>(std::floor(tStart / every + 1e-6)) + 1;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-        std::smatch m;
-        const std::string name = entry.path().filename().string();
-        if (entry.is_regular_file() && std::regex_match(name, m, pattern) &&
-            std::stoll(m[1].str()) >= first)
-            fs::remove(entry.path());
-    }
+    RemoveFrom(dir, static_cast<std::int64_t>(std::floor(tStart / every + 1e-6)) + 1);
     render::FrameOptions& f = options->frame;
     f.width = c.output.frameWidth;
     f.height = c.output.frameHeight;
@@ -58,6 +50,21 @@ FrameWriter::FrameWriter(const Case& c, std::string dir_, double tStart)
 FrameWriter::~FrameWriter() = default;
 
 std::string FrameWriter::FileName(std::int64_t k) { return fmt::format("frame_{:05d}.png", k); }
+
+std::size_t FrameWriter::RemoveFrom(const std::string& dir, std::int64_t first) {
+    static const std::regex pattern(R"(frame_(\d{5,})\.png)");
+    std::size_t removed = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        std::smatch m;
+        const std::string name = entry.path().filename().string();
+        if (entry.is_regular_file() && std::regex_match(name, m, pattern) &&
+            std::stoll(m[1].str()) >= first) {
+            fs::remove(entry.path());
+            ++removed;
+        }
+    }
+    return removed;
+}
 
 void FrameWriter::Write(const ParticleArrays& p, double t) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -31,6 +31,8 @@ class FrameWriter {
 
     /// File name of frame index k, e.g. "frame_00012.png".
     static std::string FileName(std::int64_t k);
+    /// Removes the frame_NNNNN.png files of dir with NNNNN >= first; returns how many.
+    static std::size_t RemoveFrom(const std::string& dir, std::int64_t first);
 
     int Written() const { return written; }
     double Seconds() const { return seconds; }  ///< wall time spent in Write()

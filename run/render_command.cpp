@@ -284,18 +284,8 @@ std::string DrawFrames(render::FrameRenderer& renderer, const RenderCommandOptio
     if (pngs && !onePng) {
         // Frames of an earlier, longer render into the same directory would follow this one's
         // (frame_%05d.png for ffmpeg): removed, once this render has written all of its own.
-        std::size_t stale = 0;
-        for (const auto& e : fs::directory_iterator(opt.out)) {
-            const std::string name = e.path().filename().string();
-            if (!e.is_regular_file() || name.size() != FrameWriter::FileName(0).size() ||
-                name.rfind("frame_", 0) != 0 || !EndsWithPng(name))
-                continue;
-            const std::string digits = name.substr(6, name.size() - 10);
-            if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
-            if (std::stoll(digits) < static_cast<long long>(pick.size())) continue;
-            fs::remove(e.path());
-            ++stale;
-        }
+        const std::size_t stale =
+            FrameWriter::RemoveFrom(opt.out, static_cast<std::int64_t>(pick.size()));
         if (stale > 0)
             wroteWhat +=
                 fmt::format(" (and removed {} later frame(s) of an earlier render)", stale);
