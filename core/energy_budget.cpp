@@ -21,8 +21,9 @@ MechanicalEnergy MeasureMechanicalEnergy(const ParticleArrays& p, Real d0, const
     return {pe, ke, buoyant};
 }
 
-PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar, Real d0,
-                                 const Vec2& g, Real dt) {
+PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar,
+                                 const std::vector<Vec2>& interfaceAccel, Real d0, const Vec2& g,
+                                 Real dt) {
     const double v0 = double(d0) * double(d0);
     const double gx = double(g.x()) * double(dt), gy = double(g.y()) * double(dt);
     PredictorEnergy e;
@@ -36,6 +37,10 @@ PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2
         e.dKinetic += m * (mx * dx + my * dy);
         e.gravity += m * (mx * gx + my * gy);
         e.kineticStar += 0.5 * m * (sx * sx + sy * sy);
+        if (interfaceAccel.empty()) continue;
+        const double bx = sx - double(dt) * interfaceAccel[i].x();
+        const double by = sy - double(dt) * interfaceAccel[i].y();
+        e.interface += 0.5 * m * ((bx * bx + by * by) - (sx * sx + sy * sy));
     }
     return e;
 }

@@ -12,8 +12,9 @@
 ///   G = sum m (u^n + du/2) . g dt;
 /// - pressure: the correction u* -> u^{n+1}, KE* - KE^{n+1};
 /// - ds, shifting, other (the wall guard: moved particles, removed normal velocity, and the
-///   KE + PE of particles it retires), sediment (settling changing rho and C): -(dKE + dPE)
-///   across the stage.
+///   KE + PE of particles it retires; and the predictor's interface viscosity, a stabiliser,
+///   1/2 sum m (|u* - dt a_I|^2 - |u*|^2), taken out of viscous), sediment (settling changing
+///   rho and C): -(dKE + dPE) across the stage.
 /// The same four stages also book their buoyant work (the *Buoyant counters): -(dKE + dPE_b)
 /// across the stage with the buoyant PE_b = -sum (rho - rho0) d0^2 g . x in place of PE. In a
 /// density current of a few per cent the rho0 part of PE, -rho0 d0^2 g . sum x, is hundreds of
@@ -92,11 +93,16 @@ struct PredictorEnergy {
     double dKinetic = 0;     ///< KE* - KE^n, as sum m (u^n + du/2) . du
     double gravity = 0;      ///< G = sum m (u^n + du/2) . g dt
     double kineticStar = 0;  ///< KE* = 1/2 sum m |u*|^2
+    /// J/m, what the interface viscosity took out: 1/2 sum m (|u* - dt a_I|^2 - |u*|^2)
+    /// (booked as other work; part of KE* - KE^n)
+    double interface = 0;
 };
 
-/// From u^n (p.u, before the correction) and the predicted uStar (m/s), dt in s.
-PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar, Real d0,
-                                 const Vec2& g, Real dt);
+/// From u^n (p.u, before the correction) and the predicted uStar (m/s), dt in s; interfaceAccel
+/// (m/s^2) the interface viscosity's part of (u* - u^n) / dt, empty where it did not act.
+PredictorEnergy MeasurePredictor(const ParticleArrays& p, const std::vector<Vec2>& uStar,
+                                 const std::vector<Vec2>& interfaceAccel, Real d0, const Vec2& g,
+                                 Real dt);
 
 /// J/m, the buoyant work of one pressure correction: sum_i [m_i (u*_i - u_i) - V rho0 g dt] .
 /// (u^n_i + u_i) / 2 over the fluid particles of p, whose velocities p.u are u^{n+1} (after the

@@ -31,6 +31,7 @@ void Projection::Predict(const StageContext& ctx, const LatticeReference& lat, P
     nStar.resize(n);
     rhoMix.resize(n);
     PredictVelocity(ctx, lat, p, dt);
+    AddInterfaceViscosity(ctx, p, dt);
     if (turbulent) AddTurbulentStress(ctx, p, dt);
     UpdateWallDensity(ctx, p);
     BuildPairDensity(ctx, p);
@@ -126,6 +127,73 @@ void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference
         }
         uStar[i] = u[i] + dt * (g + nuScaled * lap);
         xStar[i] = x[i] + dt * uStar[i];
+    }
+}
+
+/// Interface viscosity (scheme.interface_viscosity; density_currents.md §3, §5): each fluid
+/// particle beside a density difference gets nu_I,i = alpha sqrt(g (drho_i / rho0) d0^3), drho_i
+/// the largest |rho_j - rho_i| of its fluid neighbours, and the pairs of fluid particles exchange
+/// momentum in the Morris form, a_i = sum_j V0 (rho_ij / rho_i) (nu_I,i + nu_I,j) u_ij (r_ij .
+/// grad W)/(r^2 + eta^2) with rho_ij = (rho_i + rho_j) / 2, added to u* (and r*). The pair
+/// force m_i a_i is equal and opposite and only dissipates; it damps the
+/// particle-scale oscillation that grows at a one-spacing density jump at the rate of its
+/// buoyancy, about 0.03 sqrt(g' / d0) (the two-layer tanks). Zero where the density is
+/// uniform; it falls as d0^1.5 at a sharp jump and as d0^2 in a resolved gradient.
+void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleArrays& p, Real dt) {
+    interfaceAccel.clear();
+    const Real alpha = ctx.settings.scheme.interfaceViscosity;
+    const std::size_t n = p.Size();
+    const std::uint8_t* type = p.type.data();
+    if (!(alpha > 0)) return;
+    bool uniform = true, seen = false;
+    Real first = 0;
+    for (std::size_t i = 0; i < n && uniform; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        if (!seen) first = p.rho[i], seen = true;
+        uniform = p.rho[i] == first;
+    }
+    if (uniform) return;
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
+    const WendlandKernel& kernel = ctx.kernel;
+    const Real v0 = ctx.d0 * ctx.d0, re = kernel.Support();
+    const Real eta2 = Real(0.01) * kernel.H() * kernel.H();
+    const Real scale = alpha * std::sqrt(ctx.settings.fluid.gravity.norm() /
+                                         ctx.settings.fluid.rho0 * ctx.d0 * ctx.d0 * ctx.d0);
+    const auto& x = p.x;
+    const auto& u = p.u;
+    const auto& rho = p.rho;
+    nuInterface.assign(n, 0);
+#pragma omp parallel for schedule(dynamic, 64)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        Real jump = 0;
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (!IsFluidType(type[j]) || ctx.Sep(x[i], x[j]).norm() >= re) continue;
+            jump = std::max(jump, std::abs(rho[j] - rho[i]));
+        }
+        nuInterface[i] = scale * std::sqrt(jump);
+    }
+    interfaceAccel.assign(n, Vec2::Zero());
+#pragma omp parallel for schedule(dynamic, 64)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(type[i])) continue;
+        Vec2 acc = Vec2::Zero();
+        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
+            const std::int32_t j = list[k];
+            if (!IsFluidType(type[j])) continue;
+            const Real pair = nuInterface[i] + nuInterface[static_cast<std::size_t>(j)];
+            if (pair == 0) continue;
+            const Vec2 rij = ctx.Sep(x[i], x[j]);
+            const Real r = rij.norm();
+            if (r >= re || r == 0) continue;
+            const Real weight = (rho[i] + rho[j]) / (2 * rho[i]);
+            acc += v0 * weight * pair * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);
+        }
+        interfaceAccel[i] = acc;
+        uStar[i] += dt * acc;
+        xStar[i] += dt * dt * acc;
     }
 }
 

@@ -66,6 +66,9 @@ class Projection {
     const std::vector<Vec2>& PredictedPositions() const { return xStar; }
     /// m/s, u* of the last Predict.
     const std::vector<Vec2>& PredictedVelocities() const { return uStar; }
+    /// m/s^2, the interface viscosity's acceleration in u* of the last Predict (empty where it
+    /// did not act: scheme.interface_viscosity = 0 or one density everywhere).
+    const std::vector<Vec2>& InterfaceAcceleration() const { return interfaceAccel; }
     /// 1/m^2, n* at r* of the last Predict (fluid and wall particles).
     const std::vector<Real>& PredictedNumberDensity() const { return nStar; }
     /// kg/m^3, the PPE's density: fluid rho; walls and dummies that of their nearest fluid
@@ -82,6 +85,7 @@ class Projection {
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);
     void PredictVelocity(const StageContext& ctx, const LatticeReference& lat,
                          const ParticleArrays& p, Real dt);
+    void AddInterfaceViscosity(const StageContext& ctx, const ParticleArrays& p, Real dt);
     void AddTurbulentStress(const StageContext& ctx, const ParticleArrays& p, Real dt);
     void UpdateWallDensity(const StageContext& ctx, const ParticleArrays& p);
     void DetectFreeSurface(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p);
@@ -129,6 +133,8 @@ class Projection {
     std::vector<Real> rhoMix;                  ///< kg/m^3, PPE particle density
     std::vector<Real> pairRho;                 ///< kg/m^3 per neighbour entry, see PairRho
     std::vector<Real> nuWall;                  ///< m^2/s, see WallViscosity()
+    std::vector<Real> nuInterface;             ///< m^2/s, nu_I (AddInterfaceViscosity)
+    std::vector<Vec2> interfaceAccel;          ///< m/s^2, see InterfaceAcceleration()
     std::vector<Vec2> uViscous;                ///< m/s, velocities of the viscous term
     std::vector<Real> lambda;                  ///< 1, scheme.viscous_scale = "local"
     std::vector<std::uint8_t> viscousPartner;  ///< 1: takes part in the viscous term

@@ -374,6 +374,9 @@ struct SchemeSettings {
     /// (nearly every pair differs) costs about 10 % more a step than with the mean.
     Real pairDensityThreshold = 1e-3;
     Real shiftingMax = 0.1;  ///< 1; case key scheme.shifting_max
+    /// 1; case key scheme.interface_viscosity: alpha of the viscosity nu_I = alpha sqrt(g
+    /// (drho / rho0) d0^3) beside a density difference drho (Projection::AddInterfaceViscosity).
+    Real interfaceViscosity = 0.1;
     /// 1 (of d0); case key scheme.list_skin: neighbour-list radius beyond what the step needs
     /// (NeighbourSkin). It changes only the grid's cell size, so the order in which each
     /// particle's sums are taken: runs that differ in it differ in round-off alone, the

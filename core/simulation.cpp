@@ -341,9 +341,13 @@ StepStatus Simulation::Step(Real dtCap) {
     EnergyCounters& energy = ctr.energy;
     const Vec2 g = settings.fluid.gravity;
     const PredictorEnergy predicted =
-        MeasurePredictor(particles, projection.PredictedVelocities(), ref.d0, g, dt);
+        MeasurePredictor(particles, projection.PredictedVelocities(),
+                         projection.InterfaceAcceleration(), ref.d0, g, dt);
     watch(predicted.kineticStar, turbulent ? Stage::Turbulence : Stage::Predict);
-    energy.viscous += static_cast<Real>(predicted.gravity - predicted.dKinetic);
+    energy.viscous +=
+        static_cast<Real>(predicted.gravity - predicted.dKinetic - predicted.interface);
+    energy.other += static_cast<Real>(predicted.interface);
+    energy.otherBuoyant += static_cast<Real>(predicted.interface);
     energy.gravity += static_cast<Real>(predicted.gravity);
     {
         StageTimer t(timers, Stage::PpeAssembly);

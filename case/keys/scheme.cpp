@@ -110,6 +110,13 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
     keys.push_back(Number("scheme.shifting_max", "", Interval(0, false, 1, true),
                           "cap on a particle's shift per step, as a fraction of d0",
                           NIGORI_FIELD(c.sim.scheme.shiftingMax)));
+    keys.push_back(Number("scheme.interface_viscosity", "", AtLeast(0),
+                          "alpha of the viscosity nu_I = alpha sqrt(g (drho / rho0) d0^3) that "
+                          "fluid particles beside a density difference drho (the largest to a "
+                          "fluid neighbour) add, pair by pair in the Morris form: it damps the "
+                          "particle-scale oscillation of a sharp density jump's rows, vanishes "
+                          "in water of one density and as d0^1.5 at a jump; 0 turns it off",
+                          NIGORI_FIELD(c.sim.scheme.interfaceViscosity)));
     keys.push_back(Number("scheme.list_skin", "", Interval(0, true, 4, true),
                           "extra radius of the neighbour lists, in d0: changes only the order "
                           "of each particle's sums (round-off), so runs that differ in it are "

@@ -17,14 +17,30 @@ inline Real LayeredTankReducedGravity(Real rhoHeavy) {
     return 9.81 * (rhoHeavy - 1000) / (0.5 * (rhoHeavy + 1000));
 }
 
+/// How the tank is run: its side walls or none (periodic along x, the bed only), and the
+/// scheme's options that the tests compare.
+struct LayeredTankOptions {
+    PairDensity pair = PairDensity::Path;
+    bool periodic = false;
+    Real interfaceViscosity = SchemeSettings{}.interfaceViscosity;
+};
+
 /// The tank's largest fluid speed (m/s), sampled every 0.5 s up to tEnd; the samples end at a
 /// non-finite step (a failure).
 inline std::vector<Real> LayeredTankSpeeds(Real rhoHeavy, Real tEnd,
-                                           PairDensity pair = PairDensity::Path) {
+                                           const LayeredTankOptions& o = {}) {
     SimulationSettings s = Hydrostatic(0.01, 0.5);
     s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), rhoHeavy},
                      {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), 1000.0}};
-    s.scheme.pairDensity = pair;
+    s.scheme.pairDensity = o.pair;
+    s.scheme.interfaceViscosity = o.interfaceViscosity;
+    if (o.periodic) {
+        s.walls = {{"bed", {Vec2(0, 0), Vec2(0.5, 0)}, true}};
+        s.domain.automatic = false;
+        s.domain.lower = Vec2(0, -0.1);
+        s.domain.upper = Vec2(0.5, 0.8);
+        s.domain.periodicX = true;
+    }
     Simulation sim(s);
     std::vector<Real> speeds;
     for (Real next = 0.5; next <= tEnd + 1e-9; next += 0.5) {

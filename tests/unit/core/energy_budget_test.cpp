@@ -37,7 +37,7 @@ TEST(EnergyBudget, MeasuresFluidParticlesOnlyWithTheirDensity) {
     uStar[0] += Vec2(0.3, -0.1);
     uStar[1] += Vec2(-0.2, 0.4);
     uStar[2] += Vec2(100, 100);  // a wall: not counted
-    const PredictorEnergy pr = MeasurePredictor(p, uStar, d0, g, dt);
+    const PredictorEnergy pr = MeasurePredictor(p, uStar, {}, d0, g, dt);
     p.u = uStar;
     const MechanicalEnergy star = MeasureMechanicalEnergy(p, d0, g, 1000.0);
     EXPECT_NEAR(pr.dKinetic, star.kinetic - e.kinetic, 1e-12);

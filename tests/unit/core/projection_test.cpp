@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/energy_budget.h"
 #include "core/neighbours.h"
 #include "tests/support/stage_setup.h"
 #include "tests/support/test_cases.h"
@@ -211,6 +212,66 @@ TEST(Projection, WallSlipActsInTheViscousTermOnly) {
     EXPECT_NEAR(freeSlip, U, 1e-12 * U);
     EXPECT_LT(atRest, U * (1 - 1e-3));
     EXPECT_LT(ghost, atRest);
+}
+
+// The interface viscosity (scheme.interface_viscosity) on a heavy layer under light water, the
+// particles given made-up velocities: it acts only on particles within a support of the jump,
+// its pair forces cancel (momentum kept to round-off), it only takes kinetic energy out, the
+// energy budget books exactly that as other work, and water of one density gets none at all.
+TEST(Projection, InterfaceViscosityActsAtTheJumpOnlyKeepsMomentumAndDissipates) {
+    const Real dt = 1e-3;
+    auto predict = [&](Real heavy, Real alpha, PredictorEnergy* energy) {
+        SimulationSettings s = testing::Hydrostatic(kD0, kH, 0.2);
+        s.fluid.nu = 0;  // u* - u = dt (g + a_I)
+        s.scheme.interfaceViscosity = alpha;
+        testing::StageSetup setup(s);
+        for (std::size_t i = 0; i < setup.p.Size(); ++i) {
+            if (setup.p.Type(i) != ParticleType::Fluid) continue;
+            const Vec2 x = setup.p.x[i];
+            if (x.y() < 0.1) setup.p.rho[i] = heavy;
+            setup.p.u[i] = Vec2(0.01 * std::sin(400 * x.x() + 7 * x.y()),
+                                0.01 * std::cos(300 * x.y() - 5 * x.x()));
+        }
+        setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+        Projection proj;
+        const StageContext ctx = setup.Context();
+        proj.MeasureLevelN(ctx, setup.p);
+        proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+        const std::vector<Vec2>& a = proj.InterfaceAcceleration();
+        if (energy)
+            *energy =
+                MeasurePredictor(setup.p, proj.PredictedVelocities(), a, kD0, s.fluid.gravity, dt);
+        Vec2 momentum = Vec2::Zero(), scale = Vec2::Zero();
+        Real power = 0, farthest = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            const Real m = setup.p.rho[i] * kD0 * kD0;
+            momentum += m * a[i];
+            scale += m * a[i].cwiseAbs();
+            power += m * setup.p.u[i].dot(a[i]);
+            if (a[i].norm() > 0) farthest = std::max(farthest, std::abs(setup.p.x[i].y() - 0.1));
+            if (setup.p.Type(i) != ParticleType::Fluid) continue;
+            const Vec2 du = proj.PredictedVelocities()[i] - setup.p.u[i];
+            EXPECT_NEAR((du - dt * (s.fluid.gravity + a[i])).norm(), 0, 1e-15) << i;
+        }
+        struct Result {
+            std::size_t acting;
+            Vec2 momentum, scale;
+            Real power, farthest;
+        };
+        return Result{a.size(), momentum, scale, power, farthest};
+    };
+    PredictorEnergy e;
+    const auto r = predict(1300, 0.1, &e);
+    ASSERT_GT(r.acting, 0u);
+    EXPECT_GT(r.scale.norm(), 0);
+    EXPECT_LT(r.momentum.cwiseAbs().maxCoeff(), 1e-12 * r.scale.maxCoeff());
+    EXPECT_LT(r.power, 0);  // it takes kinetic energy out
+    // Particles within a support (2 h = 2.4 d0) of the other density, and their partners.
+    EXPECT_LT(r.farthest, 2 * 2.4 * kD0);
+    EXPECT_GT(e.interface, 0);
+    EXPECT_NEAR(e.interface, -r.power * dt, 1e-2 * std::abs(r.power * dt));
+    EXPECT_EQ(predict(1000, 0.1, nullptr).acting, 0u);  // one density: nothing
+    EXPECT_EQ(predict(1300, 0, nullptr).acting, 0u);    // switched off
 }
 
 }  // namespace

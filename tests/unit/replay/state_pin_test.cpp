@@ -30,11 +30,11 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "183feff04b3a5c71";
+    static constexpr const char* turbidRun = "a2d4bcb15f221620";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "2a2a98bb1a2ac674";
+    static constexpr const char* turbidBranch = "7ada66dde39b8606";
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
-    static constexpr const char* lockRun = "74fe2e8053127484";
+    static constexpr const char* lockRun = "972d484a59fad8a7";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
     static constexpr const char* damRun = "4bee053d33c8a291";
 };
