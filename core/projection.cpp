@@ -138,7 +138,8 @@ void Projection::PredictVelocity(const StageContext& ctx, const LatticeReference
 /// force m_i a_i is equal and opposite and only dissipates; it damps the
 /// particle-scale oscillation that grows at a one-spacing density jump at the rate of its
 /// buoyancy, about 0.03 sqrt(g' / d0) (the two-layer tanks). Zero where the density is
-/// uniform; it falls as d0^1.5 at a sharp jump and as d0^2 in a resolved gradient.
+/// uniform; it falls as d0^1.5 at a sharp jump and as d0^2 in a resolved gradient. Under
+/// k-epsilon it tops the particle's eddy viscosity up to nu_I: max(0, nu_I,i - nu_t,i).
 void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleArrays& p, Real dt) {
     interfaceAccel.clear();
     const Real alpha = ctx.settings.scheme.interfaceViscosity;
@@ -163,6 +164,10 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
     const auto& x = p.x;
     const auto& u = p.u;
     const auto& rho = p.rho;
+    // Under k-epsilon the eddy viscosity already damps the jump: only what it lacks is added.
+    const auto& nut = p.nut;
+    const bool turbulent =
+        ctx.settings.turbulence.model != TurbulenceModelKind::None && nut.size() == n;
     nuInterface.assign(n, 0);
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
@@ -173,7 +178,7 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
             if (!IsFluidType(type[j]) || ctx.Sep(x[i], x[j]).norm() >= re) continue;
             jump = std::max(jump, std::abs(rho[j] - rho[i]));
         }
-        nuInterface[i] = scale * std::sqrt(jump);
+        nuInterface[i] = std::max(Real(0), scale * std::sqrt(jump) - (turbulent ? nut[i] : 0));
     }
     interfaceAccel.assign(n, Vec2::Zero());
 #pragma omp parallel for schedule(dynamic, 64)
@@ -473,14 +478,22 @@ void Projection::GatherPathRow(const StageContext& ctx, const ParticleArrays& p,
 }
 
 /// Walks the segment from the row's centre i (the lower index of the pair, so that both rows
-/// get the same value; ties between equidistant particles go to the lower index) to the
-/// neighbour j at d from i. The nearest particle changes where the segment crosses a bisector: for
-/// the current particle c and a candidate k (positions relative to i) at s = (|k|^2 - |c|^2) / (2
-/// d.(k - c)). A particle owning a point x(s) is nearer to it than i and j are, so it lies in the
-/// disc whose diameter is the segment (the disc of radius s|d| about x(s), s <= 1/2, touches i and
-/// lies inside it, and likewise from j): k.(k - d) <= 0, within |d| < r_e of i, so in i's list.
-/// Candidates outside the disc own no point of the segment and cannot change the walk (a
-/// bisector crossed before the true next one would make k nearer than the current owner).
+/// get the same value) to the neighbour j at d from i. The nearest particle changes where the
+/// segment crosses a bisector: for the current particle c and a candidate k (positions relative to
+/// i) at s = (|k|^2 - |c|^2) / (2 d.(k - c)). A particle owning a point x(s) is nearer to it than i
+/// and j are, so it lies in the disc whose diameter is the segment (the disc of radius s|d| about
+/// x(s), s <= 1/2, touches i and lies inside it, and likewise from j): k.(k - d) <= 0, within |d| <
+/// r_e of i, so in i's list. Candidates outside the disc own no point of the segment and cannot
+/// change the walk (a bisector crossed before the true next one would make k nearer than the
+/// current owner). Where the segment passes through a corner that several cells share (on a
+/// lattice: a diagonal pair passes through the corner of four), their crossings coincide (within
+/// PathTieTolerance of the segment, round-off) and the cell the segment enters is the one
+/// furthest along it (largest d.k: of cells equidistant from x(s), the nearest to x(s + ds));
+/// a further tie goes to the lower index. Taking the lowest index there instead left the walk
+/// in a cell it only touched: a diagonal pair across a one-spacing density jump got the
+/// density of one side, not the mean, and the choice flipped with round-off, which started the
+/// walled two-layer tank's drift along the interface (docs/research/b8-lock-exchange, eleventh
+/// stop).
 Real Projection::WalkPath(const PathRow& row, const Vec2& d) {
     thread_local std::vector<const PathEntry*> cand;
     cand.clear();
@@ -498,7 +511,10 @@ Real Projection::WalkPath(const PathRow& row, const Vec2& d) {
             if (den <= 0) continue;  // moving away from k
             const Real sk = (c->c2 - cc2) / den;
             if (sk <= s) continue;
-            if (sk < best || (sk == best && next && c->k < next->k)) {
+            const bool tie = next && std::abs(sk - best) <= PathTieTolerance;
+            const Real along = d.dot(c->c), nextAlong = next ? d.dot(next->c) : Real(0);
+            if ((!tie && sk < best) ||
+                (tie && (along > nextAlong || (along == nextAlong && c->k < next->k)))) {
                 best = sk;
                 next = c;
             }

@@ -74,6 +74,11 @@ class Projection {
     /// kg/m^3, the PPE's density: fluid rho; walls and dummies that of their nearest fluid
     /// particle (scheme.pair_density = "path") or the Shepard average of theirs ("mean").
     const std::vector<Real>& MixtureDensity() const { return rhoMix; }
+    /// kg/m^3: the density of particle i and its neighbour j, entry q of ctx.grid's list
+    /// (scheme.pair_density), as the last Predict left it.
+    Real PairRho(std::int32_t i, std::int32_t j, std::int64_t q) const {
+        return pairRho.empty() ? (rhoMix[i] + rhoMix[j]) / 2 : pairRho[static_cast<std::size_t>(q)];
+    }
 
   private:
     /// Constants of one assembly.
@@ -100,11 +105,6 @@ class Projection {
     /// pairRho for this step: left empty with PairDensity::Mean or where every particle has
     /// one density (then every pair's path density is that density).
     void BuildPairDensity(const StageContext& ctx, const ParticleArrays& p);
-    /// kg/m^3: the density of particle i and its neighbour j, entry q of ctx.grid's list
-    /// (scheme.pair_density).
-    Real PairRho(std::int32_t i, std::int32_t j, std::int64_t q) const {
-        return pairRho.empty() ? (rhoMix[i] + rhoMix[j]) / 2 : pairRho[static_cast<std::size_t>(q)];
-    }
     /// kg/m^3: the average along the segment r*_i -> r*_j of the nearest-particle density
     /// field (PairDensity::Path).
     Real PathDensity(const StageContext& ctx, const ParticleArrays& p, std::int32_t i,
@@ -125,6 +125,8 @@ class Projection {
                        PathRow& row) const;
     /// kg/m^3: the path density from row.centre to its neighbour at d (m) from it.
     static Real WalkPath(const PathRow& row, const Vec2& d);
+    /// 1 (of the segment): bisector crossings this close are one corner of several cells.
+    static constexpr Real PathTieTolerance = 1e-9;
 
     std::unique_ptr<PressureSolver> solver;
     std::vector<Vec2> xStar, uStar;            ///< m, m/s: predicted positions and velocities

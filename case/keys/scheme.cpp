@@ -115,7 +115,8 @@ void AddSchemeKeys(std::vector<KeyDef>& keys) {
                           "fluid particles beside a density difference drho (the largest to a "
                           "fluid neighbour) add, pair by pair in the Morris form: it damps the "
                           "particle-scale oscillation of a sharp density jump's rows, vanishes "
-                          "in water of one density and as d0^1.5 at a jump; 0 turns it off",
+                          "in water of one density and as d0^1.5 at a jump; under k-epsilon only "
+                          "what the eddy viscosity lacks of nu_I is added; 0 turns it off",
                           NIGORI_FIELD(c.sim.scheme.interfaceViscosity)));
     keys.push_back(Number("scheme.list_skin", "", Interval(0, true, 4, true),
                           "extra radius of the neighbour lists, in d0: changes only the order "

@@ -3,17 +3,21 @@
 // g' = g (rho_heavy - rho_light) / rho_mean). max|u| must stay below 0.01 sqrt(g' H) and fall:
 // the largest speed of the second half no larger than that of the first.
 //
-// Measured with the defaults (2026-12-25; both fail). 1 %: max|u| 1.0e-3 m/s over the first
-// half (the default suite's one-period check, Hydrostatic.SharpOnePercentLayerStaysAtRest,
-// passes), 6.0e-2 at 112 s (bound 2.2e-3). 30 %: 2.1e-2 over the first half, 7.8e-2 at 25.5 s
-// (bound 1.13e-2). A tank of one density stays below 3.4e-5 m/s for the same 142 s. The motion
-// is a particle-scale oscillation of the rows beside the jump (their rms u and v 1e-2 m/s, their
-// row means a tenth of that; no heavy particle rises above the jump) that grows by e every
-// 10.6 s at 1 % and 2 s at 30 % (the ratio is sqrt(30): a rate of about 0.03 sqrt(g' / d0)).
-// The same without side walls (periodic along x), with half the time step and at 5 mm. The
-// cause: across the jump the discrete forces are not conservative (a stiffness probe finds the
-// couplings of a pair across a 30 % jump 13-37 % antisymmetric, against 0.05 % in water of one
-// density): docs/research/b8-lock-exchange, ninth stop.
+// Measured 2026-12-25 (eleventh stop) with the interface viscosity (scheme.interface_viscosity
+// = 0.1, the default): 1 % passes, max|u| 1.21e-4 m/s over the first half (the start), 3.56e-5
+// over the second (bound 2.21e-3). 30 % stays 30 times below its bound but does not fall:
+// 3.77e-4 over the first half, 3.80e-4 over the second (bound 1.13e-2), a slow motion that
+// starts where the jump meets the left side wall (0.1 mm/s at 3.5 s, moving along the
+// interface at about 1 cm/s) and levels off near 4e-4 m/s; the same tank periodic along x falls
+// (Hydrostatic.SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity).
+// Without the interface viscosity both failed: 1 % 6.0e-2 m/s at 112 s, 30 % 7.8e-2 at 25.5 s.
+// The motion was then a particle-scale oscillation of the rows beside the jump (their rms u and
+// v 1e-2 m/s, their row means a tenth of that; no heavy particle rises above the jump) that grew
+// by e every 10.6 s at 1 % and 2 s at 30 % (a rate of about 0.03 sqrt(g' / d0)), the same without
+// side walls, with half the time step and at 5 mm. Its cause: across the jump the discrete
+// forces are not conservative (a stiffness probe finds the couplings of a pair across a 30 % jump
+// 13-37 % antisymmetric, against 0.05 % in water of one density): docs/research/b8-lock-exchange,
+// ninth and eleventh stops.
 #include <gtest/gtest.h>
 
 #include <algorithm>

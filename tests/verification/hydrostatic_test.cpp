@@ -173,19 +173,18 @@ TEST(Hydrostatic, SharpOnePercentLayerStaysAtRest) {
     EXPECT_LE(h.second, h.first);
 }
 
-/// The same tank with a 30 % jump, periodic along x (the bed only: no side walls), for three
-/// buoyancy periods (8.3 s). Without the interface viscosity (scheme.interface_viscosity = 0)
-/// the interface rows' particle-scale oscillation grows by e about every 2 s (measured: max|u|
-/// 1.4e-3 m/s at 6 s, 5.8e-3 at 10 s); with it (the default) the motion stays near 1e-4 m/s
-/// and falls. Both are asserted, so that the check is seen to fail without the damping. (With
-/// the side walls a slower motion that starts where the jump meets a wall grows to about 4e-4
-/// m/s, still 30 times below the bound: TwoLayerTankSlow.)
+/// The same tank with a 30 % jump for three buoyancy periods (8.3 s). Without the interface
+/// viscosity (scheme.interface_viscosity = 0) a motion that starts where the jump meets the side
+/// walls grows (measured: max|u| 7.1e-4 m/s over the first half, 7.5e-4 over the second, 4.5e-3
+/// by 14 s); with it (the default) 1.2e-4 and 8.7e-5 m/s. Both are asserted, so that the check is
+/// seen to fail without the damping. (The tank periodic along x, without side walls, rests without
+/// it since the path density's corner ties were fixed; before, it grew by e every 2 s:
+/// Projection.PathDensityAcrossALatticeJumpIsTheMeanAndMirrorSymmetric.)
 TEST(Hydrostatic, SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity) {
     const Real gPrime = testing::LayeredTankReducedGravity(1300), H = 0.5;
     const Real period = 2 * 3.14159265358979 * std::sqrt(H / gPrime);
     const Real bound = 0.01 * std::sqrt(gPrime * H);
     testing::LayeredTankOptions o;
-    o.periodic = true;
     const std::vector<Real> damped = testing::LayeredTankSpeeds(1300, 3 * period, o);
     o.interfaceViscosity = 0;
     const std::vector<Real> undamped = testing::LayeredTankSpeeds(1300, 3 * period, o);
@@ -196,11 +195,11 @@ TEST(Hydrostatic, SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity) {
     const testing::HalvesMax h = testing::MaxOverHalves(damped);
     const testing::HalvesMax off = testing::MaxOverHalves(undamped);
     std::printf(
-        "sharp 30 %% layer, periodic, three periods: max|u| %.2e m/s over the first half, "
-        "%.2e over the second (bound %.2e); without the interface viscosity %.2e and %.2e\n",
+        "sharp 30 %% layer, three periods: max|u| %.2e m/s over the first half, %.2e over the "
+        "second (bound %.2e); without the interface viscosity %.2e and %.2e\n",
         h.first, h.second, bound, off.first, off.second);
     EXPECT_LE(h.second, h.first);
-    EXPECT_GT(off.second, 2 * off.first);
+    EXPECT_GT(off.second, off.first);
 }
 
 /// m_i da_i / dx_j of a pair of particles of the layered tank (heavy 0.25 m under light water),

@@ -217,14 +217,17 @@ TEST(Projection, WallSlipActsInTheViscousTermOnly) {
 // The interface viscosity (scheme.interface_viscosity) on a heavy layer under light water, the
 // particles given made-up velocities: it acts only on particles within a support of the jump,
 // its pair forces cancel (momentum kept to round-off), it only takes kinetic energy out, the
-// energy budget books exactly that as other work, and water of one density gets none at all.
+// energy budget books exactly that as other work, water of one density gets none at all, nor
+// does a jump whose k-epsilon eddy viscosity already exceeds nu_I.
 TEST(Projection, InterfaceViscosityActsAtTheJumpOnlyKeepsMomentumAndDissipates) {
     const Real dt = 1e-3;
-    auto predict = [&](Real heavy, Real alpha, PredictorEnergy* energy) {
+    auto predict = [&](Real heavy, Real alpha, PredictorEnergy* energy, Real nut = 0) {
         SimulationSettings s = testing::Hydrostatic(kD0, kH, 0.2);
         s.fluid.nu = 0;  // u* - u = dt (g + a_I)
         s.scheme.interfaceViscosity = alpha;
+        if (nut > 0) s.turbulence.model = TurbulenceModelKind::KEpsilon;
         testing::StageSetup setup(s);
+        if (nut > 0) setup.p.nut.assign(setup.p.Size(), nut);
         for (std::size_t i = 0; i < setup.p.Size(); ++i) {
             if (setup.p.Type(i) != ParticleType::Fluid) continue;
             const Vec2 x = setup.p.x[i];
@@ -272,6 +275,47 @@ TEST(Projection, InterfaceViscosityActsAtTheJumpOnlyKeepsMomentumAndDissipates) 
     EXPECT_NEAR(e.interface, -r.power * dt, 1e-2 * std::abs(r.power * dt));
     EXPECT_EQ(predict(1000, 0.1, nullptr).acting, 0u);  // one density: nothing
     EXPECT_EQ(predict(1300, 0, nullptr).acting, 0u);    // switched off
+    // Under k-epsilon an eddy viscosity above nu_I (here 1e-2 m^2/s) leaves nothing to add.
+    EXPECT_EQ(predict(1300, 0.1, nullptr, 1e-2).scale.norm(), 0);
+}
+
+// The path density (scheme.pair_density = "path") of pairs across a one-spacing density jump on
+// the lattice: every pair whose segment crosses the jump once at its middle, the vertical one and
+// the diagonals through the corner four cells share, gets the mean of the two densities, and a
+// pair and its mirror image get the same. At those corners the crossings tie; taking the lowest
+// index there left the walk in a cell the segment only touched (a diagonal got 1300, the heavy
+// side's density) and the walled tank drifted along its interface.
+TEST(Projection, PathDensityAcrossALatticeJumpIsTheMeanAndMirrorSymmetric) {
+    SimulationSettings s = testing::Hydrostatic(kD0, kH, 0.2);
+    testing::StageSetup setup(s);
+    for (std::size_t i = 0; i < setup.p.Size(); ++i)
+        if (setup.p.Type(i) == ParticleType::Fluid && setup.p.x[i].y() < 0.1) setup.p.rho[i] = 1300;
+    const Real dt = 1e-3;
+    setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+    Projection proj;
+    const StageContext ctx = setup.Context();
+    proj.MeasureLevelN(ctx, setup.p);
+    proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+    const auto pairAt = [&](const Vec2& a, const Vec2& b) {
+        const auto i = static_cast<std::int32_t>(setup.FluidNearest(a));
+        const auto j = static_cast<std::int32_t>(setup.FluidNearest(b));
+        for (auto q = ctx.grid.Begin(i); q < ctx.grid.End(i); ++q)
+            if (ctx.grid.Data()[q] == j) return proj.PairRho(i, j, q);
+        ADD_FAILURE() << "no pair";
+        return Real(0);
+    };
+    const Real heavy = 0.095, light = 0.105, x = 0.105;
+    for (const Real dx : {0.0, 0.01, 0.02}) {
+        const Real right = pairAt(Vec2(x, heavy), Vec2(x + dx, light));
+        const Real left = pairAt(Vec2(x, heavy), Vec2(x - dx, light));
+        EXPECT_NEAR(right, 1150, 1e-9) << "dx = " << dx;
+        EXPECT_EQ(right, left) << "dx = " << dx;
+        EXPECT_EQ(pairAt(Vec2(x + dx, light), Vec2(x, heavy)), right) << "dx = " << dx;
+    }
+    // Two rows up: the jump a quarter of the way along (1300 for 1/4, 1000 for 3/4).
+    EXPECT_NEAR(pairAt(Vec2(x, heavy), Vec2(x + 0.01, light + 0.01)), 1075, 1e-9);
+    EXPECT_EQ(pairAt(Vec2(x, heavy), Vec2(x + 0.01, light + 0.01)),
+              pairAt(Vec2(x, heavy), Vec2(x - 0.01, light + 0.01)));
 }
 
 }  // namespace

@@ -30,11 +30,11 @@ const std::string Cases = std::string(NIGORI_SOURCE_DIR) + "/cases/";
 /// The pinned hashes (HashText form).
 struct Pins {
     /// cases/turbid_lock.toml, 2 cm, to t = 0.1 s: Model-2, k-epsilon, pick-up, current front.
-    static constexpr const char* turbidRun = "a2d4bcb15f221620";
+    static constexpr const char* turbidRun = "68144cb2e63cd8e7";
     /// Branched from its t = 0.05 s checkpoint with sediment.model = "model_1", to 0.1 s.
-    static constexpr const char* turbidBranch = "7ada66dde39b8606";
+    static constexpr const char* turbidBranch = "b59283d0a3b9c633";
     /// cases/lock_exchange.toml, 2 cm, to t = 0.1 s: the default numerics.
-    static constexpr const char* lockRun = "972d484a59fad8a7";
+    static constexpr const char* lockRun = "b6bb4cde618379c9";
     /// cases/dambreak_ko1996.toml, L/20, to t = 0.1 s, multigrid preconditioner.
     static constexpr const char* damRun = "4bee053d33c8a291";
 };
