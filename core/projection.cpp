@@ -175,8 +175,9 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
         Real jump = 0;
         for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
             const std::int32_t j = list[k];
-            if (!IsFluidType(type[j]) || ctx.Sep(x[i], x[j]).norm() >= re) continue;
-            jump = std::max(jump, std::abs(rho[j] - rho[i]));
+            const Real diff = std::abs(rho[j] - rho[i]);  // the distance only for a new largest
+            if (diff <= jump || !IsFluidType(type[j]) || ctx.Sep(x[i], x[j]).norm() >= re) continue;
+            jump = diff;
         }
         nuInterface[i] = std::max(Real(0), scale * std::sqrt(jump) - (turbulent ? nut[i] : 0));
     }

@@ -251,8 +251,9 @@ Real Asymmetry(Real rhoHeavy, const Vec2& xi, const Vec2& xj) {
 /// In water of one density the projection's forces nearly derive from an energy: a pair's
 /// couplings are symmetric to 0.05 % (a vertical and a diagonal pair, on either side of the
 /// jump; the symmetric part is mostly the density relaxation's, the antisymmetric part 2e5
-/// N/m^2). Across the jump they are not (printed; 36.7 % for the vertical pair of a 30 % jump,
-/// an antisymmetric part of 1.7e8 N/m^2, 1.3 % at 1 %): the pair density's factor
+/// N/m^2). Across the jump they are not (printed; 12.3 % for the vertical pair of a 30 % jump
+/// since the path density's corner ties were fixed, 36.7 % before, 1.3 % at 1 %): the pair
+/// density's factor
 /// rho_i / rho_ij, which balances the hydrostatic pressure there, has no counterpart in the
 /// PPE's source, and the interface rows' oscillation grows (TwoLayerTankSlow;
 /// docs/research/b8-lock-exchange, ninth stop).
