@@ -13,6 +13,32 @@
 #include "sph_operators.h"
 
 namespace nigori {
+namespace {
+
+/// m/s^2, the Morris pair sum of particle i's viscous stress, sum_j V0 a b (r_ij . grad W) /
+/// (r^2 + eta^2) (u_i - u_j) with eta^2 = 0.01 h^2, over the neighbours j within the support
+/// for which factors(j, a, b) sets the pair's factors a, b (m^2/s between them) and returns
+/// true. Shared by the eddy stress and the interface viscosity.
+template <class Factors>
+Vec2 MorrisSum(const StageContext& ctx, const std::vector<Vec2>& x, const std::vector<Vec2>& u,
+               std::size_t i, Factors factors) {
+    const WendlandKernel& kernel = ctx.kernel;
+    const Real v0 = ctx.d0 * ctx.d0, re = kernel.Support();
+    const Real eta2 = Real(0.01) * kernel.H() * kernel.H();
+    const std::int32_t* list = ctx.grid.Data();
+    Vec2 acc = Vec2::Zero();
+    for (auto k = ctx.grid.Begin(i); k < ctx.grid.End(i); ++k) {
+        const std::int32_t j = list[k];
+        Real a = 0, b = 0;
+        if (!factors(j, a, b)) continue;
+        const Real r = ctx.Sep(x[i], x[j]).norm();
+        if (r >= re || r == 0) continue;
+        acc += v0 * a * b * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);
+    }
+    return acc;
+}
+
+}  // namespace
 
 Projection::Projection() : solver(std::make_unique<PressureSolver>()) {}
 Projection::~Projection() = default;
@@ -156,9 +182,7 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
     if (uniform) return;
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
-    const WendlandKernel& kernel = ctx.kernel;
-    const Real v0 = ctx.d0 * ctx.d0, re = kernel.Support();
-    const Real eta2 = Real(0.01) * kernel.H() * kernel.H();
+    const Real re = ctx.kernel.Support();
     const Real scale = alpha * std::sqrt(ctx.settings.fluid.gravity.norm() /
                                          ctx.settings.fluid.rho0 * ctx.d0 * ctx.d0 * ctx.d0);
     const auto& x = p.x;
@@ -185,18 +209,12 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
-        Vec2 acc = Vec2::Zero();
-        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
-            const std::int32_t j = list[k];
-            if (!IsFluidType(type[j])) continue;
-            const Real pair = nuInterface[i] + nuInterface[static_cast<std::size_t>(j)];
-            if (pair == 0) continue;
-            const Vec2 rij = ctx.Sep(x[i], x[j]);
-            const Real r = rij.norm();
-            if (r >= re || r == 0) continue;
-            const Real weight = (rho[i] + rho[j]) / (2 * rho[i]);
-            acc += v0 * weight * pair * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);
-        }
+        const Vec2 acc = MorrisSum(ctx, x, u, i, [&](std::int32_t j, Real& weight, Real& pair) {
+            if (!IsFluidType(type[j])) return false;
+            pair = nuInterface[i] + nuInterface[static_cast<std::size_t>(j)];
+            weight = (rho[i] + rho[j]) / (2 * rho[i]);
+            return pair != 0;
+        });
         interfaceAccel[i] = acc;
         uStar[i] += dt * acc;
         xStar[i] += dt * dt * acc;
@@ -210,30 +228,20 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
 void Projection::AddTurbulentStress(const StageContext& ctx, const ParticleArrays& p, Real dt) {
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
-    const NeighbourGrid& grid = ctx.grid;
-    const std::int32_t* list = grid.Data();
-    const WendlandKernel& kernel = ctx.kernel;
-    const Real v0 = ctx.d0 * ctx.d0, re = kernel.Support(), nu = ctx.settings.fluid.nu;
-    const Real eta2 = Real(0.01) * kernel.H() * kernel.H();
+    const Real nu = ctx.settings.fluid.nu;
     const auto& x = p.x;
     const auto& u = p.u;
     const auto& nut = p.nut;
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(type[i])) continue;
-        Vec2 acc = Vec2::Zero();
-        for (auto k = grid.Begin(i); k < grid.End(i); ++k) {
-            const std::int32_t j = list[k];
+        const Vec2 acc = MorrisSum(ctx, x, u, i, [&](std::int32_t j, Real& pair, Real& one) {
             const bool wall = IsWallType(type[j]);
-            if (!IsFluidType(type[j]) && !wall) continue;
-            const Vec2 rij = ctx.Sep(x[i], x[j]);
-            const Real r = rij.norm();
-            if (r >= re) continue;
-            const Real pair = !wall           ? nut[i] + nut[j]
-                              : nuWall[i] > 0 ? 2 * (nuWall[i] - nu)
-                                              : nut[i];
-            acc += v0 * pair * kernel.dWOverR(r) * r * r / (r * r + eta2) * (u[i] - u[j]);
-        }
+            if (!IsFluidType(type[j]) && !wall) return false;
+            pair = !wall ? nut[i] + nut[j] : nuWall[i] > 0 ? 2 * (nuWall[i] - nu) : nut[i];
+            one = 1;
+            return true;
+        });
         uStar[i] += dt * acc;
         xStar[i] += dt * dt * acc;
     }

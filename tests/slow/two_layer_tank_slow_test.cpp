@@ -3,21 +3,21 @@
 // g' = g (rho_heavy - rho_light) / rho_mean). max|u| must stay below 0.01 sqrt(g' H) and fall:
 // the largest speed of the second half no larger than that of the first.
 //
-// Measured 2026-12-25 (eleventh stop) with the interface viscosity (scheme.interface_viscosity
-// = 0.1, the default): 1 % passes, max|u| 1.21e-4 m/s over the first half (the start), 3.56e-5
-// over the second (bound 2.21e-3). 30 % stays 30 times below its bound but does not fall:
-// 3.77e-4 over the first half, 3.80e-4 over the second (bound 1.13e-2), a slow motion that
-// starts where the jump meets the left side wall (0.1 mm/s at 3.5 s, moving along the
-// interface at about 1 cm/s) and levels off near 4e-4 m/s; the same tank periodic along x falls
-// (Hydrostatic.SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity).
-// Without the interface viscosity both failed: 1 % 6.0e-2 m/s at 112 s, 30 % 7.8e-2 at 25.5 s.
+// Measured 2026-12-25 (eleventh stop), both pass: 1 % max|u| 1.21e-4 m/s over the first half
+// (the start), 3.38e-5 over the second (bound 2.21e-3); 30 % 1.21e-4 and 1.17e-4 (bound
+// 1.13e-2). Two changes made them pass: the path density's corner ties (a diagonal pair across
+// the jump got one side's density; Projection.PathDensityAcrossALatticeJumpIsTheMeanAndMirror-
+// Symmetric), whose fix alone lets the 30 % tank rest when periodic along x, and the interface
+// viscosity (scheme.interface_viscosity), which damps the motion that still starts where the
+// jump meets a side wall (Hydrostatic.SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity).
+// Before both failed: 1 % 6.0e-2 m/s at 112 s, 30 % 7.8e-2 at 25.5 s.
 // The motion was then a particle-scale oscillation of the rows beside the jump (their rms u and
 // v 1e-2 m/s, their row means a tenth of that; no heavy particle rises above the jump) that grew
 // by e every 10.6 s at 1 % and 2 s at 30 % (a rate of about 0.03 sqrt(g' / d0)), the same without
-// side walls, with half the time step and at 5 mm. Its cause: across the jump the discrete
-// forces are not conservative (a stiffness probe finds the couplings of a pair across a 30 % jump
-// 13-37 % antisymmetric, against 0.05 % in water of one density): docs/research/b8-lock-exchange,
-// ninth and eleventh stops.
+// side walls, with half the time step and at 5 mm. The ninth stop read it as forces that are
+// not conservative across the jump (a pair's couplings 13-37 % antisymmetric there, 0.05 % in
+// water of one density); the eleventh found most of the asymmetry, and most of the growth, in
+// the corner ties (12.3 % left): docs/research/b8-lock-exchange, ninth and eleventh stops.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -19,6 +19,15 @@ namespace {
 
 constexpr Real kH = 0.2, kD0 = 0.01, kG = 9.81, kRho = 1000;
 
+/// The setup's lists for a step of dt, then the level-n measures and Predict.
+StageContext PredictOn(testing::StageSetup& setup, Projection& proj, Real dt) {
+    setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
+    const StageContext ctx = setup.Context();
+    proj.MeasureLevelN(ctx, setup.p);
+    proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+    return ctx;
+}
+
 /// One projection step of water at rest (depth kH, tank 0.2 m wide).
 struct Column {
     testing::StageSetup setup{testing::Hydrostatic(kD0, kH, 0.2)};
@@ -235,11 +244,8 @@ TEST(Projection, InterfaceViscosityActsAtTheJumpOnlyKeepsMomentumAndDissipates) 
             setup.p.u[i] = Vec2(0.01 * std::sin(400 * x.x() + 7 * x.y()),
                                 0.01 * std::cos(300 * x.y() - 5 * x.x()));
         }
-        setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
         Projection proj;
-        const StageContext ctx = setup.Context();
-        proj.MeasureLevelN(ctx, setup.p);
-        proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+        PredictOn(setup, proj, dt);
         const std::vector<Vec2>& a = proj.InterfaceAcceleration();
         if (energy)
             *energy =
@@ -290,12 +296,8 @@ TEST(Projection, PathDensityAcrossALatticeJumpIsTheMeanAndMirrorSymmetric) {
     testing::StageSetup setup(s);
     for (std::size_t i = 0; i < setup.p.Size(); ++i)
         if (setup.p.Type(i) == ParticleType::Fluid && setup.p.x[i].y() < 0.1) setup.p.rho[i] = 1300;
-    const Real dt = 1e-3;
-    setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
     Projection proj;
-    const StageContext ctx = setup.Context();
-    proj.MeasureLevelN(ctx, setup.p);
-    proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+    const StageContext ctx = PredictOn(setup, proj, 1e-3);
     const auto pairAt = [&](const Vec2& a, const Vec2& b) {
         const auto i = static_cast<std::int32_t>(setup.FluidNearest(a));
         const auto j = static_cast<std::int32_t>(setup.FluidNearest(b));
@@ -330,12 +332,8 @@ std::vector<std::uint8_t> SurfaceFlags(SurfaceDetection detection,
     testing::StageSetup setup(testing::Hydrostatic(kD0, kH, 0.2));
     setup.settings.freeSurface.detection = detection;
     move(setup);
-    const Real dt = 1e-4;
-    setup.Rebuild(NeighbourSkin(setup.settings, kD0, dt));
     Projection proj;
-    const StageContext ctx = setup.Context();
-    proj.MeasureLevelN(ctx, setup.p);
-    proj.Predict(ctx, setup.lattice, setup.p, dt, false);
+    PredictOn(setup, proj, 1e-4);
     return setup.p.surface;
 }
 
