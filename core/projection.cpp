@@ -38,6 +38,19 @@ Vec2 MorrisSum(const StageContext& ctx, const std::vector<Vec2>& x, const std::v
     return acc;
 }
 
+/// Whether values[i] is one value for every particle i that counts(type[i]) (true for none).
+template <class Counts>
+bool OneValue(const std::vector<std::uint8_t>& type, const std::vector<Real>& values,
+              Counts counts) {
+    const Real* first = nullptr;
+    for (std::size_t i = 0; i < type.size(); ++i) {
+        if (!counts(type[i])) continue;
+        if (!first) first = &values[i];
+        if (values[i] != *first) return false;
+    }
+    return true;
+}
+
 }  // namespace
 
 Projection::Projection() : solver(std::make_unique<PressureSolver>()) {}
@@ -171,15 +184,7 @@ void Projection::AddInterfaceViscosity(const StageContext& ctx, const ParticleAr
     const Real alpha = ctx.settings.scheme.interfaceViscosity;
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
-    if (!(alpha > 0)) return;
-    bool uniform = true, seen = false;
-    Real first = 0;
-    for (std::size_t i = 0; i < n && uniform; ++i) {
-        if (!IsFluidType(type[i])) continue;
-        if (!seen) first = p.rho[i], seen = true;
-        uniform = p.rho[i] == first;
-    }
-    if (uniform) return;
+    if (!(alpha > 0) || OneValue(p.type, p.rho, IsFluidType)) return;
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const Real re = ctx.kernel.Support();
@@ -408,15 +413,10 @@ void Projection::BuildPairDensity(const StageContext& ctx, const ParticleArrays&
     if (ctx.settings.scheme.pairDensity == PairDensity::Mean) return;
     const std::size_t n = p.Size();
     const std::uint8_t* type = p.type.data();
-    bool uniform = true;
-    Real first = 0;
-    bool seen = false;
-    for (std::size_t i = 0; i < n && uniform; ++i) {
-        if (type[i] == static_cast<std::uint8_t>(ParticleType::Retired)) continue;
-        if (!seen) first = rhoMix[i], seen = true;
-        uniform = rhoMix[i] == first;
-    }
-    if (uniform) return;
+    const auto present = [](std::uint8_t t) {
+        return t != static_cast<std::uint8_t>(ParticleType::Retired);
+    };
+    if (OneValue(p.type, rhoMix, present)) return;
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
     const Real re = ctx.kernel.Support();  // as the operators test it
@@ -520,10 +520,13 @@ Real Projection::WalkPath(const PathRow& row, const Vec2& d) {
             if (den <= 0) continue;  // moving away from k
             const Real sk = (c->c2 - cc2) / den;
             if (sk <= s) continue;
+            // At a tie the cell further along the segment, then the lower index.
+            const auto enters = [&] {
+                const Real along = d.dot(c->c), nextAlong = d.dot(next->c);
+                return along > nextAlong || (along == nextAlong && c->k < next->k);
+            };
             const bool tie = next && std::abs(sk - best) <= PathTieTolerance;
-            const Real along = d.dot(c->c), nextAlong = next ? d.dot(next->c) : Real(0);
-            if ((!tie && sk < best) ||
-                (tie && (along > nextAlong || (along == nextAlong && c->k < next->k)))) {
+            if (tie ? enters() : sk < best) {
                 best = sk;
                 next = c;
             }
