@@ -1,7 +1,7 @@
 #pragma once
 /// Issue 14's two-layer tank at rest, shared by the default and the slow suites: a heavy layer
 /// under light water (1000 kg/m^3), each 0.25 m deep in the 0.5 m hydrostatic tank, the jump
-/// one spacing sharp (1 cm).
+/// one spacing sharp (1 cm unless LayeredTankOptions::spacing says otherwise).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,13 +23,14 @@ struct LayeredTankOptions {
     PairDensity pair = PairDensity::Path;
     bool periodic = false;
     Real interfaceViscosity = SchemeSettings{}.interfaceViscosity;
+    Real spacing = 0.01;  ///< m, d0
 };
 
 /// The tank's largest fluid speed (m/s), sampled every 0.5 s up to tEnd; the samples end at a
 /// non-finite step (a failure).
 inline std::vector<Real> LayeredTankSpeeds(Real rhoHeavy, Real tEnd,
                                            const LayeredTankOptions& o = {}) {
-    SimulationSettings s = Hydrostatic(0.01, 0.5);
+    SimulationSettings s = Hydrostatic(o.spacing, 0.5);
     s.fluidBlocks = {{"heavy", Vec2(0, 0), Vec2(0.5, 0.25), rhoHeavy},
                      {"light", Vec2(0, 0.25), Vec2(0.5, 0.5), 1000.0}};
     s.scheme.pairDensity = o.pair;
