@@ -10,10 +10,7 @@
 // Symmetric), whose fix alone lets the 30 % tank rest when periodic along x, and the interface
 // viscosity (scheme.interface_viscosity), which damps the motion that still starts where the
 // jump meets a side wall (Hydrostatic.SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity).
-// Before both failed: 1 % 6.0e-2 m/s at 112 s, 30 % 7.8e-2 at 25.5 s. At 5 mm (twelfth stop)
-// the 30 % tank: 1.40e-4 and 8.84e-5 m/s. The twelfth stop also found what starts the walled
-// tank without the interface viscosity: a diagonal pair across the jump whose segment runs
-// along the bisector of the other diagonal pair (docs/research/b8-lock-exchange).
+// Before both failed: 1 % 6.0e-2 m/s at 112 s, 30 % 7.8e-2 at 25.5 s.
 // The motion was then a particle-scale oscillation of the rows beside the jump (their rms u and
 // v 1e-2 m/s, their row means a tenth of that; no heavy particle rises above the jump) that grew
 // by e every 10.6 s at 1 % and 2 s at 30 % (a rate of about 0.03 sqrt(g' / d0)), the same without
@@ -21,6 +18,10 @@
 // not conservative across the jump (a pair's couplings 13-37 % antisymmetric there, 0.05 % in
 // water of one density); the eleventh found most of the asymmetry, and most of the growth, in
 // the corner ties (12.3 % left): docs/research/b8-lock-exchange, ninth and eleventh stops.
+// At 5 mm (twelfth stop) the 30 % tank: 1.40e-4 and 8.84e-5 m/s. The twelfth stop also found
+// what starts the walled tank without the interface viscosity: a diagonal pair across the jump
+// whose segment runs along the bisector of the other diagonal pair (docs/research/b8-lock-
+// exchange, twelfth stop).
 #include <gtest/gtest.h>
 
 #include <algorithm>

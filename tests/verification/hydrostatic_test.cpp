@@ -176,8 +176,9 @@ TEST(Hydrostatic, SharpOnePercentLayerStaysAtRest) {
 /// The same tank with a 30 % jump for three buoyancy periods (8.3 s). Without the interface
 /// viscosity (scheme.interface_viscosity = 0) a motion that starts where the jump meets the side
 /// walls grows (measured: max|u| 7.1e-4 m/s over the first half, 7.5e-4 over the second, 4.5e-3
-/// by 14 s); with it (the default) 1.2e-4 and 8.7e-5 m/s. Both are asserted, so that the check is
-/// seen to fail without the damping. (The tank periodic along x, without side walls, rests without
+/// by 14 s); with it (the default) 1.2e-4 and 8.7e-5 m/s. Both are asserted, and that the damped
+/// second half is at least four times below the undamped one, so that the check is seen to fail
+/// without the damping. (The tank periodic along x, without side walls, rests without
 /// it since the path density's corner ties were fixed; before, it grew by e every 2 s:
 /// Projection.PathDensityAcrossALatticeJumpIsTheMeanAndMirrorSymmetric.)
 TEST(Hydrostatic, SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity) {
@@ -200,6 +201,7 @@ TEST(Hydrostatic, SharpThirtyPercentJumpIsDampedByTheInterfaceViscosity) {
         h.first, h.second, bound, off.first, off.second);
     EXPECT_LE(h.second, h.first);
     EXPECT_GT(off.second, off.first);
+    EXPECT_GT(off.second, 4 * h.second);
 }
 
 /// m_i da_i / dx_j of a pair of particles of the layered tank (heavy 0.25 m under light water),
