@@ -150,10 +150,20 @@ class Projection {
     /// Rows of the solver: rowParticle's size, less the held particle of a closed flow, whose
     /// row is assembled last (for the source's mean) but not solved.
     int solvedRows = 0;
-    /// The assembled rows, merged: thread t's contiguous block of rows blockFirstRow[t] ..
-    /// blockFirstRow[t + 1] - 1 in blockEntries[t], in row order (one buffer a thread, not one
-    /// a row: a row's vector kept the capacity of its unmerged entries, 0.5 kB a particle).
-    std::vector<std::vector<std::pair<int, Real>>> blockEntries;
+    /// One thread's assembled rows, merged, in row order: columns and values apart (12 bytes
+    /// an entry, not a pair's 16) and grown by a quarter, not doubled, when full (at 1 M
+    /// particles the buffers, which live beside the solver's copy, were a quarter of the
+    /// peak memory).
+    struct RowBlock {
+        std::vector<int> cols;
+        std::vector<Real> vals;
+        /// Appends a row's entries.
+        void Append(const std::vector<std::pair<int, Real>>& e);
+    };
+    /// Thread t's contiguous block of rows blockFirstRow[t] .. blockFirstRow[t + 1] - 1 in
+    /// blocks[t] (one buffer a thread, not one a row: a row's vector kept the capacity of its
+    /// unmerged entries, 0.5 kB a particle).
+    std::vector<RowBlock> blocks;
     std::vector<int> blockFirstRow;
     std::vector<int> rowCount;  ///< merged entries of each row
     std::vector<Real> rowRhs;

@@ -32,6 +32,19 @@ void SortAndMerge(std::vector<std::pair<int, Real>>& e) {
 
 }  // namespace
 
+void Projection::RowBlock::Append(const std::vector<std::pair<int, Real>>& e) {
+    const std::size_t need = cols.size() + e.size();
+    if (need > cols.capacity()) {
+        const std::size_t room = std::max(need, cols.size() + cols.size() / 4);
+        cols.reserve(room);
+        vals.reserve(room);
+    }
+    for (const auto& [col, val] : e) {
+        cols.push_back(col);
+        vals.push_back(val);
+    }
+}
+
 void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p,
                           Real dt) {
     const SimulationSettings& settings = ctx.settings;
@@ -63,24 +76,25 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
 #pragma omp single
         {
             const int teams = omp_get_num_threads();
-            blockEntries.resize(static_cast<std::size_t>(teams));
+            blocks.resize(static_cast<std::size_t>(teams));
             blockFirstRow.resize(static_cast<std::size_t>(teams) + 1);
             for (int t = 0; t <= teams; ++t)
                 blockFirstRow[static_cast<std::size_t>(t)] =
                     static_cast<int>(static_cast<long long>(rows) * t / teams);
         }
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        // Moved out while it grows (the threads' headers share cache lines in blockEntries:
-        // see NeighbourGrid::BuildLists).
-        std::vector<std::pair<int, Real>> block = std::move(blockEntries[t]);
-        block.clear();
+        // Moved out while it grows (the threads' headers share cache lines in blocks: see
+        // NeighbourGrid::BuildLists).
+        RowBlock block = std::move(blocks[t]);
+        block.cols.clear();
+        block.vals.clear();
         std::vector<std::pair<int, Real>> e;
         for (int r = blockFirstRow[t]; r < blockFirstRow[t + 1]; ++r) {
             AssembleRow(ctx, k, p, dt, r, e);
             rowCount[static_cast<std::size_t>(r)] = static_cast<int>(e.size());
-            block.insert(block.end(), e.begin(), e.end());
+            block.Append(e);
         }
-        blockEntries[t] = std::move(block);
+        blocks[t] = std::move(block);
     }
     if (solvedRows < rows) {
         // Closed flow: the rows' sum of A p is zero for every p (the held row included), so
@@ -199,20 +213,18 @@ void Projection::FillSolver(const ParticleArrays& p) {
     int* outer = solver->OuterIndex();
     int* inner = solver->InnerIndex();
     Real* val = solver->Values();
-    const int blocks = static_cast<int>(blockEntries.size());
+    const int teams = static_cast<int>(blocks.size());
 #pragma omp parallel for schedule(static)
-    for (int t = 0; t < blocks; ++t) {
+    for (int t = 0; t < teams; ++t) {
         const int first = blockFirstRow[static_cast<std::size_t>(t)];
         const int last = std::min(blockFirstRow[static_cast<std::size_t>(t) + 1], rows);
         if (first >= last) continue;
-        const auto& block = blockEntries[static_cast<std::size_t>(t)];
+        const RowBlock& block = blocks[static_cast<std::size_t>(t)];
         // The block's first `last - first` rows (a closed flow's held row, last of all, is
         // assembled but not solved).
-        int at = outer[first];
-        for (std::size_t q = 0; at < outer[last]; ++q, ++at) {
-            inner[at] = block[q].first;
-            val[at] = block[q].second;
-        }
+        const auto count = static_cast<std::size_t>(outer[last] - outer[first]);
+        std::copy_n(block.cols.begin(), count, inner + outer[first]);
+        std::copy_n(block.vals.begin(), count, val + outer[first]);
     }
 #pragma omp parallel for schedule(static)
     for (int r = 0; r < rows; ++r) {
