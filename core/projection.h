@@ -86,6 +86,7 @@ class Projection {
         Real v0, kappa, re, invN0, n0, relax;
         Real densityTau;  ///< s, tau of scheme.density_time (FeedbackTimeScale; dt for Step)
         bool hl, extrapolate, hs, ecs;
+        bool dirichlet = false;  ///< pressure.surface_pressure = half_spacing
     };
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);
     void PredictVelocity(const StageContext& ctx, const LatticeReference& lat,
@@ -95,6 +96,7 @@ class Projection {
     void UpdateWallDensity(const StageContext& ctx, const ParticleArrays& p);
     void DetectFreeSurface(const StageContext& ctx, const LatticeReference& lat, ParticleArrays& p);
     void NumberRows(bool extrapolate, bool meanFree, ParticleArrays& p);
+    void SetSurfacePressure(const StageContext& ctx, ParticleArrays& p);
     void BuildBoundaryExtrapolation(const StageContext& ctx, const ParticleArrays& p, Real dt);
     /// Matrix row r into e (sorted, repeated columns merged) and its right-hand side.
     void AssembleRow(const StageContext& ctx, const PpeConstants& k, const ParticleArrays& p,
@@ -143,6 +145,11 @@ class Projection {
     /// DetectFreeSurface's first pass: 1 surface by n* and the moment, 2 also below beta_min
     /// or with too few neighbours.
     std::vector<std::uint8_t> surfaceCandidate;
+    /// sum_j (r_j - r_i) W_ij over all neighbours at r* (DetectFreeSurface)
+    std::vector<Vec2> surfaceMoment;
+    /// pressure.surface_pressure = half_spacing: the Dirichlet pressure of each flagged
+    /// particle (0 elsewhere; empty with "zero")
+    std::vector<Real> dirichletP;
     std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
     std::vector<int> solvedIndex;           ///< unknownIndex of the last Solve()
     std::vector<int> oldRow;                ///< row of the last Solve() each row continues

@@ -66,6 +66,9 @@ void Projection::Assemble(const StageContext& ctx, const LatticeReference& lat, 
     const bool meanFree =
         settings.pressure.closedSource == PressureSettings::ClosedSource::MeanFree;
     NumberRows(k.extrapolate, meanFree, p);
+    k.dirichlet =
+        settings.pressure.surfacePressure == PressureSettings::SurfacePressure::HalfSpacing;
+    if (k.dirichlet) SetSurfacePressure(ctx, p);
     if (k.extrapolate) BuildBoundaryExtrapolation(ctx, p, dt);
     const int rows = static_cast<int>(rowParticle.size());
     rowRhs.resize(static_cast<std::size_t>(rows));
@@ -169,12 +172,18 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
         if (k.extrapolate && boundary) {
             // p_j = sum_f w_jf p_f + c_j: fold into the fluid columns and the RHS.
             for (auto m = bndOffset[j]; m < bndOffset[j + 1]; ++m) {
-                const int col = unknown[bndFluid[static_cast<std::size_t>(m)]];
-                if (col >= 0) e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
+                const auto f = static_cast<std::size_t>(bndFluid[static_cast<std::size_t>(m)]);
+                const int col = unknown[f];
+                if (col >= 0)
+                    e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
+                else if (k.dirichlet)
+                    rhsExtra += a * bndWeight[static_cast<std::size_t>(m)] * dirichletP[f];
             }
             rhsExtra += a * bndConst[j];
         } else if (unknown[j] >= 0) {
             e.emplace_back(unknown[j], -a);
+        } else if (k.dirichlet) {
+            rhsExtra += a * dirichletP[static_cast<std::size_t>(j)];  // a known pressure
         }
     }
     e.emplace_back(r, diag);
@@ -203,6 +212,25 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
         src = (nStar[i] - k.n0) * k.invN0 / (dt * dt);  // Shao & Lo density invariance
     }
     rowRhs[static_cast<std::size_t>(r)] = src + rhsExtra;
+}
+
+/// pressure.surface_pressure = half_spacing: p_i = rho_i max(0, -g . n_i) d0 / 2 on every
+/// fluid particle flagged free surface that is not a PPE row, n_i = -m_i / |m_i| from the
+/// moment m_i of DetectFreeSurface (0 where it vanishes).
+void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) {
+    const std::size_t n = p.Size();
+    const Vec2 g = ctx.settings.fluid.gravity;
+    const Real half = Real(0.5) * ctx.d0;
+    dirichletP.assign(n, 0);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!IsFluidType(p.type[i]) || !p.surface[i] || unknownIndex[i] >= 0) continue;
+        const Real m = surfaceMoment[i].norm();
+        if (!(m > 0)) continue;
+        const Real down = g.dot(surfaceMoment[i]) / m;  // -g . n, n = -moment / |moment|
+        dirichletP[i] = p.rho[i] * std::max(Real(0), down) * half;
+        p.p[i] = dirichletP[i];
+    }
 }
 
 /// Copy the rows into the solver's CSR arrays, the source into b and the warm start p^n

@@ -57,6 +57,14 @@ void AddPressureKeys(std::vector<KeyDef>& keys) {
         {{"mean_free", PressureSettings::ClosedSource::MeanFree},
          {"pinned", PressureSettings::ClosedSource::Pinned}},
         NIGORI_FIELD(c.sim.pressure.closedSource)));
+    keys.push_back(Choice<PressureSettings::SurfacePressure>(
+        "pressure.surface_pressure",
+        "Dirichlet pressure of a particle flagged free surface: zero, or half_spacing (rho "
+        "max(0, -g . n) d0 / 2, the hydrostatic pressure half a spacing below the surface, n "
+        "the outward normal of the particle's neighbourhood)",
+        {{"zero", PressureSettings::SurfacePressure::Zero},
+         {"half_spacing", PressureSettings::SurfacePressure::HalfSpacing}},
+        NIGORI_FIELD(c.sim.pressure.surfacePressure)));
 }
 
 }  // namespace nigori::casekeys

@@ -85,6 +85,29 @@ TEST(Hydrostatic, BottomPressureIsRhoGHWithoutEcs) {
     ExpectAtRest(r, 1000 * 9.81 * H, H, d0);
 }
 
+/// pressure.surface_pressure = half_spacing: the flagged top row holds rho g d0 / 2,
+/// the hydrostatic pressure at its centres half a spacing below the column's top face, so the
+/// pressure below is rho g (H - y) with H that face. With p = 0 on the top row the column's
+/// pressure is that of a column half a spacing lower.
+TEST(Hydrostatic, HalfSpacingSurfacePressureIsTheTopFacesHydrostatic) {
+    const Real H = 0.5, d0 = 0.01;
+    const Real rhoGH = 1000 * 9.81 * H;
+    SimulationSettings s = testing::Hydrostatic(d0, H);
+    s.pressure.surfacePressure = PressureSettings::SurfacePressure::Zero;
+    Simulation zero(s);
+    const Settled z = RunToRest(zero, H);
+    s.pressure.surfacePressure = PressureSettings::SurfacePressure::HalfSpacing;
+    Simulation half(s);
+    const Settled h = RunToRest(half, H);
+    std::printf(
+        "hydrostatic p_bottom: surface p = 0 %.1f Pa, half_spacing %.1f Pa (rho g H = %.1f)\n",
+        z.meanBottom, h.meanBottom, rhoGH);
+    ExpectAtRest(h, rhoGH, H, d0);
+    // The top row's own value shifts the column by rho g d0 / 2 (1 % of rho g H here).
+    EXPECT_NEAR(h.meanBottom - z.meanBottom, 1000 * 9.81 * d0 / 2, 0.2 * 1000 * 9.81 * d0 / 2);
+    EXPECT_LT(std::abs(h.meanBottom - rhoGH), std::abs(z.meanBottom - rhoGH));
+}
+
 /// Fluid filling a box closed by a lid has no free surface: the PPE holds its highest particle
 /// at p = 0 (Projection::NumberRows) and the water stays at rest with the hydrostatic pressure
 /// below it. Without that the matrix is singular and the first step blows the fluid out of the
