@@ -71,6 +71,14 @@ std::vector<RestartCase> RestartCases() {
              return s;
          }(),
          12, 36},
+        // The surface particles' Dirichlet values come from the step's own moments.
+        {"DamBreakHalfSpacingSurfacePressure",
+         [] {
+             SimulationSettings s = testing::DamBreak(8);
+             s.pressure.surfacePressure = PressureSettings::SurfacePressure::HalfSpacing;
+             return s;
+         }(),
+         12, 36},
         {"TurbidModel1", Turbid(SettlingModelKind::Model1), 12, 36},
         {"TurbidModel2", Turbid(SettlingModelKind::Model2), 12, 36},
         // Durbin's limit rewrites nu_t inside the k-epsilon walk that reads the neighbours'.
