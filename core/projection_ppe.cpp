@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "neighbours.h"
 #include "pressure_solver.h"
@@ -221,13 +222,31 @@ void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) 
     const std::size_t n = p.Size();
     const Vec2 g = ctx.settings.fluid.gravity;
     const Real half = Real(0.5) * ctx.d0;
+    const Real re2 = ctx.kernel.Support() * ctx.kernel.Support();
+    const NeighbourGrid& grid = ctx.grid;
+    const std::int32_t* list = grid.Data();
     dirichletP.assign(n, 0);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(p.type[i]) || !p.surface[i] || unknownIndex[i] >= 0) continue;
-        const Real m = surfaceMoment[i].norm();
-        if (!(m > 0)) continue;
-        const Real down = g.dot(surfaceMoment[i]) / m;  // -g . n, n = -moment / |moment|
+        // Beside a wall the moment tilts (the wall's particles on one side): the surface
+        // meets the wall, so its normal is taken along the nearest wall particle's surface.
+        Vec2 m = surfaceMoment[i];
+        Real nearest = std::numeric_limits<Real>::max();
+        Vec2 wallNormal = Vec2::Zero();
+        for (auto q = grid.Begin(i); q < grid.End(i); ++q) {
+            const std::int32_t j = list[q];
+            if (!IsWallType(p.type[j])) continue;
+            const Real d = ctx.Sep(xStar[j], xStar[i]).squaredNorm();
+            if (d < nearest && d < re2) {
+                nearest = d;
+                wallNormal = p.normal[j];
+            }
+        }
+        if (wallNormal.squaredNorm() > 0) m -= m.dot(wallNormal) * wallNormal;
+        const Real mn = m.norm();
+        if (!(mn > 0)) continue;
+        const Real down = g.dot(m) / mn;  // -g . n, n = -m / |m|
         dirichletP[i] = p.rho[i] * std::max(Real(0), down) * half;
         p.p[i] = dirichletP[i];
     }

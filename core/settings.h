@@ -480,14 +480,13 @@ struct PressureSettings {
     enum class SurfacePressure {
         Zero,  ///< p = 0 at the particle (isph.md §4.3); the default
         /// p = rho_i max(0, -g . n_i) d0 / 2, n_i the outward normal of its neighbourhood's
-        /// moment: the hydrostatic pressure half a spacing below the surface, where the
-        /// particle's centre sits (its volume reaches up to the surface). The still column's
-        /// bottom pressure is then rho g H within 0.03 % (1.0 % low with Zero), and in the 1 cm
-        /// lock exchange DS's work falls from 38-44 to 27-34 % of the buoyant release at 16 s,
-        /// the front as before; but beside a side wall the moment's normal tilts, the walled
-        /// 30 % tank starts with a 7.6e-4 m/s transient, and its rest without the interface
-        /// viscosity changes (docs/research/b8-lock-exchange, thirteenth stop): not yet the
-        /// default.
+        /// moment (beside a wall, along the nearest wall particle's surface): the hydrostatic
+        /// pressure half a spacing below the surface, where the particle's centre sits (its
+        /// volume reaches up to the surface). The still column's bottom pressure is then
+        /// rho g H within 0.03 % (1.0 % low with Zero), and in the 1 cm lock exchange DS's
+        /// work falls from 38-44 to 26-30 % of the buoyant release at 16 s, the front within
+        /// 1 %; at 5 mm it changes little (docs/research/b8-lock-exchange, thirteenth stop).
+        /// Not yet the default: the slow suite and the McLeod study are to be run with it.
         HalfSpacing
     } surfacePressure = SurfacePressure::Zero;
 };
