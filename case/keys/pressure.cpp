@@ -61,7 +61,8 @@ void AddPressureKeys(std::vector<KeyDef>& keys) {
         "pressure.surface_pressure",
         "Dirichlet pressure of a particle flagged free surface: zero, or half_spacing (rho "
         "max(0, -g . n) d0 / 2, the hydrostatic pressure half a spacing below the surface, n "
-        "the outward normal of the particle's neighbourhood)",
+        "the outward normal of the particle's neighbourhood, along the wall's surface beside a "
+        "wall)",
         {{"zero", PressureSettings::SurfacePressure::Zero},
          {"half_spacing", PressureSettings::SurfacePressure::HalfSpacing}},
         NIGORI_FIELD(c.sim.pressure.surfacePressure)));
