@@ -217,7 +217,8 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
 
 /// pressure.surface_pressure = half_spacing: p_i = rho_i max(0, -g . n_i) d0 / 2 on every
 /// fluid particle flagged free surface that is not a PPE row, n_i = -m_i / |m_i| from the
-/// moment m_i of DetectFreeSurface (0 where it vanishes).
+/// moment m_i of DetectFreeSurface (0 where it vanishes), less its part along the nearest
+/// wall particle's normal where the surface meets a wall.
 void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) {
     const std::size_t n = p.Size();
     const Vec2 g = ctx.settings.fluid.gravity;
@@ -243,7 +244,12 @@ void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) 
                 wallNormal = p.normal[j];
             }
         }
-        if (wallNormal.squaredNorm() > 0) m -= m.dot(wallNormal) * wallNormal;
+        // Where the surface runs along the wall instead (a film on a bed: the moment within
+        // 60 degrees of the wall's normal), what is left is noise, and the moment is kept.
+        if (wallNormal.squaredNorm() > 0) {
+            const Vec2 along = m - m.dot(wallNormal) * wallNormal;
+            if (along.norm() >= Real(0.5) * m.norm()) m = along;
+        }
         const Real mn = m.norm();
         if (!(mn > 0)) continue;
         const Real down = g.dot(m) / mn;  // -g . n, n = -m / |m|

@@ -480,12 +480,13 @@ struct PressureSettings {
     enum class SurfacePressure {
         Zero,  ///< p = 0 at the particle (isph.md §4.3); the default
         /// p = rho_i max(0, -g . n_i) d0 / 2, n_i the outward normal of its neighbourhood's
-        /// moment (beside a wall, along the nearest wall particle's surface): the hydrostatic
-        /// pressure half a spacing below the surface, where the particle's centre sits (its
-        /// volume reaches up to the surface). The still column's bottom pressure is then
-        /// rho g H within 0.03 % (1.0 % low with Zero), and in the 1 cm lock exchange DS's
-        /// work falls from 38-44 to 26-30 % of the buoyant release at 16 s, the front within
-        /// 1 %; at 5 mm it changes little (docs/research/b8-lock-exchange, thirteenth stop).
+        /// moment (where the surface meets a wall, along the nearest wall particle's surface):
+        /// the hydrostatic pressure half a spacing below the surface, where the particle's
+        /// centre sits (its volume reaches up to the surface). The still column's bottom
+        /// pressure is then rho g H within 0.03 % (1.0 % low with Zero), and in the 1 cm lock
+        /// exchange DS's work falls from 38-44 to 31-34 % of the buoyant release at 16 s, the
+        /// front as before; at 5 mm it changes little (docs/research/b8-lock-exchange,
+        /// thirteenth stop).
         /// Not yet the default: the slow suite and the McLeod study are to be run with it.
         HalfSpacing
     } surfacePressure = SurfacePressure::Zero;
