@@ -313,7 +313,10 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
     // pressure the wall enters through the boundary pressures, so fluid neighbours only.
     const bool fluidRate = ctx.settings.pressure.wall == WallPressure::Extrapolated;
     rateStar.resize(n);
-    surfaceMoment.resize(n);
+    // The moments only pressure.surface_pressure = half_spacing reads (SetSurfacePressure).
+    const bool keepMoment =
+        ctx.settings.pressure.surfacePressure == PressureSettings::SurfacePressure::HalfSpacing;
+    surfaceMoment.resize(keepMoment ? n : 0);
 #pragma omp parallel for schedule(dynamic, 64)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsSolvedType(type[i])) {
@@ -338,7 +341,7 @@ void Projection::DetectFreeSurface(const StageContext& ctx, const LatticeReferen
         }
         nStar[i] = sum;
         rateStar[i] = rate;
-        surfaceMoment[i] = moment;
+        if (keepMoment) surfaceMoment[i] = moment;
         // Free surface: n* short of the lattice's and, with SurfaceDetection::Asymmetric, the
         // neighbours to one side (or n* below a flat surface's own): a particle with
         // neighbours all round a small gap in the fluid is not one. Given p = 0, such a

@@ -86,7 +86,9 @@ class Projection {
         Real v0, kappa, re, invN0, n0, relax;
         Real densityTau;  ///< s, tau of scheme.density_time (FeedbackTimeScale; dt for Step)
         bool hl, extrapolate, hs, ecs;
-        bool dirichlet = false;  ///< pressure.surface_pressure = half_spacing
+        /// pressure.surface_pressure = half_spacing: a particle without a row holds a known
+        /// pressure in p.p (SetSurfacePressure), not 0
+        bool dirichlet = false;
     };
     void BuildViscousPartners(const StageContext& ctx, const ParticleArrays& p);
     void PredictVelocity(const StageContext& ctx, const LatticeReference& lat,
@@ -145,11 +147,9 @@ class Projection {
     /// DetectFreeSurface's first pass: 1 surface by n* and the moment, 2 also below beta_min
     /// or with too few neighbours.
     std::vector<std::uint8_t> surfaceCandidate;
-    /// sum_j (r_j - r_i) W_ij over all neighbours at r* (DetectFreeSurface)
+    /// sum_j (r_j - r_i) W_ij over all neighbours at r* (DetectFreeSurface; kept only for
+    /// pressure.surface_pressure = half_spacing)
     std::vector<Vec2> surfaceMoment;
-    /// pressure.surface_pressure = half_spacing: the Dirichlet pressure of each flagged
-    /// particle (0 elsewhere; empty with "zero")
-    std::vector<Real> dirichletP;
     std::vector<int> unknownIndex;          ///< PPE row of each particle or -1
     std::vector<int> solvedIndex;           ///< unknownIndex of the last Solve()
     std::vector<int> oldRow;                ///< row of the last Solve() each row continues

@@ -178,13 +178,13 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
                 if (col >= 0)
                     e.emplace_back(col, -a * bndWeight[static_cast<std::size_t>(m)]);
                 else if (k.dirichlet)
-                    rhsExtra += a * bndWeight[static_cast<std::size_t>(m)] * dirichletP[f];
+                    rhsExtra += a * bndWeight[static_cast<std::size_t>(m)] * p.p[f];
             }
             rhsExtra += a * bndConst[j];
         } else if (unknown[j] >= 0) {
             e.emplace_back(unknown[j], -a);
         } else if (k.dirichlet) {
-            rhsExtra += a * dirichletP[static_cast<std::size_t>(j)];  // a known pressure
+            rhsExtra += a * p.p[static_cast<std::size_t>(j)];  // a known pressure
         }
     }
     e.emplace_back(r, diag);
@@ -216,9 +216,9 @@ void Projection::AssembleRow(const StageContext& ctx, const PpeConstants& k,
 }
 
 /// pressure.surface_pressure = half_spacing: p_i = rho_i max(0, -g . n_i) d0 / 2 on every
-/// fluid particle flagged free surface that is not a PPE row, n_i = -m_i / |m_i| from the
-/// moment m_i of DetectFreeSurface (0 where it vanishes), less its part along the nearest
-/// wall particle's normal where the surface meets a wall.
+/// fluid particle flagged free surface that is not a PPE row (NumberRows set it to 0), n_i = -m_i /
+/// |m_i| from the moment m_i of DetectFreeSurface (0 where it vanishes), less its part along the
+/// nearest wall particle's normal where the surface meets a wall.
 void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) {
     const std::size_t n = p.Size();
     const Vec2 g = ctx.settings.fluid.gravity;
@@ -226,7 +226,6 @@ void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) 
     const Real re2 = ctx.kernel.Support() * ctx.kernel.Support();
     const NeighbourGrid& grid = ctx.grid;
     const std::int32_t* list = grid.Data();
-    dirichletP.assign(n, 0);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!IsFluidType(p.type[i]) || !p.surface[i] || unknownIndex[i] >= 0) continue;
@@ -253,8 +252,7 @@ void Projection::SetSurfacePressure(const StageContext& ctx, ParticleArrays& p) 
         const Real mn = m.norm();
         if (!(mn > 0)) continue;
         const Real down = g.dot(m) / mn;  // -g . n, n = -m / |m|
-        dirichletP[i] = p.rho[i] * std::max(Real(0), down) * half;
-        p.p[i] = dirichletP[i];
+        p.p[i] = p.rho[i] * std::max(Real(0), down) * half;
     }
 }
 
